@@ -1,0 +1,22 @@
+"""Records: named channels with quantity and SI unit, metadata, ground truth; files.
+
+The one type every analysis takes and the simulator produces (:class:`Record`), its HDF5
+file format (``FORMAT.md`` beside this file) and importers for CSV, WAV, MATLAB (v5 and v7.3),
+TDMS and UFF 58 files. :func:`read_record` picks the importer from the file's suffix.
+"""
+
+from cmtools.records._channel import Channel, check_channel_name
+from cmtools.records._hdf5 import FORMAT_VERSION
+from cmtools.records._meta import GROUND_TRUTH_COLUMNS
+from cmtools.records._record import Record
+from cmtools.records._units import QUANTITIES, UNIT_CONVERSIONS, quantity_for_unit, to_si
+
+__all__ = [
+    "Channel", "Record", "QUANTITIES", "UNIT_CONVERSIONS", "GROUND_TRUTH_COLUMNS",
+    "FORMAT_VERSION", "to_si", "quantity_for_unit", "check_channel_name", "load_record",
+]
+
+
+def load_record(path, names=None) -> Record:
+    """Read a cmtools HDF5 record (same as :meth:`Record.load`)."""
+    return Record.load(path, names=names)

@@ -1,0 +1,1 @@
+"""Drivetrain presets shipped with cmtools (TOML files); see :func:`cmtools.drivetrain.list_presets`."""

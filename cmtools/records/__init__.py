@@ -10,10 +10,17 @@ from cmtools.records._hdf5 import FORMAT_VERSION
 from cmtools.records._meta import GROUND_TRUTH_COLUMNS
 from cmtools.records._record import Record
 from cmtools.records._units import QUANTITIES, UNIT_CONVERSIONS, quantity_for_unit, to_si
+from cmtools.records._csv import from_csv
+from cmtools.records._wav import from_wav
+from cmtools.records._mat import from_mat
+from cmtools.records._tdms import from_tdms
+from cmtools.records._uff import from_uff
+from cmtools.records._read import SUFFIXES, read_record
 
 __all__ = [
     "Channel", "Record", "QUANTITIES", "UNIT_CONVERSIONS", "GROUND_TRUTH_COLUMNS",
     "FORMAT_VERSION", "to_si", "quantity_for_unit", "check_channel_name", "load_record",
+    "read_record", "SUFFIXES", "from_csv", "from_wav", "from_mat", "from_tdms", "from_uff",
 ]
 
 

@@ -1,0 +1,67 @@
+"""Helpers shared by the CLI subcommands: argument types and output formatting."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+import pandas as pd
+
+from cmtools.errors import InputError
+
+__all__ = ["parse_speeds", "print_frame", "frame_records", "add_drivetrain_argument"]
+
+
+def add_drivetrain_argument(parser, required: bool = True) -> None:
+    """``--drivetrain NAME_OR_FILE`` (a preset name or a TOML file)."""
+    parser.add_argument("--drivetrain", "-d", required=required, metavar="NAME_OR_FILE",
+                        help="preset name (see `cmtools presets`) or a drivetrain TOML file")
+
+
+def parse_speeds(text: str, option: str = "--speed") -> list[float]:
+    """Parse ``"1050,1790,1900"`` into floats, or raise a one-line InputError."""
+    out = []
+    for part in text.split(","):
+        try:
+            value = float(part)
+        except ValueError:
+            raise InputError(f"{option}: must be a comma-separated list of numbers (rpm), "
+                             f"got {text!r}") from None
+        if not math.isfinite(value) or value < 0:
+            raise InputError(f"{option}: speeds must be non-negative numbers (rpm), got {part!r}")
+        out.append(value)
+    return out
+
+
+def frame_records(frame: pd.DataFrame) -> list[dict]:
+    """DataFrame rows as JSON-ready dicts (NaN/NA -> None, numpy scalars -> Python)."""
+    rows = []
+    for rec in frame.to_dict(orient="records"):
+        clean = {}
+        for k, v in rec.items():
+            if v is None or (isinstance(v, float) and math.isnan(v)) or v is pd.NA:
+                clean[k] = None
+            elif isinstance(v, np.generic):
+                clean[k] = v.item()
+            else:
+                clean[k] = v
+        rows.append(clean)
+    return rows
+
+
+def print_frame(frame: pd.DataFrame, fmt: str, *, float_format: str = "{:.6g}") -> None:
+    """Print a table as aligned text, CSV or JSON (a list of objects) on stdout."""
+    if fmt == "json":
+        json.dump(frame_records(frame), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    elif fmt == "csv":
+        frame.to_csv(sys.stdout, index=False)
+    else:
+        shown = frame.copy()
+        for col in shown.columns:
+            if shown[col].dtype.kind == "f":
+                shown[col] = shown[col].map(lambda x: "" if pd.isna(x) else float_format.format(x))
+        shown = shown.astype(object).where(shown.notna(), "")
+        sys.stdout.write(shown.to_string(index=False) + "\n")

@@ -124,7 +124,9 @@ def _as_samples(data, field: str) -> np.ndarray:
     if arr.shape[0] == 0:
         raise InputError(f"{field}: must have at least one sample, got 0")
     arr = np.asarray(arr, dtype=np.float64).view()
-    if not np.isfinite(np.add.reduce(arr)):  # NaN and inf propagate through a sum
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(arr)
+    if not np.isfinite(total):  # NaN and inf propagate through a sum
         finite = np.isfinite(arr)
         if finite.all():  # the sum overflowed, the samples are fine
             arr.flags.writeable = False

@@ -101,4 +101,10 @@ def from_uff(path, *, names=None, quantity=None, unit=None, start_time="1970-01-
         raise InputError(f"abscissa_inc: must be one positive step for every set, got "
                          f"{sorted(set(incs))}")
     extra = {"uff_descriptions": descr}
-    return b.build(1.0 / incs[0], start_time, metadata, extra)
+    fs = 1.0 / incs[0]
+    # ASCII UFF prints the step with 6 digits (1/2048 s -> 4.88281e-04 -> 2048.001 Hz): snap a
+    # rate within that precision of a whole number of Hz, and say so
+    if abs(fs - round(fs)) <= 5e-6 * fs and fs != round(fs):
+        extra["uff_fs_hz_printed"] = fs
+        fs = float(round(fs))
+    return b.build(fs, start_time, metadata, extra)

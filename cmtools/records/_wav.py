@@ -44,11 +44,12 @@ def from_wav(path, *, names=None, quantity="dimensionless", unit=None, scale=1.0
     from scipy.io import wavfile
 
     p = check_path(path)
+    _check_riff_size(p)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", wavfile.WavFileWarning)
             rate, data = wavfile.read(p)
-    except (ValueError, EOFError, OSError, KeyError, IndexError) as exc:
+    except Exception as exc:  # scipy raises ValueError, struct.error, EOFError ...
         msg = " ".join(str(exc).split())[:160] or type(exc).__name__
         raise InputError(f"path: must be a readable WAV file ({msg}), got {str(p)!r}") from None
     if data.ndim == 1:
@@ -79,3 +80,16 @@ def from_wav(path, *, names=None, quantity="dimensionless", unit=None, scale=1.0
               f"WAV has no unit: full scale = {scale} {unit or 'SI'} assumed")
     extra = {"wav_dtype": str(data.dtype), "wav_full_scale": float(scale)}
     return b.build(float(rate), start_time, metadata, extra)
+
+
+def _check_riff_size(p) -> None:
+    """A WAV file shorter than its RIFF header says is truncated (scipy would read less)."""
+    with open(p, "rb") as f:
+        head = f.read(12)
+    if len(head) < 12 or head[:4] not in (b"RIFF", b"RF64") or head[8:12] != b"WAVE":
+        raise InputError(f"path: must be a WAV file (RIFF/WAVE header), got {str(p)!r}")
+    declared = int.from_bytes(head[4:8], "little") + 8
+    actual = p.stat().st_size
+    if head[:4] == b"RIFF" and actual < declared:
+        raise InputError(f"path: must be a complete WAV file (the header says {declared} bytes, "
+                         f"the file has {actual}: truncated), got {str(p)!r}")

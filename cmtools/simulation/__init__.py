@@ -1,0 +1,22 @@
+"""Simulator numerics: mesh stiffness waveforms and the Newmark-beta integrator.
+
+Public API::
+
+    MeshStiffness, rectangular_mesh_stiffness, fourier_mesh_stiffness, planet_mesh_phases
+    TimeVaryingMesh, Output, integrate(...) -> NewmarkResult, newmark_dense(...)
+    propose_time_step(...) -> TimeStepChoice
+    StreamingDecimator                         zero-phase block anti-alias decimation
+"""
+
+from cmtools.simulation._decimate import StreamingDecimator
+from cmtools.simulation.mesh_stiffness import (MeshStiffness, fourier_mesh_stiffness,
+                                               planet_mesh_phases,
+                                               rectangular_mesh_stiffness)
+from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
+                                        TimeVaryingMesh, integrate, kernel_compile_seconds,
+                                        newmark_dense, propose_time_step)
+
+__all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
+           "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
+           "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
+           "kernel_compile_seconds"]

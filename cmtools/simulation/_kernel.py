@@ -1,0 +1,273 @@
+"""Newmark-beta (average acceleration) stepping kernels: numba (plain loops) and numpy.
+
+Both advance ``M a + C v + (K0 + sum_j dk_j(t) u_j u_j^T) x = B g(t)`` in acceleration form
+with precomputed ``W = [-S0^-1 K0, -S0^-1 C, -Z, S0^-1 B]``, ``Z = S0^-1 U``,
+``G = U^T Z`` (``S0 = M + h/2 C + h^2/4 K0``) and the exact rank-m Woodbury correction
+``a = y - Z (I + D G)^-1 D U^T y``, ``D = diag(h^2/4 dk)``. Each step:
+
+1. predictors ``xt = x + h v + h^2/4 a``, ``vt = v + h/2 a``;
+2. ``y = W [xt, vt, dk * U^T xt, g(t)]`` (one matrix-vector product);
+3. Woodbury correction (an m x m solve with partial pivoting);
+4. ``x = xt + h^2/4 a``, ``v = vt + h/2 a``.
+
+Per step the kernel first writes the requested outputs of the current state (time
+``k h``) into row ``s`` of the block buffer, then advances to ``(k+1) h``.
+
+Output terms index the flat vector ``[a, v, x, k_j u_j.x, k_j, u_j.x, g]`` (state, mesh
+force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offsets`.
+Mesh modes: 0 constant, 1 periodic table (linear interpolation), 2 rectangular.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba is a core dependency, but the package must work without it
+    import numba as _numba
+except Exception:  # pragma: no cover - exercised by forcing engine="numpy"
+    _numba = None
+
+__all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "mesh_dk_numpy",
+           "load_numpy", "flat_offsets"]
+
+HAVE_NUMBA = _numba is not None
+
+
+def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
+                mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
+                buf):
+    n = x.shape[0]
+    m = UT.shape[0]
+    nw = W.shape[1]
+    p = nw - 2 * n - m
+    nl = loads.shape[0]
+    ntab = tables.shape[1]
+    nterm = t_row.shape[0]
+    nout = buf.shape[1]
+    bh = 0.25 * h * h
+    gh = 0.5 * h
+    sv = np.empty(nw)
+    y = np.empty(n)
+    g = np.empty(p)
+    dk = np.empty(m)
+    c = np.empty(m)
+    w = np.empty(m)
+    A = np.empty((m, m))
+    # flat state [a, v, x, k u.x, k, u.x, g]: outputs index it without branches
+    st = np.zeros(3 * n + 3 * m + p)
+    for i in range(n):
+        st[i] = a[i]
+        st[n + i] = v[i]
+        st[2 * n + i] = x[i]
+    n2 = 2 * n
+    n3 = 3 * n
+    for s in range(nsteps + 1):
+        k = k0 + s
+        # mesh stiffness variation and loads at time k h
+        for j in range(m):
+            md = mode[j]
+            if md == 0:
+                dk[j] = 0.0
+            else:
+                ph = k * fh[j] - delay[j]
+                ph -= math.floor(ph)
+                if ph >= 1.0:
+                    ph = 0.0
+                if md == 1:
+                    q = ph * ntab
+                    i0 = int(q)
+                    fr = q - i0
+                    i1 = i0 + 1
+                    if i1 == ntab:
+                        i1 = 0
+                    dk[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
+                else:
+                    dk[j] = dhi[j] if ph < duty[j] else dlo[j]
+        if nl > 0:
+            q = k * lstep
+            i0 = int(q)
+            fr = q - i0
+            if i0 >= nl - 1:
+                i0 = nl - 1
+                fr = 0.0
+                for i in range(p):
+                    g[i] = loads[i0, i]
+            else:
+                for i in range(p):
+                    g[i] = loads[i0, i] * (1.0 - fr) + loads[i0 + 1, i] * fr
+        else:
+            for i in range(p):
+                g[i] = 0.0
+        if s > 0:
+            # ---- advance from (k-1) h to k h: y = W [xt, vt, dk * U^T xt, g]
+            for i in range(n):
+                ai = st[i]
+                vi = st[n + i]
+                sv[i] = st[n2 + i] + h * vi + bh * ai
+                sv[n + i] = vi + gh * ai
+            for j in range(m):
+                acc = 0.0
+                for i in range(n):
+                    acc += UT[j, i] * sv[i]
+                sv[2 * n + j] = acc * dk[j]
+            for i in range(p):
+                sv[2 * n + m + i] = g[i]
+            for r in range(n):
+                acc = 0.0
+                for i in range(nw):
+                    acc += W[r, i] * sv[i]
+                y[r] = acc
+            if m > 0:
+                for j in range(m):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += UT[j, i] * y[i]
+                    dj = bh * dk[j]
+                    c[j] = dj * acc
+                    for l in range(m):
+                        A[j, l] = dj * G[j, l]
+                    A[j, j] += 1.0
+                # Gaussian elimination with partial pivoting, m x m
+                for col in range(m):
+                    piv = col
+                    best = abs(A[col, col])
+                    for r in range(col + 1, m):
+                        if abs(A[r, col]) > best:
+                            best = abs(A[r, col])
+                            piv = r
+                    if piv != col:
+                        for l in range(m):
+                            tmp = A[col, l]
+                            A[col, l] = A[piv, l]
+                            A[piv, l] = tmp
+                        tmp = c[col]
+                        c[col] = c[piv]
+                        c[piv] = tmp
+                    inv = 1.0 / A[col, col]
+                    for r in range(col + 1, m):
+                        f = A[r, col] * inv
+                        if f != 0.0:
+                            for l in range(col, m):
+                                A[r, l] -= f * A[col, l]
+                            c[r] -= f * c[col]
+                for col in range(m - 1, -1, -1):
+                    acc = c[col]
+                    for l in range(col + 1, m):
+                        acc -= A[col, l] * w[l]
+                    w[col] = acc / A[col, col]
+                for r in range(n):
+                    acc = y[r]
+                    for j in range(m):
+                        acc -= Z[r, j] * w[j]
+                    y[r] = acc
+            for i in range(n):
+                st[i] = y[i]
+                st[n2 + i] = sv[i] + bh * y[i]
+                st[n + i] = sv[n + i] + gh * y[i]
+        if s == nsteps:
+            break
+        # ---- outputs of the state at time k h
+        if need_mesh:
+            for j in range(m):
+                acc = 0.0
+                for i in range(n):
+                    acc += UT[j, i] * st[n2 + i]
+                kt = kmean[j] + dk[j]
+                st[n3 + j] = kt * acc
+                st[n3 + m + j] = kt
+                st[n3 + 2 * m + j] = acc
+        for i in range(p):
+            st[n3 + 3 * m + i] = g[i]
+        for o in range(nout):
+            buf[s, o] = 0.0
+        for t in range(nterm):
+            buf[s, t_row[t]] += t_coef[t] * st[t_off[t]]
+    for i in range(n):
+        a[i] = st[i]
+        v[i] = st[n + i]
+        x[i] = st[n2 + i]
+
+
+if HAVE_NUMBA:
+    step_block_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_step_block)
+else:  # pragma: no cover
+    step_block_numba = None
+
+
+def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo):
+    """Mesh stiffness variations dk_j at step ``k`` (vectorised over meshes), N/m."""
+    m = mode.shape[0]
+    dk = np.zeros(m)
+    ph = k * fh - delay
+    ph = ph - np.floor(ph)
+    ph[ph >= 1.0] = 0.0
+    t = mode == 1
+    if np.any(t):
+        ntab = tables.shape[1]
+        q = ph[t] * ntab
+        i0 = q.astype(np.int64)
+        fr = q - i0
+        i1 = (i0 + 1) % ntab
+        rows = np.nonzero(t)[0]
+        dk[t] = tables[rows, i0] * (1.0 - fr) + tables[rows, i1] * fr
+    r = mode == 2
+    if np.any(r):
+        dk[r] = np.where(ph[r] < duty[r], dhi[r], dlo[r])
+    return dk
+
+
+def load_numpy(k, loads, lstep, p):
+    """Interpolated load amplitudes g(t) at step ``k``."""
+    nl = loads.shape[0]
+    if nl == 0:
+        return np.zeros(p)
+    q = k * lstep
+    i0 = int(q)
+    if i0 >= nl - 1:
+        return loads[nl - 1].copy()
+    fr = q - i0
+    return loads[i0] * (1.0 - fr) + loads[i0 + 1] * fr
+
+
+def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
+                     mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
+                     buf):
+    """Same contract and arithmetic as the numba kernel, vectorised per step with numpy."""
+    n = x.shape[0]
+    m = UT.shape[0]
+    p = W.shape[1] - 2 * n - m
+    bh, gh = 0.25 * h * h, 0.5 * h
+    nout = buf.shape[1]
+    eye = np.eye(m)
+    for s in range(nsteps + 1):
+        k = k0 + s
+        dk = mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo)
+        g = load_numpy(k, loads, lstep, p)
+        if s > 0:
+            xt = x + h * v + bh * a
+            vt = v + gh * a
+            y = W @ np.concatenate([xt, vt, (UT @ xt) * dk, g])
+            if m > 0:
+                d = bh * dk
+                w = np.linalg.solve(eye + d[:, None] * G, d * (UT @ y))
+                y = y - Z @ w
+            a[:] = y
+            x[:] = xt + bh * y
+            v[:] = vt + gh * y
+        if s == nsteps:
+            break
+        ux = UT @ x
+        vals = np.concatenate([a, v, x, (kmean + dk) * ux, kmean + dk, ux, g])  # = st
+        contrib = t_coef * vals[t_off]
+        row = np.zeros(nout)
+        np.add.at(row, t_row, contrib)
+        buf[s] = row
+
+
+def flat_offsets(src, idx, n, m):
+    """Position of each output term in the flat vector ``[a, v, x, force, k, u.x, g]``."""
+    base = np.array([0, n, 2 * n, 3 * n, 3 * n + m, 3 * n + 3 * m, 3 * n + 2 * m],
+                    dtype=np.int64)
+    return base[src] + idx

@@ -1,0 +1,127 @@
+"""Envelope spectrum (band-pass + Hilbert demodulation) for bearing and impact faults.
+
+The band is given, or chosen by the fast kurtogram (maximum spectral kurtosis). The
+envelope ``|x_bp + j H(x_bp)|`` is computed in the frequency domain (one FFT of the record,
+one short inverse FFT at a decimated rate covering the band and the wanted envelope
+frequencies); its amplitude spectrum (mean removed, Hann window) shows the repetition
+rates of impacts (BPFO, BPFI, ...) and their modulations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cmtools.errors import field_error
+
+from ._checks import as_band, as_fs, as_positive, as_signal
+from ._plot import axes, unit_label
+from .kurtogram import Kurtogram, _spectrum, band_envelope, fast_kurtogram
+from .spectrum import Spectrum, amplitude_spectrum
+
+__all__ = ["EnvelopeSpectrum", "envelope_spectrum"]
+
+
+@dataclass(eq=False)
+class EnvelopeSpectrum:
+    """Envelope spectrum of a record.
+
+    Attributes
+    ----------
+    spectrum : Spectrum
+        Amplitude spectrum of the envelope (unit of the record), Hz.
+    band_hz : (float, float)
+        Demodulation band, Hz.
+    envelope : ndarray
+        Envelope samples (unit of the record) at ``envelope_fs_hz``.
+    envelope_fs_hz : float
+        Sample rate of the envelope, Hz.
+    kurtogram : Kurtogram or None
+        When the band was chosen by spectral kurtosis.
+    band_kurtosis : float
+        Spectral kurtosis of the band's complex envelope.
+    """
+
+    spectrum: Spectrum
+    band_hz: tuple
+    envelope: np.ndarray
+    envelope_fs_hz: float
+    kurtogram: Kurtogram | None
+    band_kurtosis: float
+
+    @property
+    def frequency_hz(self):
+        return self.spectrum.frequency_hz
+
+    @property
+    def amplitude(self):
+        return self.spectrum.values
+
+    def to_frame(self):
+        """``pandas.DataFrame``: frequency_hz, amplitude (envelope amplitude spectrum)."""
+        return self.spectrum.to_frame()
+
+    def plot(self, ax=None, *, fmax_hz: float | None = 500.0, markers: dict | None = None):
+        """Envelope spectrum up to ``fmax_hz`` with optional vertical ``markers``
+        ``{label: frequency_hz}`` (e.g. expected BPFO)."""
+        ax = axes(ax)
+        s = self.spectrum
+        m = slice(None) if fmax_hz is None else s.frequency_hz <= fmax_hz
+        lo, hi = self.band_hz
+        ax.plot(s.frequency_hz[m], s.values[m], lw=0.8,
+                label=f"envelope spectrum, band {lo:.0f}-{hi:.0f} Hz")
+        for i, (name, f) in enumerate((markers or {}).items()):
+            ax.axvline(f, color=f"C{i + 1}", ls="--", lw=0.8, label=f"{name} {f:.2f} Hz")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(unit_label("envelope amplitude (peak)", s.unit))
+        ax.legend(loc="upper right")
+        return ax
+
+
+def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | None = None,
+                      window: str = "hann", unit: str = "", quantity: str = "",
+                      kurtogram_options: dict | None = None) -> EnvelopeSpectrum:
+    """Envelope spectrum of a record.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples in ``unit`` (typically acceleration).
+    fs : float
+        Sample rate, Hz.
+    band_hz : (float, float) or "kurtogram"
+        Demodulation band, Hz; ``"kurtogram"`` (default) picks the band of maximum
+        spectral kurtosis with :func:`fast_kurtogram` (``kurtogram_options`` passed on).
+    max_frequency_hz : float, optional
+        Highest envelope frequency wanted, Hz (the envelope's sample rate covers at least
+        twice this and twice the band width). Default: the band width.
+    window : str
+        Window of the envelope's amplitude spectrum (default ``"hann"``).
+
+    Returns
+    -------
+    EnvelopeSpectrum
+    """
+    x = as_signal(x)
+    fs = as_fs(fs)
+    kg = None
+    if isinstance(band_hz, str):
+        if band_hz != "kurtogram":
+            raise field_error("band_hz", "must be (low_hz, high_hz) or 'kurtogram'", band_hz)
+        kg = fast_kurtogram(x, fs, **(kurtogram_options or {}))
+        band = kg.best_band_hz
+    else:
+        band = as_band(band_hz, fs)
+    rate = 0.0 if max_frequency_hz is None else as_positive(max_frequency_hz, "max_frequency_hz")
+    spec, nfft = _spectrum(x)
+    c, fs_env = band_envelope(spec, nfft, len(x), fs, band, min_rate_hz=max(rate, band[1] - band[0]))
+    p = c.real ** 2 + c.imag ** 2
+    kurt = float(np.mean(p * p) / np.mean(p) ** 2 - 2.0)
+    env = np.sqrt(p)
+    es = amplitude_spectrum(env, fs_env, window=window, unit=unit, quantity=quantity or "envelope")
+    if max_frequency_hz is not None:
+        keep = es.frequency_hz <= max_frequency_hz
+        es.frequency_hz, es.values = es.frequency_hz[keep], es.values[keep]
+    es.metadata.update({"band_hz": band, "kurtosis": kurt})
+    return EnvelopeSpectrum(es, band, env, fs_env, kg, kurt)

@@ -1,0 +1,182 @@
+"""Fast kurtogram (spectral kurtosis over a 1/3-binary tree of bands, Antoni 2007).
+
+J. Antoni, "Fast computation of the kurtogram for the detection of transient faults",
+Mechanical Systems and Signal Processing 21 (2007) 108-124.
+
+The band partition is Antoni's: level ``k`` splits 0..fs/2 into ``2^k`` bands, the
+intermediate level ``k + log2(3) - 1`` (printed "k.6") into ``3 * 2^(k-1)`` bands. Each band's
+complex envelope is obtained here by frequency-domain band-pass (one FFT of the record, one
+short inverse FFT per band at a decimated rate) instead of Antoni's quasi-analytic FIR
+cascade; the spectral kurtosis is ``E|c|^4 / (E|c|^2)^2 - 2`` (0 for Gaussian noise, large for
+repetitive impacts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+
+from cmtools.errors import field_error
+
+from ._checks import as_fs, as_signal
+from ._plot import axes
+
+__all__ = ["Kurtogram", "fast_kurtogram", "band_envelope", "EMPTY_BAND_RATIO"]
+
+#: a band whose mean power is below this fraction of the median band power of its level is
+#: "empty" (e.g. above the anti-alias filter) and never chosen as the best band
+EMPTY_BAND_RATIO = 1e-2
+
+
+@dataclass(eq=False)
+class Kurtogram:
+    """Spectral kurtosis per band.
+
+    Attributes
+    ----------
+    levels : ndarray
+        Level of each row (0, 1, 1.585, 2, 2.585, ...).
+    band_width_hz : ndarray
+        Band width of each row, Hz.
+    kurtosis : list of ndarray
+        Per row, the spectral kurtosis of each band (dimensionless), from 0 Hz upwards.
+    best_band_hz : (float, float)
+        Band of maximum kurtosis, Hz.
+    best_kurtosis : float
+        Its spectral kurtosis.
+    """
+
+    levels: np.ndarray
+    band_width_hz: np.ndarray
+    kurtosis: list
+    fs_hz: float
+    best_band_hz: tuple
+    best_kurtosis: float
+    best_level: float
+
+    def to_frame(self):
+        """Long table: level, band_low_hz, band_high_hz, kurtosis."""
+        import pandas as pd
+
+        rows = []
+        for lev, bw, ks in zip(self.levels, self.band_width_hz, self.kurtosis):
+            for i, k in enumerate(ks):
+                rows.append({"level": lev, "band_low_hz": i * bw, "band_high_hz": (i + 1) * bw,
+                             "kurtosis": k})
+        return pd.DataFrame(rows)
+
+    def plot(self, ax=None):
+        """Kurtogram map (frequency in Hz against level), best band marked."""
+        ax = axes(ax)
+        nrow = len(self.levels)
+        res = max(len(k) for k in self.kurtosis) * 4
+        img = np.zeros((nrow, res))
+        for r, ks in enumerate(self.kurtosis):
+            img[r] = np.repeat(ks, res // len(ks))[:res]
+        mesh = ax.imshow(img, aspect="auto", origin="upper", interpolation="nearest",
+                         extent=(0, self.fs_hz / 2, nrow - 0.5, -0.5))
+        ax.set_yticks(range(nrow), [f"{v:.1f}" for v in self.levels])
+        cb = ax.figure.colorbar(mesh, ax=ax)
+        cb.set_label("spectral kurtosis [-]")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("level")
+        lo, hi = self.best_band_hz
+        ax.set_title(f"best band {lo:.0f}-{hi:.0f} Hz, kurtosis {self.best_kurtosis:.2f}", fontsize=9)
+        return ax
+
+
+def _spectrum(x):
+    nfft = scipy.fft.next_fast_len(len(x), real=True)
+    return scipy.fft.rfft(x - np.mean(x), nfft), nfft
+
+
+def band_envelope(spec, nfft, n, fs, band_hz, *, min_rate_hz: float = 0.0):
+    """Complex envelope (analytic signal shifted to baseband) of one band from the record's
+    rfft ``spec``. Returns ``(c, fs_env)``: samples of ``|c| = |analytic band-pass signal|``
+    (unit of the record) at rate ``fs_env`` Hz covering the record's duration."""
+    lo, hi = band_hz
+    k0 = int(np.ceil(lo * nfft / fs))
+    k1 = int(np.floor(hi * nfft / fs)) + 1
+    k1 = min(k1, len(spec))
+    nb = max(k1 - k0, 1)
+    need = max(2 * nb, int(np.ceil(2 * min_rate_hz * nfft / fs)), 8)
+    length = scipy.fft.next_fast_len(need)
+    buf = np.zeros(length, dtype=complex)
+    buf[:nb] = 2.0 * spec[k0:k0 + nb]
+    if k0 == 0:
+        buf[0] /= 2.0
+    c = scipy.fft.ifft(buf) * (length / nfft)
+    fs_env = fs * length / nfft
+    keep = int(np.floor(n * length / nfft))
+    return c[:max(keep, 2)], fs_env
+
+
+def _kurt(c):
+    p = c.real ** 2 + c.imag ** 2
+    m2 = np.mean(p)
+    return float(np.mean(p * p) / (m2 * m2) - 2.0) if m2 > 0 else 0.0
+
+
+def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
+                   min_band_width_hz: float | None = None) -> Kurtogram:
+    """Fast kurtogram of a record.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples (any unit).
+    fs : float
+        Sample rate, Hz.
+    max_level : int, optional
+        Deepest integer level (bands ``fs / 2^(max_level+1)`` Hz wide). Default: as deep
+        as leaves at least 256 envelope samples per band, at most 8.
+    band_hz : (float, float), optional
+        Only bands inside this range are candidates for the best band, Hz.
+    min_band_width_hz : float, optional
+        Only bands at least this wide are candidates, Hz (e.g. twice the highest fault
+        frequency wanted in the envelope spectrum).
+
+    Returns
+    -------
+    Kurtogram
+    """
+    x = as_signal(x)
+    fs = as_fs(fs)
+    n = len(x)
+    if max_level is None:
+        max_level = int(np.clip(np.floor(np.log2(n / 256)) - 1, 1, 8))
+    max_level = int(max_level)
+    if max_level < 1 or (n >> (max_level + 1)) < 16:
+        raise field_error("max_level", f"must be between 1 and {int(np.log2(n / 16)) - 1} for "
+                          f"a record of {n} samples", max_level)
+    spec, nfft = _spectrum(x)
+    levels, widths, kurt = [0.0], [fs / 2], []
+    for k in range(1, max_level + 1):
+        levels += [float(k), k + np.log2(3) - 1]
+        widths += [fs / 2 ** (k + 1), fs / (3 * 2 ** k)]
+    levels, widths = levels[:-1], widths[:-1]  # stop at the last integer level
+    best = (-np.inf, None, None)
+    for lev, bw in zip(levels, widths):
+        nbands = int(round(fs / 2 / bw))
+        ks = np.empty(nbands)
+        power = np.empty(nbands)
+        for i in range(nbands):
+            c, _ = band_envelope(spec, nfft, n, fs, (i * bw, (i + 1) * bw))
+            ks[i] = _kurt(c)
+            power[i] = np.mean(c.real ** 2 + c.imag ** 2)
+        # bands with almost no energy (anti-alias roll-off, empty spectrum) give meaningless
+        # kurtosis from rounding and edge effects: not candidates
+        alive = power >= EMPTY_BAND_RATIO * np.median(power)
+        for i in range(nbands):
+            band = (i * bw, (i + 1) * bw)
+            ok = alive[i] and (band_hz is None or (band[0] >= band_hz[0] - 1e-9
+                                                   and band[1] <= band_hz[1] + 1e-9)) \
+                and (min_band_width_hz is None or bw >= min_band_width_hz - 1e-9)
+            if ok and ks[i] > best[0]:
+                best = (ks[i], band, lev)
+        kurt.append(ks)
+    if best[1] is None:
+        raise field_error("band_hz", "must leave at least one candidate band", band_hz)
+    return Kurtogram(np.array(levels), np.array(widths), kurt, fs, best[1], float(best[0]), best[2])

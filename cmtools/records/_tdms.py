@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from cmtools.errors import InputError, field_error
@@ -14,7 +16,7 @@ __all__ = ["from_tdms"]
 
 
 def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, start_time=None,
-              metadata=None):
+              allow_truncated=False, metadata=None):
     """Read a TDMS file (NI LabVIEW / DAQmx) into a Record.
 
     Needs npTDMS (``pip install cmtools[tdms]``). The sample rate comes from each channel's
@@ -37,11 +39,18 @@ def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, star
         For every channel or per ``"group/channel"``; ``unit`` overrides ``unit_string``.
     start_time : str, optional
         Overrides ``wf_start_time`` (ISO-8601 UTC).
+    allow_truncated : bool
+        A file whose last segment is shorter than its header says (acquisition cut off) is
+        an error unless True; then the samples present are read and
+        ``metadata["tdms_truncated"]`` says so.
     metadata : dict, optional
         Merged over the importer's metadata.
     """
     nptdms = optional_import("nptdms", "tdms", "from_tdms")
     p = check_path(path)
+    warned = _Warnings()
+    log = logging.getLogger("nptdms")
+    log.addHandler(warned)
     try:
         f = nptdms.TdmsFile.read(p)
         found = {}
@@ -56,6 +65,11 @@ def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, star
     except Exception as exc:
         msg = " ".join(str(exc).split())[:160] or type(exc).__name__
         raise InputError(f"path: must be a readable TDMS file ({msg}), got {str(p)!r}") from None
+    finally:
+        log.removeHandler(warned)
+    if warned.messages and not allow_truncated:
+        raise InputError(f"path: must be a complete TDMS file ({warned.messages[0]}; pass "
+                         f"allow_truncated=True to read what is there), got {str(p)!r}")
     if not found:
         raise field_error("path", "must hold at least one numeric TDMS channel", str(p))
     if channels is None:
@@ -112,7 +126,8 @@ def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, star
     fs = float(fs_hz) if fs_hz is not None else file_fs
     if start_time is None:
         start_time = starts[0] if starts else "1970-01-01T00:00:00Z"
-    extra = {"tdms_properties": {k: _plain(v) for k, v in file_props.items()
+    extra = {"tdms_truncated": warned.messages} if warned.messages else {}
+    extra |= {"tdms_properties": {k: _plain(v) for k, v in file_props.items()
                                  if _plain(v) is not None},
              "tdms_channel_properties": props_meta}
     return b.build(fs, start_time, metadata, extra)
@@ -129,3 +144,14 @@ def _plain(v):
     if isinstance(v, (str, int, float, bool)):
         return v
     return None
+
+
+class _Warnings(logging.Handler):
+    """Collects npTDMS warnings (it logs, rather than raises, on a truncated last segment)."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record):
+        self.messages.append(" ".join(record.getMessage().split()))

@@ -55,7 +55,8 @@ def from_uff(path, *, names=None, quantity=None, unit=None, start_time="1970-01-
         msg = " ".join(str(exc).split())[:160] or type(exc).__name__
         raise InputError(f"path: must be a readable UFF file ({msg}), got {str(p)!r}") from None
     if not sets:
-        raise field_error("path", "must hold at least one UFF type-58 data set", str(p))
+        raise field_error("path", "must hold at least one complete UFF type-58 data set "
+                          "(each set ends with a line '    -1'; is the file truncated?)", str(p))
     sets = [s for s in sets if int(s.get("func_type", 0)) == 1]
     if not sets:
         raise InputError(f"path: must hold type-58 time responses (function type 1), got none "
@@ -68,6 +69,10 @@ def from_uff(path, *, names=None, quantity=None, unit=None, start_time="1970-01-
     descr = {}
     for k, s in enumerate(sets):
         data = np.asarray(s["data"])
+        n_pts = int(s.get("num_pts", data.shape[0]) or data.shape[0])
+        if data.ndim != 1 or data.shape[0] != n_pts:
+            raise InputError(f"set {k}: must hold the {n_pts} points its header announces, got "
+                             f"{data.shape[0]} (truncated?) in {str(p)!r}")
         if data.dtype.kind == "c":
             raise InputError(f"set {k}: must be real (a time response), got complex data")
         inc = float(s.get("abscissa_inc", 0) or 0)

@@ -93,8 +93,8 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
         ax.axhline(f, color="0.35", lw=0.7, ls=(0, (4, 3)), zorder=1)
     n_lab = min(len(f_n), max_mode_labels)
     fig_h_in = fig.get_size_inches()[1] * ax.get_position().height
-    gap = 8.0 / 72 / fig_h_in
-    ys = spread(frac(f_n[:n_lab]), gap)
+    gap = 9.0 / 72 / fig_h_in
+    ys = spread(frac(f_n[:n_lab]), gap, -0.02, 1.03)
     for j in range(n_lab):
         ax.annotate(f"{res.modes.mode_name(j)}  {f_n[j]:.4g} Hz", xy=(0, frac(f_n[j])),
                     xycoords="axes fraction", xytext=(-0.085, ys[j]),
@@ -117,7 +117,7 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
             if x_exit >= x0:
                 top.append((e, (x_exit - x0) / (x1 - x0)))
     if label_lines:
-        ys = spread([p for _, p in right], gap)
+        ys = spread([p for _, p in right], gap, -0.02, 1.0)
         for (e, p), y in zip(right, ys):
             ax.annotate(e.label, xy=(1, p), xycoords="axes fraction", xytext=(1.015, y),
                         textcoords="axes fraction", ha="left", va="center", fontsize=7,

@@ -1,0 +1,92 @@
+"""Bad input gives one-line InputErrors; frequency files (CSV/JSON) are read as documented."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cmtools.cli import main
+from cmtools.errors import InputError
+from cmtools.screening import campbell, read_natural_frequencies
+
+
+def _one_line(exc_info, *words):
+    msg = str(exc_info.value)
+    assert "\n" not in msg
+    for w in words:
+        assert w in msg, msg
+
+
+@pytest.mark.parametrize("rng, word", [((1000, 1000), "empty"), ((2000, 1000), "reversed"),
+                                       ("2000:1000", "reversed"), ("abc", "LOW:HIGH"),
+                                       ((-5, 100), "non-negative"), ((1, float("inf")), "finite")])
+def test_bad_speed_range(rng, word):
+    with pytest.raises(InputError) as e:
+        campbell("zhang2017-2mw", [1.64], speed_range_rpm=rng)
+    _one_line(e, "speed_range_rpm", word)
+
+
+@pytest.mark.parametrize("freqs, word", [([], "at least one"), ([1.64, -2.0], "[1]"),
+                                         ([0.0], "positive"), (["x"], "'x'"),
+                                         ([float("nan")], "positive")])
+def test_bad_frequency_list(freqs, word):
+    with pytest.raises(InputError) as e:
+        campbell("zhang2017-2mw", freqs)
+    _one_line(e, "natural_frequencies", word)
+
+
+@pytest.mark.parametrize("kw, field", [(dict(margin=1.5), "margin"), (dict(margin="iso"), "margin"),
+                                       (dict(strain_threshold=2), "strain_threshold"),
+                                       (dict(kinetic_threshold=-0.1), "kinetic_threshold"),
+                                       (dict(kinds=()), "kinds"), (dict(include=["nope*"]),
+                                                                   "excitations")])
+def test_bad_parameters(kw, field):
+    with pytest.raises(InputError) as e:
+        campbell("zhang2017-2mw", [1.64], **kw)
+    _one_line(e, field)
+
+
+def test_read_csv_and_json(tmp_path):
+    p = tmp_path / "f.csv"
+    p.write_text("order,label,frequency_hz\n3,torsion,184.18\n4,,224.36\n")
+    df = read_natural_frequencies(p)
+    assert df.frequency_hz.tolist() == [184.18, 224.36] and df.order.tolist() == [3, 4]
+    res = campbell("zhang2017-2mw", df)
+    assert {c.mode for c in res.crossings} == {3, 4}
+    j = tmp_path / "f.json"
+    j.write_text(json.dumps([1.64, 2.08]))
+    assert read_natural_frequencies(j).frequency_hz.tolist() == [1.64, 2.08]
+
+
+@pytest.mark.parametrize("name, text, words", [
+    ("a.csv", "frequency_hz\n1.64\nabc\n", [":3.frequency_hz", "'abc'"]),
+    ("b.csv", "frequency_hz\n-1.64\n", ["positive", "'-1.64'"]),
+    ("c.csv", "freq\n1.64\n", ["frequency_hz", "column"]),
+    ("d.json", '[1.64, "x"]', ["[1]", "'x'"]),
+    ("e.json", "[1.64, -3]", ["[1]", "-3"]),
+    ("f.json", "[1.64,", ["valid JSON"]),
+    ("g.json", "[]", ["at least one"]),
+])
+def test_bad_frequency_files(tmp_path, name, text, words):
+    p = tmp_path / name
+    p.write_text(text)
+    with pytest.raises(InputError) as e:
+        read_natural_frequencies(p)
+    _one_line(e, *words)
+
+
+def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
+    p = tmp_path / "f.csv"
+    p.write_text("frequency_hz\nabc\n")
+    assert main(["campbell", "-d", "zhang2017-2mw", "--natural-frequencies", str(p),
+                 "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "must be a positive number" in err
+    good = tmp_path / "g.json"
+    good.write_text("[1.64]")
+    assert main(["campbell", "-d", "zhang2017-2mw", "--natural-frequencies", str(good),
+                 "--speed-range", "1900:1000", "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "speed_range_rpm" in err and "reversed" in err
+    assert not (tmp_path / "out").exists()

@@ -148,3 +148,21 @@ def test_garbage_and_missing(tmp_path):
     with pytest.raises(InputError) as e:
         Record.load(tmp_path / "missing.h5")
     assert "existing file" in str(e.value)
+
+
+def test_format_md_lists_every_quantity_with_its_unit():
+    from pathlib import Path
+
+    import cmtools.records as records
+
+    text = (Path(records.__file__).parent / "FORMAT.md").read_text()
+    for quantity, unit in records.QUANTITIES.items():
+        assert f"| {quantity} | {unit} |" in text, quantity
+
+
+def test_chunks_tile_the_channel(tmp_path):
+    n = (1 << 17) * 2 + 10
+    r = Record([Channel("a/torque", np.arange(n, dtype=float))], 1.0)
+    with h5py.File(r.save(tmp_path / "r.h5", compression=None), "r") as f:
+        chunk = f["channels/a:torque"].chunks[0]
+    assert chunk <= 1 << 17 and 3 * chunk >= n > 2 * chunk

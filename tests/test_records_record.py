@@ -269,3 +269,11 @@ def test_plot_one_axes_per_unit():
         r.plot(ax)
     _one_line(e, "ax:", "2 axes")
     plt.close("all")
+
+
+def test_pickle_round_trip_keeps_data_read_only():
+    import pickle
+
+    r = _rec(metadata={"source": "field"})
+    back = pickle.loads(pickle.dumps(r))
+    assert back == r and not back.channel("rotor/speed").data.flags.writeable

@@ -104,6 +104,9 @@ class Channel:
 
     __hash__ = None  # type: ignore[assignment]
 
+    def __reduce__(self):  # pickling (process pools) re-validates and keeps data read-only
+        return (Channel, (self.name, self.data, self.quantity, self.unit))
+
     def __repr__(self) -> str:
         return f"Channel({self.name!r}, {len(self)} samples, [{self.unit}])"
 

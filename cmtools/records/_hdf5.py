@@ -76,8 +76,10 @@ def _write(f: h5py.File, record, compression) -> None:
 
 def write_channel(grp: h5py.Group, ch: Channel, n: int, compression) -> None:
     """Write one channel dataset (chunked, optional filter, no timestamps)."""
+    n_chunks = -(-n // CHUNK_SAMPLES)
+    chunk = -(-n // n_chunks)  # equal chunks of at most 1 MiB: no padded tail chunk
     ds = grp.create_dataset(
-        _dataset_name(ch.name), data=ch.data, dtype="<f8", chunks=(min(n, CHUNK_SAMPLES),),
+        _dataset_name(ch.name), data=ch.data, dtype="<f8", chunks=(chunk,),
         compression=compression, compression_opts=(4 if compression == "gzip" else None),
         shuffle=False, track_times=False,
     )

@@ -96,9 +96,9 @@ def from_csv(path, *, fs_hz=None, time_column="time_s", units=None, quantity=Non
     for i, (base, unit_h) in enumerate(parsed):
         if i == time_idx:
             continue
-        name = option_for(names, (headers[i], base), "names", base)
-        unit = option_for(units, (headers[i], base), "units", unit_h)
-        q = option_for(quantity, (headers[i], base), "quantity")
+        name = option_for(names, (headers[i], base), base)
+        unit = option_for(units, (headers[i], base), unit_h)
+        q = option_for(quantity, (headers[i], base))
         builder.add(name, values[i], q, unit, origin=headers[i])
     if t0:
         start_time = shift_start_time(_norm(start_time), t0)

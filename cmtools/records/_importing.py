@@ -31,7 +31,7 @@ def optional_import(module: str, extra: str, what: str):
                          f"`pip install cmtools[{extra}]`") from None
 
 
-def option_for(option, keys, field: str = "", default=None):
+def option_for(option, keys, default=None):
     """Value of a per-channel option: a single value, or a dict keyed by any of ``keys``."""
     if isinstance(option, dict):
         for k in keys:

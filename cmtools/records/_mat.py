@@ -8,7 +8,8 @@ from collections import Counter
 import numpy as np
 
 from cmtools.errors import InputError, field_error
-from cmtools.records._importing import RecordBuilder, check_option_keys, check_path, option_for
+from cmtools.records._importing import (RecordBuilder, check_option_keys, check_path,
+                                        component_from, option_for)
 from cmtools.records._matread import read_mat_variables
 
 __all__ = ["from_mat"]
@@ -91,7 +92,7 @@ def from_mat(path, *, variables=None, fs_hz=None, quantity=None, unit=None,
                                    for k in default_names}
     elif layout == "mfpt":
         st = next(k[:-3] for k in signals if k.endswith(".gs"))
-        default_names[f"{st}.gs"] = f"{component(st)}/acceleration"
+        default_names[f"{st}.gs"] = f"{component_from(st)}/acceleration"
         default_unit[f"{st}.gs"] = ("g", "")
         file_fs = _number(scalars.get(f"{st}.sr"), f"{st}.sr")
         rate = scalars.get(f"{st}.rate")
@@ -158,12 +159,6 @@ def from_mat(path, *, variables=None, fs_hz=None, quantity=None, unit=None,
     if skipped:
         extra["mat_skipped"] = sorted(set(skipped))
     return b.build(fs_hz, start_time, metadata, extra)
-
-
-def component(text: str) -> str:
-    from cmtools.records._importing import component_from
-
-    return component_from(text)
 
 
 def _detect_layout(signals, scalars) -> str:

@@ -103,3 +103,16 @@ def test_empty_and_binary_files(tmp_path):
     with pytest.raises(InputError) as e:
         from_csv(bad, fs_hz=1.0)
     assert "\n" not in str(e.value)
+
+
+def test_record_to_csv_round_trip(tmp_path):
+    from cmtools.records import Channel, Record
+
+    rng = np.random.default_rng(4)
+    r = Record([Channel("hss/acceleration/y", rng.normal(size=300)),
+                Channel("rotor/speed", 16.0 + rng.normal(size=300))], 1000.0)
+    path = r.to_csv(tmp_path / "r.csv")
+    assert path.read_text().splitlines()[0] == "time_s,hss/acceleration/y [m/s^2],rotor/speed [rpm]"
+    back = read_record(path)
+    assert back.fs_hz == pytest.approx(1000.0, rel=1e-12) and back.names == r.names
+    np.testing.assert_array_equal(back["hss/acceleration/y"], r["hss/acceleration/y"])

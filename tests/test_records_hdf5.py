@@ -166,3 +166,10 @@ def test_chunks_tile_the_channel(tmp_path):
     with h5py.File(r.save(tmp_path / "r.h5", compression=None), "r") as f:
         chunk = f["channels/a:torque"].chunks[0]
     assert chunk <= 1 << 17 and 3 * chunk >= n > 2 * chunk
+
+
+def test_save_refuses_other_suffixes(tmp_path):
+    with pytest.raises(InputError) as e:
+        _rec().save(tmp_path / "r.csv")
+    assert str(e.value).startswith("path: must end in .h5 or .hdf5")
+    assert list(tmp_path.iterdir()) == []

@@ -50,6 +50,9 @@ def save_record(record, path, compression="lzf") -> Path:
     """Write ``record`` to ``path`` (cmtools HDF5, format version 1), atomically."""
     compression = _check_compression(compression)
     path = Path(path)
+    if path.suffix.lower() not in (".h5", ".hdf5"):
+        raise field_error("path", "must end in .h5 or .hdf5 (Record.save writes cmtools HDF5; "
+                          "use Record.to_csv for CSV)", str(path))
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w", libver=("earliest", "v110"), track_order=False) as f:
             _write(f, record, compression)

@@ -277,6 +277,26 @@ class Record:
 
         return save_record(self, path, compression=compression)
 
+    def to_csv(self, path: str | os.PathLike, *, float_format: str = "%.17g"):
+        """Write ``time_s`` and one ``<name> [<unit>]`` column per channel, atomically.
+
+        :func:`cmtools.records.from_csv` reads it back (``%.17g`` round-trips float64
+        exactly). The metadata and ground truth are not written: use :meth:`save` for those.
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from cmtools._atomic import atomic_path
+
+        frame = self.to_frame()
+        frame.columns = [f"{ch.name} [{ch.unit}]" for ch in self._channels]
+        with atomic_path(path) as tmp:
+            frame.to_csv(tmp, index=True, index_label="time_s", float_format=float_format)
+        from pathlib import Path
+
+        return Path(path)
+
     @classmethod
     def load(cls, path: str | os.PathLike, names: Sequence[str] | None = None) -> "Record":
         """Read a cmtools HDF5 record (``names``: only these channels)."""

@@ -23,6 +23,17 @@ __all__ = ["coupling_target", "match_names"]
 _ROTOR = ("rotor", "hub", "blade*", "blades")
 
 
+def _chain_components(drivetrain) -> dict[str, str]:
+    """Systematic member key (``stage2.gear``) -> component name of the dynamic model
+    (``gear1``), from :mod:`cmtools.dynamics` when it is installed."""
+    try:
+        from cmtools.dynamics._chain import build_chain
+        chain = build_chain(drivetrain)
+    except Exception:                    # no dynamics, or a description it cannot chain
+        return {}
+    return {k: m.component for k, m in chain.members.items()}
+
+
 def _members_on_shafts(drivetrain) -> dict[str, list[str]]:
     """Component-name patterns of the bodies carried by each shaft."""
     keys = drivetrain.shaft_keys
@@ -38,6 +49,11 @@ def _members_on_shafts(drivetrain) -> dict[str, list[str]]:
                 on[key].append(member)
     last = keys[-1]
     on[last].extend(["generator", "gen", "generator_rotor"])
+    on["rotor"].extend(["blades", "hub"])
+    for key, comp in _chain_components(drivetrain).items():
+        for shaft, members in ((k, v) for k, v in list(on.items())):
+            if key in members and comp not in members:
+                members.append(comp)
     for sh in drivetrain.shafts:
         on[sh.key].append(sh.key)
         if sh.name != sh.key:

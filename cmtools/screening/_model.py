@@ -4,22 +4,46 @@ from __future__ import annotations
 
 from cmtools.errors import InputError
 
-__all__ = ["model_modes"]
+__all__ = ["model_modes", "MODELS"]
+
+#: dynamic models :func:`model_modes` can build
+MODELS = ("torsional-lateral", "torsional")
 
 
 def model_modes(drivetrain, model: str | None = None):
-    """The modes of the drivetrain's dynamic model, as a :class:`ModeSet`.
+    """Modal result of the drivetrain's own dynamic model (:func:`cmtools.dynamics.modes`).
 
     Parameters
     ----------
     drivetrain : Drivetrain
-    model : str, optional
-        Name of the dynamic model (see :mod:`cmtools.dynamics`); default: its default model.
+    model : {"torsional-lateral", "torsional"}, optional
+        Default: the torsional-lateral model (seed 003 style, planets lumped in phase) when
+        the description has what it needs, else the torsional model.
+
+    Returns
+    -------
+    cmtools.dynamics.ModalResult
+
+    Raises
+    ------
+    InputError
+        Unknown model, or a description without the physical parameters a model needs (then
+        give natural frequencies instead).
     """
+    if model is not None and model not in MODELS:
+        raise InputError(f"model: must be one of {', '.join(MODELS)}, got {model!r}")
     try:
-        import cmtools.dynamics as dyn
+        from cmtools.dynamics import modes, torsional_lateral_model, torsional_model
     except ImportError:
-        raise InputError("--natural-frequencies: must be given (cmtools.dynamics is not "
-                         "available in this installation), got none") from None
-    raise InputError("--natural-frequencies: must be given (no adapter to cmtools.dynamics "
-                     "yet), got none")
+        raise InputError("natural_frequencies: must be given (cmtools.dynamics is not "
+                         "available in this installation), got None") from None
+    builders = {"torsional-lateral": torsional_lateral_model, "torsional": torsional_model}
+    order = [model] if model else list(MODELS)
+    errors = []
+    for name in order:
+        try:
+            return modes(builders[name](drivetrain))
+        except InputError as exc:
+            errors.append(str(exc))
+    raise InputError(f"natural_frequencies: must be given, the drivetrain has no buildable "
+                     f"dynamic model ({errors[-1]})")

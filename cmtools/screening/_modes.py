@@ -5,13 +5,18 @@ Two inputs are accepted and normalised into a :class:`ModeSet`:
 (a) a user list of natural frequencies (numbers, a pandas Series, or a DataFrame with a
     ``frequency_hz`` column and optional ``order``/``label`` columns): no mode shapes, so the
     coupling of a mode to an excitation cannot be judged;
-(b) a modal result. The protocol is small: an object (or dict) with
+(b) a modal result, e.g. :class:`cmtools.dynamics.ModalResult`. The protocol is small: an
+    object (or dict) with
 
-    - ``frequencies_hz``: natural frequencies, Hz (one per mode, rigid-body modes allowed);
+    - ``frequencies_hz`` (or ``frequency_hz``): natural frequencies, Hz (one per mode,
+      rigid-body modes allowed);
     - ``kinetic_energy_share``: per mode, the share of the mode's kinetic energy in each
-      named component (a DataFrame modes x components, or a list of dicts);
+      named component (a DataFrame modes x components, a dict name -> per-mode values, a
+      list of per-mode dicts, or an array modes x components with the names in
+      ``components``);
     - ``strain_energy_share``: per mode, the share of the mode's strain energy in each named
-      spring element such as ``stage2.mesh`` or ``shaft1`` (same forms);
+      spring element such as ``stage2.mesh`` or ``shaft.lss`` (same forms; array names in
+      ``springs``);
     - optionally ``labels`` (a readable label per mode) and ``rigid`` (bool per mode).
 
     Shares are fractions (0-1) or percent (rows summing to 100); both are accepted.
@@ -104,13 +109,18 @@ def _from_list(values: Sequence, orders=None, labels=None) -> ModeSet:
     return ModeSet(freqs, orders, labels, source="list")
 
 
-def _share_frame(obj: Any, n_modes: int, what: str) -> pd.DataFrame | None:
+def _share_frame(obj: Any, n_modes: int, what: str, names=None) -> pd.DataFrame | None:
     if obj is None:
         return None
     if callable(obj) and not isinstance(obj, pd.DataFrame):
         obj = obj()
     if isinstance(obj, pd.DataFrame):
         df = obj.copy()
+    elif isinstance(obj, np.ndarray) and obj.ndim == 2:   # modes x names, names given apart
+        if names is None or len(names) != obj.shape[1]:
+            raise field_error(what, "must come with one name per column",
+                              None if names is None else len(names))
+        df = pd.DataFrame(obj, columns=list(names))
     elif isinstance(obj, dict):           # name -> per-mode array
         df = pd.DataFrame({k: np.asarray(v, dtype=float) for k, v in obj.items()})
     else:                                 # list of per-mode dicts
@@ -142,9 +152,9 @@ def _from_modal(obj: Any) -> ModeSet:
     if n == 0:
         raise InputError("modes: must hold at least one mode, got 0")
     kin = _share_frame(_get(obj, "kinetic_energy_share", "kinetic_share"), n,
-                       "modes.kinetic_energy_share")
+                       "modes.kinetic_energy_share", _get(obj, "components"))
     strain = _share_frame(_get(obj, "strain_energy_share", "strain_share"), n,
-                          "modes.strain_energy_share")
+                          "modes.strain_energy_share", _get(obj, "springs", "elements"))
     labels = _get(obj, "labels", "label")
     labels = list(labels() if callable(labels) else labels) if labels is not None else [""] * n
     rigid = _get(obj, "rigid", "is_rigid")
@@ -192,7 +202,8 @@ def as_mode_set(natural_frequencies_or_modes: Any) -> ModeSet:
         return _from_list(obj["frequency_hz"].tolist(), orders, labels)
     if isinstance(obj, pd.Series):
         return _from_list(obj.tolist())
-    if _get(obj, "frequencies_hz", "natural_frequencies_hz") is not None:
+    if not isinstance(obj, dict) and hasattr(obj, "frequency_hz") or \
+            _get(obj, "frequencies_hz", "natural_frequencies_hz") is not None:
         return _from_modal(obj)
     if isinstance(obj, (str, bytes)) or not hasattr(obj, "__iter__"):
         raise field_error("natural_frequencies", "must be a list of frequencies in Hz or a "

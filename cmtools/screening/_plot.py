@@ -44,9 +44,13 @@ def spread(positions, min_gap: float, lo: float = 0.0, hi: float = 1.0) -> np.nd
     return out
 
 
-def _short(r) -> str:
+def _short(r, width: int = 22) -> str:
+    """Line name plus its first paper alias, the alias cut to ``width`` characters."""
     first = r.alias.split(",")[0].strip() if r.alias else ""
-    return f"{r.excitation}" + (f" ({first})" if first else "")
+    if len(first) > width:
+        first = first[:width - 1] + "\u2026"
+    name = getattr(r, "excitation", None) or r.name
+    return name + (f" ({first})" if first else "")
 
 
 def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_labels=40):
@@ -119,14 +123,14 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
     if label_lines:
         ys = spread([p for _, p in right], gap, -0.02, 1.0)
         for (e, p), y in zip(right, ys):
-            ax.annotate(e.label, xy=(1, p), xycoords="axes fraction", xytext=(1.015, y),
+            ax.annotate(_short(e), xy=(1, p), xycoords="axes fraction", xytext=(1.015, y),
                         textcoords="axes fraction", ha="left", va="center", fontsize=7,
                         color=_KIND_COLOR.get(e.kind, "k"),
                         arrowprops=dict(arrowstyle="-", color="0.75", lw=0.5))
         fig_w_in = fig.get_size_inches()[0] * ax.get_position().width
         xs_top = spread([p for _, p in top], 9 / 72 / fig_w_in)
         for (e, p), x in zip(top, xs_top):
-            ax.annotate(e.label, xy=(p, 1), xycoords="axes fraction", xytext=(x, 1.01),
+            ax.annotate(_short(e), xy=(p, 1), xycoords="axes fraction", xytext=(x, 1.01),
                         textcoords="axes fraction", ha="center", va="bottom", fontsize=6.5,
                         rotation=90, color=_KIND_COLOR.get(e.kind, "k"))
 
@@ -174,12 +178,12 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
         shown = risks[:12]
         text = "\n".join(
             f"R{k}: {res.modes.mode_name(res.modes.orders.index(r.mode))} {r.natural_frequency_hz:.4g} Hz"
-            f" x {_short(r)} at {r.crossing_speed_rpm:.0f} rpm, {r.metric.split('_')[0]} "
+            f" x {_short(r)} at {r.crossing_speed_rpm:.4g} rpm, {r.metric.split('_')[0]} "
             f"{100 * r.value:.0f} % >= {100 * r.threshold:.0f} %"
             for k, r in enumerate(shown, 1))
         if len(risks) > len(shown):
             text += f"\n... {len(risks) - len(shown)} more in risks.csv"
-        ax.text(0.62, -0.08, text, transform=ax.transAxes, va="top", ha="left", fontsize=7,
+        ax.text(0.0, -0.215, text, transform=ax.transAxes, va="top", ha="left", fontsize=7,
                 color="darkred")
     ax.grid(True, which="major", color="0.9", lw=0.5, zorder=0)
     return ax

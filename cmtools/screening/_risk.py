@@ -79,6 +79,13 @@ class Risk:
         return self.verdict == "risk"
 
 
+def _join(names) -> str:
+    names = list(names)
+    if len(names) <= 3:
+        return "+".join(names)
+    return f"{len(names)} elements ({names[0]}, {names[1]}, ... {names[-1]})"
+
+
 def _pct(x: float) -> str:
     return f"{100 * x:.1f} %"
 
@@ -120,7 +127,7 @@ def assess_crossing(crossing, excitation, modes, mode_pos: int, drivetrain, *,
         return Risk(**base, targets=(), value=math.nan, verdict="unassessed",
                     reason=f"{where}; no {'element' if metric.startswith('strain') else 'component'}"
                            f" of the modal data matches {', '.join(patterns)} (not safe)")
-    share = f"{_pct(value)} of the mode's {what} is in {'+'.join(targets)}"
+    share = f"{_pct(value)} of the mode's {what} is in {_join(targets)}"
     if value >= threshold:
         return Risk(**base, targets=targets, value=value, verdict="risk",
                     reason=f"{where}; {share} >= threshold {_pct(threshold)}")

@@ -76,14 +76,22 @@ def power_gain_grid(wavelet: pywt.Wavelet, level: int, naturals, n_grid: int) ->
 
 
 def effective_band(freq: np.ndarray, gain: np.ndarray, fraction: float):
-    """Band holding ``fraction`` of a node's response energy (equal tails) and its -3 dB
-    edges around the response maximum. Returns (low, high, low_3db, high_3db, peak_hz)."""
-    df = freq[1] - freq[0]
-    cum = np.concatenate([[0.0], np.cumsum(0.5 * (gain[1:] + gain[:-1]) * df)])
-    total = cum[-1]
-    tail = (1.0 - fraction) / 2.0 * total
-    low = float(np.interp(tail, cum, freq))
-    high = float(np.interp(total - tail, cum, freq))
+    """Effective band of one node from its power gain on a uniform grid.
+
+    The band is the hull of the highest-gain frequencies that together hold ``fraction``
+    of the response energy (all ``f`` with ``gain(f) >= threshold``): a tone inside it puts
+    at least ``threshold`` of its power into the node. Also the -3 dB edges around the
+    maximum. Returns ``(low, high, threshold, low_3db, high_3db, peak_hz)``.
+    """
+    order = np.argsort(gain)[::-1]
+    cum = np.cumsum(gain[order])
+    k = int(np.searchsorted(cum, fraction * cum[-1]))
+    thr = float(gain[order[min(k, len(order) - 1)]])
+    above = np.flatnonzero(gain >= thr)
+    i, j = int(above[0]), int(above[-1])
+    low = freq[i] if i == 0 else float(np.interp(thr, [gain[i - 1], gain[i]], [freq[i - 1], freq[i]]))
+    high = freq[j] if j == len(gain) - 1 else float(
+        np.interp(thr, [gain[j + 1], gain[j]], [freq[j + 1], freq[j]]))
     ip = int(np.argmax(gain))
     half = gain[ip] / 2.0
     i = ip
@@ -95,7 +103,7 @@ def effective_band(freq: np.ndarray, gain: np.ndarray, fraction: float):
         k += 1
     hi3 = freq[-1] if k == len(gain) - 1 else float(
         np.interp(half, [gain[k + 1], gain[k]], [freq[k + 1], freq[k]]))
-    return low, high, float(lo3), float(hi3), float(freq[ip])
+    return float(low), float(high), thr, float(lo3), float(hi3), float(freq[ip])
 
 
 def _autocorrelation(h: np.ndarray) -> np.ndarray:

@@ -29,6 +29,8 @@ __all__ = ["Peaks", "noise_floor", "find_peaks"]
 #: default detection threshold: peak / local median floor. For Gaussian noise the median of a
 #: Rayleigh-distributed bin is 1.18 sigma, so 6x is 7.1 sigma: about 1e-11 false alarms per bin.
 DEFAULT_MIN_SNR = 6.0
+#: relative RMS residual of the window-kernel fit above which a peak is not "tone-like"
+TONE_FIT_TOLERANCE = 0.05
 
 
 @dataclass(eq=False)
@@ -52,6 +54,10 @@ class Peaks:
         -3 dB width, Hz (NaN where the crossing was not found).
     damping_ratio : ndarray
         ``half-power width / (2 f)`` where resolvable, else NaN (dimensionless).
+    tone_like : ndarray of bool
+        The bins around the peak match the window kernel of a single tone (relative fit
+        residual <= 5 %); False for resonances and merged lines (their amplitude is then
+        the maximum bin, their frequency from a parabola through the log amplitudes).
     resolution_hz : float
         Resolution of the spectrum, Hz.
     unit : str
@@ -65,6 +71,7 @@ class Peaks:
     bin_index: np.ndarray
     half_power_bandwidth_hz: np.ndarray
     damping_ratio: np.ndarray
+    tone_like: np.ndarray
     resolution_hz: float = 0.0
     unit: str = ""
     spectrum: Spectrum | None = field(default=None, repr=False)
@@ -80,7 +87,8 @@ class Peaks:
             "frequency_hz": self.frequency_hz, "amplitude": self.amplitude, "floor": self.floor,
             "snr": self.snr, "snr_db": 20 * np.log10(self.snr),
             "half_power_bandwidth_hz": self.half_power_bandwidth_hz,
-            "damping_ratio": self.damping_ratio, "bin_index": self.bin_index})
+            "damping_ratio": self.damping_ratio, "tone_like": self.tone_like,
+            "bin_index": self.bin_index})
 
     def nearest(self, frequency_hz: float, tolerance_hz: float):
         """Index of the strongest peak within ``tolerance_hz`` of ``frequency_hz``, or None."""
@@ -162,7 +170,19 @@ def _kernel_fit(values, idx, p, nu_k, k_k):
     delta = np.clip(deltas[b] + np.clip(shift, -1, 1) * step, deltas[0], deltas[-1])
     kd = np.interp(nu[None, :] - delta[:, None], nu_k, k_k)
     amp = np.sum(a_obs * kd, axis=1) / np.sum(kd * kd, axis=1)
-    return delta, amp
+    # peaks that are not shaped like the window (resonances, merged lines): keep the
+    # maximum bin and refine the frequency by a parabola through the log amplitudes
+    rel = np.sqrt(np.maximum(np.sum((a_obs - amp[:, None] * kd) ** 2, axis=1), 0)
+                  / np.maximum(np.sum(a_obs ** 2, axis=1), 1e-300))
+    bad = rel > TONE_FIT_TOLERANCE
+    if np.any(bad):
+        c = h
+        la = np.log(np.maximum(a_obs[bad][:, c - 1:c + 2], 1e-300))
+        den = la[:, 0] - 2 * la[:, 1] + la[:, 2]
+        d = np.where(den < 0, 0.5 * (la[:, 0] - la[:, 2]) / np.where(den < 0, den, -1), 0.0)
+        delta[bad] = np.clip(d, -0.5, 0.5) / p
+        amp[bad] = a_obs[bad][:, c]
+    return delta, amp, ~bad
 
 
 def _half_power(values, freq, idx, amp, span):
@@ -265,21 +285,22 @@ def find_peaks(spectrum: Spectrum, *, min_snr: float = DEFAULT_MIN_SNR,
                 break
     idx = np.asarray(kept, dtype=np.int64)
     if interpolate and idx.size:
-        delta, amp = _kernel_fit(v, idx, p, nu_k, k_k)
+        delta, amp, tone = _kernel_fit(v, idx, p, nu_k, k_k)
         freq = f[idx] + delta * spectrum.resolution_hz
     else:
         freq, amp = f[idx].astype(np.float64), v[idx].astype(np.float64)
+        tone = np.ones(len(idx), dtype=bool)
     order = np.argsort(-amp)
     if max_peaks is not None:
         order = order[:max_peaks]
-    idx, freq, amp = idx[order], freq[order], amp[order]
+    idx, freq, amp, tone = idx[order], freq[order], amp[order], tone[order]
     span = int(max(8 * p, 1000))
     bw = _half_power(v, f, idx, amp, span)
     lobe3 = 2 * _level_half_width(nu_k, k_k, 1 / np.sqrt(2)) * spectrum.resolution_hz
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta = np.where(bw > 3 * lobe3, bw / (2 * freq), np.nan)
     fl = floor[idx]
-    return Peaks(freq, amp, fl, amp / fl, idx, bw, zeta, spectrum.resolution_hz,
+    return Peaks(freq, amp, fl, amp / fl, idx, bw, zeta, tone, spectrum.resolution_hz,
                  spectrum.value_unit, spectrum)
 
 

@@ -244,10 +244,13 @@ class WaveletPacket:
         return out
 
     def effective_bands(self, fraction: float = 0.9):
-        """Per node: nominal band, effective band holding ``fraction`` of the response
-        energy (equal tails), -3 dB edges and the frequency of maximum gain, all in Hz.
+        """Per node: nominal band, effective band, -3 dB edges, frequency of maximum gain
+        (all Hz) and the share of the response energy inside the nominal band.
 
-        Returns a ``pandas.DataFrame`` in frequency order.
+        The effective band is the hull of the highest-gain frequencies holding ``fraction``
+        of the node's response energy; ``edge_gain`` is the power gain at its edges: a tone
+        inside the effective band puts at least ``edge_gain`` of its power into the node
+        (see :meth:`tone_split`). Returns a ``pandas.DataFrame`` in frequency order.
         """
         import pandas as pd
 
@@ -259,12 +262,12 @@ class WaveletPacket:
             nodes = range(start, min(self.n_nodes, start + 64))
             f, g = self.power_gain(nodes)
             for q, b in enumerate(nodes):
-                lo, hi, lo3, hi3, fpk = wf.effective_band(f, g[q], fraction)
+                lo, hi, thr, lo3, hi3, fpk = wf.effective_band(f, g[q], fraction)
                 inside = (f >= nb[b, 0]) & (f <= nb[b, 1])
                 share = float(np.trapezoid(g[q][inside], f[inside]) / np.trapezoid(g[q], f))
                 rows.append({"node": b, "path": self.path(b),
                              "nominal_low_hz": nb[b, 0], "nominal_high_hz": nb[b, 1],
-                             "effective_low_hz": lo, "effective_high_hz": hi,
+                             "effective_low_hz": lo, "effective_high_hz": hi, "edge_gain": thr,
                              "low_3db_hz": lo3, "high_3db_hz": hi3, "peak_gain_hz": fpk,
                              "energy_in_nominal": share})
         df = pd.DataFrame(rows)

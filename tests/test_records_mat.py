@@ -139,7 +139,7 @@ def _peak_hz(x, fs, lo, hi):
     return f[band][np.argmax(spec[band])]
 
 
-def test_cwru_records(shared_dir):
+def test_cwru_records(shared_dir, tmp_path):
     folder = shared_dir / "datasets" / "real" / "cwru_bearing"
     path = folder / "12k_Drive_End_IR007_0_105.mat"
     with pytest.raises(InputError) as e:
@@ -155,6 +155,9 @@ def test_cwru_records(shared_dir):
     # the fs carried into the record puts the shaft line where the recorded speed says
     # (1797 rpm = 29.95 Hz; README: found at 29.94 Hz, peak/background 119)
     assert _peak_hz(r["de/acceleration"], r.fs_hz, 20, 40) == pytest.approx(1797 / 60, abs=0.1)
+
+    saved = r.save(tmp_path / "cwru105.h5")  # the imported record survives its own format
+    assert read_record(saved) == r
 
     normal = read_record(folder / "normal_0_97.mat", fs_hz=48000)
     assert normal.names == ("de/acceleration", "fe/acceleration") and normal.speed_rpm == 1796.0

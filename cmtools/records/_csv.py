@@ -34,9 +34,10 @@ def from_csv(path, *, fs_hz=None, time_column="time_s", units=None, quantity=Non
     fs_hz : float, optional
         Sample rate. Unit: Hz. Required when there is no time column; checked against it
         (0.1 %) otherwise.
-    time_column : str
+    time_column : str or None
         Header of the time column (``time_s``; ``time`` and ``t`` also recognised, unit s
-        unless the header says ``[ms]``). Its first value shifts ``start_time``.
+        unless the header says ``[ms]``); None: no time column. Its first value shifts
+        ``start_time``.
     units : str or dict, optional
         Unit for every column, or per column (header name -> unit); overrides header units.
     quantity : str or dict, optional
@@ -52,9 +53,19 @@ def from_csv(path, *, fs_hz=None, time_column="time_s", units=None, quantity=Non
         Merged over the importer's metadata.
     """
     p = check_path(path)
+    opts = dict(sep=delimiter, comment="#", skipinitialspace=True, engine="c")
     try:
-        frame = pd.read_csv(p, sep=delimiter, comment="#", skipinitialspace=True, dtype=str,
-                            keep_default_na=False, engine="c")
+        frame = pd.read_csv(p, dtype=np.float64, **opts)  # fast path: all cells numbers
+        if frame.isna().to_numpy().any():
+            raise ValueError("missing cells")
+        fast = True
+    except (ValueError, TypeError):
+        fast = False
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
+        fast = False
+    try:
+        if not fast:  # slow path: strings, to say which cell is bad
+            frame = pd.read_csv(p, dtype=str, keep_default_na=False, **opts)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, ValueError) as exc:
         msg = " ".join(str(exc).split())[:160]
         raise InputError(f"path: must be a CSV file with a header row ({msg}), got {str(p)!r}") from None
@@ -76,7 +87,8 @@ def from_csv(path, *, fs_hz=None, time_column="time_s", units=None, quantity=Non
             break
     values = {}
     for i, h in enumerate(headers):
-        values[i] = _numeric_column(frame.iloc[:, i], h)
+        values[i] = (frame.iloc[:, i].to_numpy(dtype=np.float64) if fast
+                     else _numeric_column(frame.iloc[:, i], h))
     builder = RecordBuilder("csv", p)
     t0 = 0.0
     if time_idx is not None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+from pathlib import Path
 from collections.abc import Mapping
 from typing import Iterable, Sequence
 
@@ -293,8 +294,6 @@ class Record:
         frame.columns = [f"{ch.name} [{ch.unit}]" for ch in self._channels]
         with atomic_path(path) as tmp:
             frame.to_csv(tmp, index=True, index_label="time_s", float_format=float_format)
-        from pathlib import Path
-
         return Path(path)
 
     @classmethod

@@ -125,7 +125,10 @@ def test_crossing_margins_and_nearest_approach(dt):
     assert c.separation_at_rated_pct == pytest.approx(100 * (slope * 1790 - 1.64) / 1.64)
     assert c.nearest_approach_speed_rpm == 1050.0
     assert c.nearest_approach_hz == pytest.approx(slope * 1050 - 1.64, rel=1e-12)
+    assert c.separation_from_range_pct == pytest.approx(100 * (1050 - 1.64 / slope) / 1050)
+    assert c.separation_from_range_pct == pytest.approx(3.074, abs=1e-3)   # < 5 %: in margin
     inside = [c for c in res.crossings if c.excitation == "rotor.6p"][0]
+    assert inside.separation_from_range_pct == 0.0
     assert inside.nearest_approach_hz == 0 and inside.in_operating_range
 
 

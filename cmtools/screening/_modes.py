@@ -125,7 +125,12 @@ def _share_frame(obj: Any, n_modes: int, what: str, names=None) -> pd.DataFrame 
         df = pd.DataFrame({k: np.asarray(v, dtype=float) for k, v in obj.items()})
     else:                                 # list of per-mode dicts
         df = pd.DataFrame(list(obj))
-    df = df.apply(pd.to_numeric, errors="coerce").fillna(0.0).reset_index(drop=True)
+    try:
+        df = df.astype(float)
+    except (TypeError, ValueError):
+        raise field_error(what, "must hold numeric energy shares", list(df.dtypes.astype(str)))\
+            from None
+    df = df.fillna(0.0).reset_index(drop=True)
     if len(df) != n_modes:
         raise field_error(what, f"must have one row per mode ({n_modes})", len(df))
     if (df.to_numpy() < -1e-9).any():

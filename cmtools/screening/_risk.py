@@ -113,7 +113,8 @@ def assess_crossing(crossing, excitation, modes, mode_pos: int, drivetrain, *,
     if table is not None:
         targets = tuple(match_names(table.columns, patterns))
         if targets:
-            value = float(np.clip(table.iloc[mode_pos][list(targets)].sum(), 0.0, 1.0))
+            cols = table.columns.get_indexer(list(targets))
+            value = float(np.clip(table.to_numpy()[mode_pos, cols].sum(), 0.0, 1.0))
     if not crossing.in_margin_range:
         return Risk(**base, targets=targets, value=value, verdict="clear", reason=where)
     if not modes.has_shapes:

@@ -45,6 +45,10 @@ class Crossing:
         ``cut_in < n* < cut_out`` (strict).
     in_margin_range : bool
         ``(1 - m) cut_in <= n* <= (1 + m) cut_out``.
+    separation_from_range_pct : float
+        How far the crossing lies outside the operating range, relative to the nearer end:
+        ``100 (cut_in - n*) / cut_in`` below it, ``100 (n* - cut_out) / cut_out`` above it,
+        0 inside. The crossing satisfies a margin ``m`` when this exceeds ``100 m``. Units: %.
     separation_at_rated_pct : float
         ``100 (f_line(rated) - f_n) / f_n``: positive when the line is above the mode at
         rated speed. Units: %.
@@ -68,6 +72,7 @@ class Crossing:
     crossing_speed_rpm: float
     in_operating_range: bool
     in_margin_range: bool
+    separation_from_range_pct: float
     separation_at_rated_pct: float
     nearest_approach_hz: float
     nearest_approach_pct: float
@@ -263,6 +268,8 @@ def _crossing(e: Excitation, modes: ModeSet, j: int, op, margin_range, rated) ->
         mode_label=modes.labels[j], natural_frequency_hz=f, crossing_speed_rpm=n_star,
         in_operating_range=bool(lo < n_star < hi),
         in_margin_range=bool(margin_range[0] <= n_star <= margin_range[1]),
+        separation_from_range_pct=(100.0 * (lo - n_star) / lo if n_star < lo else
+                                   100.0 * (n_star - hi) / hi if n_star > hi else 0.0),
         separation_at_rated_pct=100.0 * (e.slope_hz_per_rpm * rated - f) / f,
         nearest_approach_hz=gap, nearest_approach_pct=100.0 * gap / f,
         nearest_approach_speed_rpm=n_near,

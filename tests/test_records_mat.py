@@ -27,6 +27,21 @@ def test_v5_round_trip_generic(tmp_path):
     assert r.metadata["mat_version"] == "5"
 
 
+def test_v5_struct_in_the_mfpt_layout(tmp_path):
+    gs = np.random.default_rng(9).normal(size=2000)
+    path = tmp_path / "m.mat"
+    scipy.io.savemat(path, {"bearing": {"gs": gs[:, None], "sr": 48828, "rate": 25, "load": "25"}})
+    r = from_mat(path)
+    assert r.metadata["mat_layout"] == "mfpt" and r.fs_hz == 48828.0 and r.speed_rpm == 1500.0
+    assert r.metadata["load_lbs"] == 25.0 and r.names == ("bearing/acceleration",)
+    np.testing.assert_allclose(r["bearing/acceleration"], gs * G, rtol=1e-15)
+    cwru = tmp_path / "c.mat"
+    scipy.io.savemat(cwru, {"X200_DE_time": gs[:, None], "X200RPM": 1772})
+    r = from_mat(cwru, fs_hz=12000, unit="m/s^2")  # the caller knows better than the default g
+    assert r.names == ("de/acceleration",) and r.speed_rpm == 1772.0
+    np.testing.assert_array_equal(r["de/acceleration"], gs)
+
+
 def test_v5_selection_names_and_fs_from_time(tmp_path):
     t = np.arange(1000) / 500.0
     path = tmp_path / "r.mat"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -34,3 +36,14 @@ def test_unknown_suffix_missing_file_and_bad_option(tmp_path):
     with pytest.raises(InputError) as e:
         read_record(c, fs=10)
     assert str(e.value).startswith("options: must be options of the csv importer") and "fs_hz" in str(e.value)
+
+
+@pytest.mark.parametrize("suffix, module, extra", [(".tdms", "nptdms", "tdms"), (".uff", "pyuff", "uff"),
+                                                   (".unv", "pyuff", "uff")])
+def test_missing_optional_library_names_the_extra(tmp_path, monkeypatch, suffix, module, extra):
+    path = tmp_path / f"r{suffix}"
+    path.write_bytes(b"anything")
+    monkeypatch.setitem(sys.modules, module, None)  # makes `import module` raise ImportError
+    with pytest.raises(InputError) as e:
+        read_record(path)
+    assert f"pip install cmtools[{extra}]" in str(e.value) and "\n" not in str(e.value)

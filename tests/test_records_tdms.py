@@ -80,11 +80,3 @@ def test_truncated_and_garbage(tmp_path):
     part = from_tdms(tmp_path / "bad30000.tdms", allow_truncated=True)
     assert 0 < part.n_samples < 5000 and part.metadata["tdms_truncated"]
     np.testing.assert_array_equal(part["a/voltage"], np.arange(part.n_samples, dtype=float))
-
-
-def test_missing_library_names_the_extra(tmp_path, monkeypatch):
-    path = _write(tmp_path / "r.tdms", [("G", "a", np.zeros(3), {"wf_increment": 0.01})])
-    monkeypatch.setitem(sys.modules, "nptdms", None)  # import nptdms -> ImportError
-    with pytest.raises(InputError) as e:
-        read_record(path)
-    assert "pip install cmtools[tdms]" in str(e.value)

@@ -71,11 +71,3 @@ def test_corrupt(tmp_path):
     junk.write_bytes(b"\x00\xff" * 100)
     with pytest.raises(InputError):
         from_uff(junk)
-
-
-def test_missing_library_names_the_extra(tmp_path, monkeypatch):
-    path = _write(tmp_path / "r.uff", [_set(np.ones(8), 0.001)])
-    monkeypatch.setitem(sys.modules, "pyuff", None)
-    with pytest.raises(InputError) as e:
-        read_record(path)
-    assert "pip install cmtools[uff]" in str(e.value)

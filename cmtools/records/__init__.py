@@ -3,6 +3,15 @@
 The one type every analysis takes and the simulator produces (:class:`Record`), its HDF5
 file format (``FORMAT.md`` beside this file) and importers for CSV, WAV, MATLAB (v5 and v7.3),
 TDMS and UFF 58 files. :func:`read_record` picks the importer from the file's suffix.
+
+- ``Channel(name, data, quantity=None, unit=None)``: ``<component>/<quantity>[/<axis>]``,
+  1-D finite float64 samples (read-only), in ``QUANTITIES[quantity]`` (SI; speed in rpm).
+- ``Record(channels, fs_hz, start_time=..., metadata=None, ground_truth=None)`` with
+  ``channel``, ``names``, ``n_samples``, ``duration_s``, ``time_s``, ``select``, ``segment``,
+  ``to_frame``, ``summary``, ``plot``, ``save``/``load``, ``to_csv``, ``from_arrays``.
+- ``read_record(path, **options)``; ``from_csv``, ``from_wav``, ``from_mat``, ``from_tdms``
+  (extra ``cmtools[tdms]``), ``from_uff`` (extra ``cmtools[uff]``).
+- ``to_si(values, unit, quantity)`` converts to the SI unit and says what it did.
 """
 
 from cmtools.records._channel import Channel, check_channel_name

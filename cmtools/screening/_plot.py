@@ -72,6 +72,8 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
     if yscale == "log":
         x0 = max(x0, 0.02 * hi)
         y_top = max(f_n.max(), 1e-9) * 1.6
+        ends = slopes * x1                           # let lines end inside when it costs
+        y_top = max(y_top, min(ends.max() * 1.1, 3 * y_top))   # less than a factor 3
         y_bot = min(f_n.min(), (slopes * x1).min()) / 1.6
     else:
         y_top, y_bot = max(f_n.max() * 1.12, 1e-9), 0.0
@@ -128,11 +130,13 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
                         color=_KIND_COLOR.get(e.kind, "k"),
                         arrowprops=dict(arrowstyle="-", color="0.75", lw=0.5))
         fig_w_in = fig.get_size_inches()[0] * ax.get_position().width
-        xs_top = spread([p for _, p in top], 9 / 72 / fig_w_in)
-        for (e, p), x in zip(top, xs_top):
-            ax.annotate(_short(e), xy=(p, 1), xycoords="axes fraction", xytext=(x, 1.01),
-                        textcoords="axes fraction", ha="center", va="bottom", fontsize=6.5,
-                        rotation=90, color=_KIND_COLOR.get(e.kind, "k"))
+        widths = [len(_short(e)) * 0.55 * 6.5 / 72 / fig_w_in for e, _ in top]
+        xs_top = spread([p for _, p in top], max(widths, default=0.1) + 0.01, 0.0, 0.999)
+        for (e, p), x in zip(top, xs_top):          # inside, under the top edge
+            ax.annotate(_short(e), xy=(p, 1), xycoords="axes fraction", xytext=(x, 0.985),
+                        textcoords="axes fraction", ha="right", va="top", fontsize=6.5,
+                        color=_KIND_COLOR.get(e.kind, "k"),
+                        bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.8))
 
     # crossings by verdict; risks numbered and listed under the axes
     for verdict, style in _VERDICT_STYLE.items():

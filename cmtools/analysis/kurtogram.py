@@ -74,7 +74,7 @@ class Kurtogram:
         res = max(len(k) for k in self.kurtosis) * 4
         img = np.zeros((nrow, res))
         for r, ks in enumerate(self.kurtosis):
-            img[r] = np.repeat(ks, res // len(ks))[:res]
+            img[r] = ks[(np.arange(res) * len(ks)) // res]
         mesh = ax.imshow(img, aspect="auto", origin="upper", interpolation="nearest",
                          extent=(0, self.fs_hz / 2, nrow - 0.5, -0.5))
         ax.set_yticks(range(nrow), [f"{v:.1f}" for v in self.levels])

@@ -1,0 +1,56 @@
+"""``cmtools report``: the automated frequency report of one record."""
+
+from __future__ import annotations
+
+from cmtools.cli._common import add_drivetrain_argument
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "report", help="automated frequency report of a record (HTML, Markdown, JSON, PNG)",
+        description="Analyse a record and write DIR/report.html (self-contained), "
+                    "DIR/report.md, DIR/report.json and DIR/figures/*.png.")
+    p.add_argument("record", metavar="RECORD", help="record file (.h5, .csv, .wav, .mat, ...)")
+    add_drivetrain_argument(p)
+    p.add_argument("--speed", type=float, metavar="RPM",
+                   help="reference-shaft speed in rpm (default: from the record)")
+    p.add_argument("--natural-frequencies", metavar="FILE",
+                   help="natural frequencies in Hz (JSON list or object with "
+                        "'natural_frequencies_hz'/'frequencies', CSV with a frequency_hz "
+                        "column, or one number per line): Campbell screening and "
+                        "natural-frequency candidates")
+    p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
+                   help="screen this drivetrain with --natural-frequencies instead of "
+                        "--drivetrain (e.g. zhang2017-2mw)")
+    p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
+    p.add_argument("--confidence-threshold", type=float, default=None, metavar="C",
+                   help="confidence (0-1) from which peaks are reported (default 0.5)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from cmtools.report import build_report, write_report
+    from cmtools.report._inputs import read_natural_frequencies
+
+    nat = (read_natural_frequencies(args.natural_frequencies)
+           if args.natural_frequencies else None)
+    campbell = "auto"
+    if args.campbell_drivetrain:
+        campbell = ({"drivetrain": args.campbell_drivetrain, "natural_frequencies_hz": nat}
+                    if nat is not None else None)
+        nat_for_report = None
+    else:
+        nat_for_report = nat
+    settings = {}
+    if args.confidence_threshold is not None:
+        settings["confidence_threshold"] = args.confidence_threshold
+    channels = args.channels.split(",") if args.channels else None
+    report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
+                          campbell=campbell, natural_frequencies_hz=nat_for_report, **settings)
+    out = write_report(report, args.output)
+    s = report.summary()
+    print(f"report: {out / 'report.html'}")
+    print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "
+          f"candidates, {s['n_unexplained']} unexplained, {len(s['risk_flags'])} risk flags")
+    return 0

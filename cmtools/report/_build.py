@@ -1,0 +1,311 @@
+"""``build_report``: analyse one record into a :class:`Report` (no files written)."""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from cmtools import __version__
+from cmtools.errors import InputError, field_error
+from cmtools.report._identify import PEAK_COLUMNS, compare_ground_truth, match_peaks
+from cmtools.report._jsonutil import clean, sha256_file
+from cmtools.report._model import ChannelSpectrum, Report
+from cmtools.report._sections import campbell_section, external_identify, wavelet_section
+
+__all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
+
+#: quantities whose spectra the report analyses by default
+ANALYSED_QUANTITIES = ("acceleration", "angular_acceleration", "velocity", "angular_velocity",
+                       "displacement", "torque", "internal_torque", "force",
+                       "transmission_error", "strain", "pressure", "voltage", "current")
+#: default settings (documented in build_report)
+DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 60, "confidence_threshold": 0.5,
+            "tolerance_bins": 2.0, "tolerance_rel": 0.005, "natural_tolerance_rel": 0.03,
+            "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
+            "max_channels": 12, "sidebands": 2, "identify": "builtin", "margin": 0.05}
+
+
+def _is_internal(ch) -> bool:
+    return ch.quantity == "internal_torque" or (ch.quantity == "torque" and "internal" in ch.name)
+
+
+def _load_record(record):
+    from cmtools.records import Record, read_record
+
+    if isinstance(record, Record):
+        return record, None
+    if isinstance(record, (str, os.PathLike)):
+        path = Path(record)
+        return read_record(path), path
+    raise field_error("record", "must be a cmtools.records.Record or a path to a record file",
+                      type(record).__name__)
+
+
+def _load_drivetrain(drivetrain):
+    from cmtools.drivetrain import Drivetrain, load_drivetrain
+
+    if isinstance(drivetrain, Drivetrain):
+        return drivetrain, getattr(drivetrain, "name", "drivetrain")
+    if isinstance(drivetrain, (str, os.PathLike)):
+        return load_drivetrain(str(drivetrain)), str(drivetrain)
+    raise field_error("drivetrain", "must be a Drivetrain, a preset name or a TOML path",
+                      type(drivetrain).__name__)
+
+
+def _speed(record, drivetrain, speed_rpm):
+    """(reference-shaft speed in rpm, where it came from)."""
+    if speed_rpm is not None:
+        if isinstance(speed_rpm, bool) or not isinstance(speed_rpm, (int, float, np.number)) \
+                or not math.isfinite(float(speed_rpm)) or float(speed_rpm) <= 0:
+            raise field_error("speed_rpm", "must be a finite number > 0 (rpm)", speed_rpm)
+        return float(speed_rpm), "argument"
+    if record.speed_rpm is not None and record.speed_rpm > 0:
+        return float(record.speed_rpm), "record metadata speed_rpm"
+    for ch in record.channels:
+        if ch.quantity == "speed":
+            mean = float(np.mean(ch.data))
+            if mean <= 0:
+                continue
+            comp = ch.component
+            try:
+                from cmtools.kinematics import shaft_speeds
+
+                sp = shaft_speeds(drivetrain, mean, shaft=comp)
+                ref = sp[sp["shaft"] == drivetrain.reference]["speed_rpm"].abs()
+                return float(ref.iloc[0]), f"mean of channel {ch.name} ({comp} shaft)"
+            except (InputError, IndexError, KeyError):
+                return mean, f"mean of channel {ch.name} (taken as the reference shaft)"
+    raise InputError("speed_rpm: must be given (--speed RPM): the record has no speed_rpm "
+                     "metadata and no speed channel, got None")
+
+
+def _select_channels(record, channels, max_channels, notes):
+    if channels is None:
+        chosen = [ch for ch in record.channels if ch.quantity in ANALYSED_QUANTITIES]
+        if not chosen:
+            raise field_error("channels", "must name channels to analyse (the record has none "
+                              f"of the quantities {', '.join(ANALYSED_QUANTITIES)})",
+                              list(record.names))
+        if len(chosen) > max_channels:
+            notes.append(f"{len(chosen)} channels could be analysed; the first {max_channels} "
+                         "were (pass channels= to choose)")
+            chosen = chosen[:max_channels]
+        return chosen
+    if isinstance(channels, str):
+        channels = [channels]
+    return [record.channel(n) for n in channels]
+
+
+def _natural(natural_frequencies_hz):
+    if natural_frequencies_hz is None:
+        return None
+    try:
+        arr = np.asarray(natural_frequencies_hz, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise field_error("natural_frequencies_hz", "must be a list of numbers (Hz)",
+                          natural_frequencies_hz) from None
+    if arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise field_error("natural_frequencies_hz", "must be positive finite numbers (Hz)",
+                          arr.tolist()[:8])
+    return [float(v) for v in arr]
+
+
+def _versions() -> dict:
+    import matplotlib
+    import scipy
+
+    out = {"cmtools": __version__, "python": platform.python_version(), "numpy": np.__version__,
+           "scipy": scipy.__version__, "pandas": pd.__version__,
+           "matplotlib": matplotlib.__version__}
+    try:
+        import pywt
+
+        out["pywavelets"] = pywt.__version__
+    except ImportError:  # pragma: no cover
+        pass
+    return out
+
+
+def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,
+                 campbell="auto", natural_frequencies_hz=None, title: str | None = None,
+                 source_path=None, **settings) -> Report:
+    """Analyse a record into an automated frequency report (data only; see write_report).
+
+    Parameters
+    ----------
+    record : Record or path-like
+        The record, or a file :func:`cmtools.records.read_record` reads (its SHA-256 goes
+        into the provenance).
+    drivetrain : Drivetrain, str or path-like
+        The machine the record was taken on (preset name or TOML file).
+    speed_rpm : float, optional
+        Reference-shaft speed. Units: rpm. Default: ``record.metadata["speed_rpm"]``, else the
+        mean of a ``speed`` channel (converted to the reference shaft).
+    channels : str or list of str, optional
+        Channels to analyse. Default: every channel of a vibration-like quantity
+        (:data:`ANALYSED_QUANTITIES`), at most ``max_channels``.
+    campbell : "auto", None, dict or CampbellResult
+        Campbell screening: ``"auto"`` screens ``drivetrain`` when
+        ``natural_frequencies_hz`` is given; a dict ``{"drivetrain": ..., "natural_frequencies_hz":
+        [...], "margin": 0.05}`` screens another drivetrain (e.g. zhang2017-2mw with seed 002
+        Table 7); a ready :class:`cmtools.screening.CampbellResult` is used as is; None skips.
+    natural_frequencies_hz : sequence of float, optional
+        Natural frequencies of ``drivetrain``. Units: Hz. They explain unmatched peaks
+        (natural-frequency candidates) and feed the Campbell screening.
+    title : str, optional
+        Report title (default from the record file name or the drivetrain).
+    source_path : path-like, optional
+        The file the record was read from, when ``record`` is a Record (for the hash).
+    **settings
+        Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
+        detection threshold over the local median floor, 6), ``max_peaks`` per channel (60),
+        ``confidence_threshold`` (0.5), ``tolerance_bins`` (2 resolution bins) and
+        ``tolerance_rel`` (0.005 = speed uncertainty) of the line match,
+        ``natural_tolerance_rel`` (0.03), ``wavelet`` ("sym8"), ``wavelet_level`` (default
+        min(6, allowed)), ``wavelet_bands_shown`` (4), ``max_channels`` (12), ``sidebands`` (2),
+        ``margin`` (Campbell separation margin, fraction or preset name, 0.05), ``identify``
+        ("builtin", or "analysis" to use :func:`cmtools.analysis.identify`).
+
+    Returns
+    -------
+    Report
+
+    Raises
+    ------
+    InputError
+        Unknown setting, bad speed, unknown channel, unreadable record.
+    """
+    from cmtools.analysis import amplitude_spectrum, find_peaks
+    from cmtools.kinematics import frequency_table
+
+    unknown = set(settings) - set(DEFAULTS)
+    if unknown:
+        raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
+    opts = {**DEFAULTS, **settings}
+    if opts["identify"] not in ("builtin", "analysis"):
+        raise field_error("identify", "must be 'builtin' or 'analysis'", opts["identify"])
+    rec, path = _load_record(record)
+    path = path or (Path(source_path) if source_path is not None else None)
+    dt, dt_label = _load_drivetrain(drivetrain)
+    speed, speed_source = _speed(rec, dt, speed_rpm)
+    nat = _natural(natural_frequencies_hz)
+    notes: list[str] = []
+    chans = _select_channels(rec, channels, int(opts["max_channels"]), notes)
+    nyq = rec.fs_hz / 2
+    table = frequency_table(dt, speed, sidebands=int(opts["sidebands"]))
+    table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
+
+    spectra, frames = [], []
+    for ch in chans:
+        spec = amplitude_spectrum(ch.data, rec.fs_hz, window=opts["window"], unit=ch.unit,
+                                  quantity=ch.quantity)
+        ext = None
+        if opts["identify"] == "analysis":
+            ext = external_identify(rec, dt, ch.name, speed)
+            if ext is None:
+                notes.append("identify='analysis' asked but cmtools.analysis.identify is "
+                             "absent: the report's own matching was used")
+        pk = find_peaks(spec, min_snr=float(opts["min_snr"]), max_peaks=int(opts["max_peaks"]))
+        base = ext if ext is not None else pk.to_frame()
+        for col, val in (("snr", np.inf), ("damping_ratio", np.nan)):
+            if col not in base.columns:
+                base = base.assign(**{col: val})
+        ident = match_peaks(base, table, channel=ch.name, unit=ch.unit,
+                            resolution_hz=spec.resolution_hz,
+                            tolerance_bins=float(opts["tolerance_bins"]),
+                            tolerance_rel=float(opts["tolerance_rel"]),
+                            natural_frequencies_hz=nat or (),
+                            natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+        frames.append(ident)
+        spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,
+                                       _is_internal(ch)))
+    identified = (pd.concat(frames, ignore_index=True) if frames
+                  else pd.DataFrame(columns=PEAK_COLUMNS))
+    resolution = min(s.spectrum.resolution_hz for s in spectra)
+
+    gt = None
+    identified["ground_truth_name"] = None
+    if rec.ground_truth is not None:
+        gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
+                                  tolerance_bins=float(opts["tolerance_bins"]),
+                                  tolerance_rel=float(opts["tolerance_rel"]))
+        gf = gt["frequency_hz"].to_numpy(float)
+        names = []
+        for row in identified.itertuples(index=False):
+            d = np.abs(gf - row.frequency_hz)
+            j = int(np.argmin(d)) if d.size else -1
+            names.append(str(gt["name"].iloc[j]) if j >= 0 and d[j] <= row.tolerance_hz else None)
+        identified["ground_truth_name"] = names
+
+    wavelet = None
+    vib = [c for c in chans if not _is_internal(c)] or chans
+    try:
+        wavelet = wavelet_section(vib[0], rec.fs_hz, table, wavelet=opts["wavelet"],
+                                  level=opts["wavelet_level"],
+                                  n_selected=int(opts["wavelet_bands_shown"]),
+                                  min_snr=float(opts["min_snr"]),
+                                  identified=identified[identified["channel"] == vib[0].name],
+                                  window=opts["window"])
+    except ImportError:
+        notes.append("wavelet-packet section skipped: cmtools.analysis.wavelet is not available")
+    except InputError as exc:
+        notes.append(f"wavelet-packet section skipped: {exc}")
+
+    camp = campbell_section(campbell, dt, nat, opts["margin"])
+    if camp is None:
+        notes.append("Campbell section skipped: no natural frequencies or modes were given")
+
+    if not any(s.internal for s in spectra):
+        notes.append("no internal-torque channel in the record (quantity internal_torque, or "
+                     "torque with 'internal' in the name)")
+
+    summary_rows = rec.summary()
+    summary_rows["analysed"] = summary_rows["name"].isin([c.name for c in chans])
+    record_info = {
+        "file": str(path) if path is not None else None,
+        "file_name": path.name if path is not None else None,
+        "sha256": sha256_file(path) if path is not None and path.is_file() else None,
+        "start_time": rec.start_time, "fs_hz": rec.fs_hz, "nyquist_hz": nyq,
+        "n_samples": rec.n_samples, "duration_s": rec.duration_s,
+        "n_channels": len(rec.names), "source": rec.metadata.get("source"),
+        "drivetrain_metadata": rec.metadata.get("drivetrain"),
+        "has_ground_truth": rec.ground_truth is not None,
+    }
+    dt_info = {"name": dt.name, "given_as": dt_label, "reference_shaft": dt.reference,
+               "ratio": float(getattr(dt, "ratio", float("nan")))}
+    if title is None:
+        title = f"Frequency report: {path.name if path is not None else dt.name}"
+    settings_out = clean({**opts, "speed_rpm": speed, "channels": [c.name for c in chans],
+                          "natural_frequencies_hz": nat,
+                          "campbell": _describe_campbell(campbell)})
+    provenance = {"versions": _versions(), "input_sha256": record_info["sha256"],
+                  "input_file": record_info["file"],
+                  "identification": ("cmtools.analysis.identify"
+                                     if opts["identify"] == "analysis" else
+                                     "cmtools.report builtin: cmtools.analysis.find_peaks + "
+                                     "kinematic matching"),
+                  "campbell": camp.method if camp is not None else None}
+    return Report(title=title, record=clean(record_info), channels=summary_rows,
+                  drivetrain=clean(dt_info), speed_rpm=speed, speed_source=speed_source,
+                  kinematics=table, spectra=spectra, identified=identified, wavelet=wavelet,
+                  ground_truth=gt, campbell=camp, settings=settings_out,
+                  provenance=clean(provenance), notes=notes)
+
+
+def _describe_campbell(spec):
+    if spec is None or spec is False or spec == "auto":
+        return spec if spec == "auto" else None
+    if isinstance(spec, dict):
+        d = dict(spec)
+        dt = d.get("drivetrain")
+        if dt is not None and not isinstance(dt, (str, os.PathLike)):
+            d["drivetrain"] = getattr(dt, "name", str(dt))
+        if "modes" in d:
+            d["modes"] = "given"
+        return d
+    return type(spec).__name__

@@ -1,0 +1,260 @@
+"""Figures of the report (private). matplotlib's object API only (no pyplot state), so the
+figures can be drawn in worker threads; matplotlib is imported inside the functions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cmtools.report._jsonutil import slug
+from cmtools.report._labels import place_labels
+
+__all__ = ["render_figures", "DPI"]
+
+DPI = 100
+_COLORS = {"matched": "#1a7f37", "natural_candidate": "#d9822b", "unexplained": "#cf222e"}
+_MARKERS = {"matched": "v", "natural_candidate": "D", "unexplained": "x"}
+_LABELS = {"matched": "matched to a kinematic line", "natural_candidate":
+           "natural-frequency candidate", "unexplained": "unexplained"}
+
+
+def _figure(w=10.0, h=4.6):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(w, h), dpi=DPI)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _unit(u: str) -> str:
+    return f" [{u}]" if u else ""
+
+
+def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
+    s = cs.spectrum
+    f, a = s.frequency_hz, s.values
+    m = (f >= fmin) & (f <= fmax)
+    f, a = f[m], a[m]
+    if len(a) > 40000:
+        k = int(np.ceil(len(a) / 20000))
+        nn = len(a) // k * k
+        idx = np.argmax(a[:nn].reshape(-1, k), axis=1) + np.arange(0, nn, k)
+        f, a = f[idx], a[idx]
+    ax.plot(f, a, lw=0.5, color="0.5", label=f"amplitude spectrum ({s.window}, "
+                                                f"df = {s.resolution_hz:.3g} Hz)")
+    ax.set_yscale("log")
+    pk = cs.peaks[(cs.peaks["frequency_hz"] >= fmin) & (cs.peaks["frequency_hz"] <= fmax)]
+    pos = a[a > 0]
+    floor = float(np.median(pos)) if pos.size else 1e-12
+    top = max(float(pos.max()) if pos.size else 1.0, floor * 10)
+    ax.set_ylim(floor / 5, top * 400)
+    ax.set_xlim(fmin, fmax)
+    for cat in ("matched", "natural_candidate", "unexplained"):
+        sub = pk[pk["category"] == cat]
+        if len(sub):
+            ax.plot(sub["frequency_hz"], sub["amplitude"] * 1.25, _MARKERS[cat], ms=5,
+                    color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(sub)})", mfc="none"
+                    if cat != "unexplained" else None)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"{s.quantity or 'amplitude'} amplitude (peak){_unit(s.unit)}")
+    if title:
+        ax.set_title(title, fontsize=9, loc="left")
+    ax.grid(True, which="major", lw=0.3, alpha=0.6)
+    leg = ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    return pk, leg
+
+
+def _peak_label(row) -> str:
+    if row.category == "matched":
+        return f"{row.match_name}\n{row.frequency_hz:.4g} Hz"
+    if row.category == "natural_candidate":
+        return f"fn? {row.frequency_hz:.4g} Hz"
+    return f"? {row.frequency_hz:.4g} Hz"
+
+
+def _label_peaks(ax, pk, threshold, leg, n_labels):
+    strong = pk[pk["confidence"] >= threshold].sort_values("amplitude", ascending=False)
+    items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
+             for r in strong.head(3 * n_labels).itertuples(index=False)]
+    renderer = ax.figure.canvas.get_renderer()
+    place_labels(ax, items[: 3 * n_labels], fontsize=6.5, tiers=5, step_pt=19,
+                 avoid=[leg.get_window_extent(renderer).expanded(1.02, 1.05)])
+
+
+def spectrum_figure(cs, table, threshold):
+    """Full-band spectrum and a low-frequency zoom, peaks marked and labelled."""
+    s = cs.spectrum
+    nyq = float(s.frequency_hz[-1])
+    fig = _figure(10, 7.2)
+    ax1, ax2 = fig.add_axes([0.08, 0.57, 0.9, 0.37]), fig.add_axes([0.08, 0.08, 0.9, 0.37])
+    mesh = table[(table["kind"] == "mesh") & table["name"].str.endswith(".3x")
+                 & (table["frequency_hz"] < nyq)]["frequency_hz"]
+    fmax = min(nyq, 1.15 * float(mesh.max())) if len(mesh) else nyq
+    pk_full = cs.peaks[cs.peaks["frequency_hz"] <= fmax]
+    if len(pk_full):
+        fmax = min(nyq, max(fmax, 1.05 * float(pk_full["frequency_hz"].max())))
+    shafts = table[table["kind"].isin(["shaft", "rotor"]) & table["name"].str.endswith(("1x", "1p"))]
+    flow = min(fmax, max(4.0 * float(shafts["frequency_hz"].max()) if len(shafts) else fmax / 10,
+                         20 * s.resolution_hz))
+    pk1, leg1 = _spectrum_panel(ax1, cs, threshold, fmax,
+                                title=f"{cs.channel}: 0 to {fmax:.4g} Hz")
+    pk2, leg2 = _spectrum_panel(ax2, cs, threshold, flow,
+                                title=f"{cs.channel}: low-frequency zoom (shaft and rotor lines), "
+                                      f"0 to {flow:.3g} Hz")
+    _label_peaks(ax1, pk1, threshold, leg1, 12)
+    _label_peaks(ax2, pk2, threshold, leg2, 10)
+    return fig
+
+
+def wavelet_map_figure(ws):
+    """Band energy over time (map) and the energy fraction per band (bars)."""
+    from matplotlib.colors import Normalize
+
+    fig = _figure(10, 5.2)
+    ax = fig.add_axes([0.08, 0.1, 0.6, 0.8])
+    axb = fig.add_axes([0.80, 0.1, 0.18, 0.8], sharey=ax)
+    cax = fig.add_axes([0.695, 0.1, 0.015, 0.8])
+    nb = ws.bands[["nominal_low_hz", "nominal_high_hz"]].to_numpy()
+    edges_f = np.append(nb[:, 0], nb[-1, 1])
+    t = ws.map_time_s
+    dt = np.diff(t).mean() if len(t) > 1 else 1.0
+    edges_t = np.append(t - dt / 2, t[-1] + dt / 2)
+    db = 10 * np.log10(np.maximum(ws.energy_map, 1e-300))
+    vmax = float(np.max(db))
+    mesh = ax.pcolormesh(edges_t, edges_f, db, shading="flat", cmap="viridis",
+                         norm=Normalize(vmin=vmax - 60, vmax=vmax))
+    cb = fig.colorbar(mesh, cax=cax)
+    u = f"({ws.unit})^2" if ws.unit else "unit^2"
+    cb.set_label(f"band mean square [dB re 1 {u}]", fontsize=8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("frequency (nominal node band) [Hz]")
+    ax.set_title(f"{ws.channel}: wavelet-packet band energy, {ws.wavelet} level {ws.level}, "
+                 f"{ws.band_width_hz:.4g} Hz bands", fontsize=9, loc="left")
+    frac = ws.bands["energy_fraction"].to_numpy()
+    colors = ["#cf222e" if b in ws.selected else "#54aeff" for b in range(len(frac))]
+    axb.barh(nb[:, 0], 100 * frac, height=nb[:, 1] - nb[:, 0], align="edge", color=colors,
+             edgecolor="k", lw=0.2)
+    axb.set_xscale("log")
+    axb.set_xlim(max(1e-4, 100 * float(frac[frac > 0].min()) if np.any(frac > 0) else 1e-4) / 2, 200)
+    axb.set_xlabel("energy share [%]")
+    axb.tick_params(labelleft=False)
+    axb.set_title("red: band spectra shown", fontsize=8)
+    ax.set_ylim(edges_f[0], edges_f[-1])
+    return fig
+
+
+def wavelet_bands_figure(ws):
+    """Node (band) spectra of the selected bands, peaks labelled."""
+    n = len(ws.selected)
+    cols = 2 if n > 1 else 1
+    rows = int(np.ceil(n / cols))
+    fig = _figure(10, 2.9 * rows + 0.4)
+    ns = ws.node_spectra
+    h = 0.97 / rows
+    for k, b in enumerate(ws.selected):
+        r, c = divmod(k, cols)
+        ax = fig.add_axes([0.08 + c * 0.48, 1 - (r + 1) * h + 0.09, 0.4 if cols == 2 else 0.88,
+                           h - 0.16])
+        lo, hi = ws.bands.loc[b, "nominal_low_hz"], ws.bands.loc[b, "nominal_high_hz"]
+        width = hi - lo
+        f0, f1 = max(0.0, lo - 0.25 * width), min(ns.fs_hz / 2, hi + 0.25 * width)
+        f, a = ns.frequency_hz, ns.amplitude
+        m = (f >= f0) & (f <= f1)
+        ax.plot(f[m], a[m], lw=0.6, color="0.3")
+        ax.axvspan(lo, hi, color="#54aeff", alpha=0.12, lw=0, label="nominal band")
+        ax.set_yscale("log")
+        pos = a[m][a[m] > 0]
+        if pos.size:
+            ax.set_ylim(float(np.median(pos)) / 5, float(pos.max()) * 40)
+        ax.set_xlim(f0, f1)
+        ax.set_xlabel("frequency [Hz]", fontsize=8)
+        ax.set_ylabel(f"amplitude{_unit(ws.unit)}", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title(f"node {b} ({ws.bands.loc[b, 'path']}): {lo:.4g}-{hi:.4g} Hz, "
+                     f"{100 * ws.bands.loc[b, 'energy_fraction']:.3g} % of energy",
+                     fontsize=8, loc="left")
+        bp = ws.band_peaks[ws.band_peaks["node"] == b].sort_values("amplitude", ascending=False)
+        items = []
+        for p in bp.itertuples(index=False):
+            name = p.match_name if isinstance(p.match_name, str) else "?"
+            items.append((p.frequency_hz, p.amplitude, f"{name} {p.frequency_hz:.4g} Hz",
+                          "#1a7f37" if name != "?" else "#cf222e"))
+        leg = ax.legend(loc="upper right", fontsize=6.5)
+        renderer = fig.canvas.get_renderer()
+        place_labels(ax, items, fontsize=6.5, tiers=4, step_pt=9,
+                     avoid=[leg.get_window_extent(renderer)])
+    return fig
+
+
+def campbell_figure(cs):
+    """The Campbell diagram: the screening result's own plot when it has one (drawn with
+    the margins that plot expects), else a plain drawing of lines, modes and crossings."""
+    fig = _figure(12, 9)
+    ax = fig.add_axes([0.19, 0.24, 0.61, 0.69])
+    plot = getattr(cs.result, "plot", None)
+    if plot is not None:
+        try:
+            plot(ax=ax)
+            return fig
+        except Exception:  # noqa: BLE001 - fall back to the report's own drawing
+            fig = _figure(12, 9)
+            ax = fig.add_axes([0.19, 0.24, 0.61, 0.69])
+    _own_campbell(ax, cs)
+    return fig
+
+
+def _own_campbell(ax, cs):
+    op = cs.operating_range_rpm
+    smax = 1.2 * max(op[1], cs.speed_range_rpm[1])
+    n = np.linspace(0, smax, 50)
+    cr = cs.crossings
+    ex = cr.drop_duplicates("excitation") if len(cr) else cr
+    for row in ex.itertuples(index=False):
+        ax.plot(n, row.slope_hz_per_rpm * n, lw=0.6, color="0.5")
+    for fn in cs.natural_frequencies_hz:
+        ax.axhline(fn, lw=0.5, ls="--", color="C0")
+    ax.axvspan(op[0], op[1], color="#54aeff", alpha=0.15, label="operating range")
+    if len(cr):
+        ax.plot(cr["crossing_speed_rpm"], cr["natural_frequency_hz"], "o", ms=4, color="#cf222e",
+                label="crossings")
+    ax.set_xlabel("reference-shaft speed [rpm]")
+    ax.set_ylabel("frequency [Hz]")
+    ax.set_yscale("log")
+    ax.legend(loc="upper left", fontsize=7)
+
+
+def render_figures(report, folder) -> list[dict]:
+    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list."""
+    from pathlib import Path
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+
+    def save(fig, name, title, section, caption, tight=False):
+        path = folder / f"{name}.png"
+        extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
+        fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)
+        out.append({"id": name, "file": f"figures/{name}.png", "title": title,
+                    "section": section, "caption": caption})
+
+    thr = report.confidence_threshold
+    for cs in report.spectra:
+        sec = "internal_torque" if cs.internal else "spectra"
+        save(spectrum_figure(cs, report.kinematics, thr), f"spectrum_{slug(cs.channel)}",
+             f"Spectrum of {cs.channel}", sec,
+             f"Amplitude spectrum of {cs.channel}; peaks above confidence {thr:g} labelled "
+             "(green: matched to a kinematic line, orange: natural-frequency candidate, red: "
+             "unexplained).")
+    ws = report.wavelet
+    if ws is not None:
+        save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",
+             "wavelet_packets", f"Band mean square over time and energy share per band of "
+             f"{ws.channel} ({ws.wavelet}, level {ws.level}).")
+        save(wavelet_bands_figure(ws), "wavelet_band_spectra", "Band spectra used",
+             "wavelet_packets", "Node spectra of the most energetic bands, with their peaks.")
+    if report.campbell is not None:
+        save(campbell_figure(report.campbell), "campbell", "Campbell diagram", "campbell",
+             f"Excitation lines against natural frequencies of {report.campbell.drivetrain}.",
+             tight=True)
+    return out

@@ -1,0 +1,161 @@
+"""Peak identification for the report (private): peaks matched to the kinematic table.
+
+Used when :mod:`cmtools.analysis` offers no ``identify`` function; the rules are written out
+here so that the report states exactly what it did.
+
+A peak is *matched* when a kinematic line lies within the tolerance
+``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` of it (the nearest line wins; on
+a tie the kind listed first in :data:`cmtools.kinematics.KIND_ORDER`). An unmatched peak is a
+*natural-frequency candidate* when it lies within ``natural_tolerance_rel`` of a natural
+frequency given to the report, or when its half-power width is resolvably wider than the
+window's main lobe (a damped resonance rather than a line); otherwise it is *unexplained*.
+
+The confidence of a peak is a logistic function of its signal-to-floor ratio in dB,
+``1 / (1 + exp(-(snr_db - 20) / 3))``: 0.5 at 20 dB (10x the local median floor), 0.88 at
+26 dB, 0.12 at 14 dB.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from cmtools.kinematics import KIND_ORDER
+
+__all__ = ["confidence_from_snr", "match_peaks", "compare_ground_truth", "PEAK_COLUMNS"]
+
+#: columns of the identified-frequency table
+PEAK_COLUMNS = ["channel", "frequency_hz", "amplitude", "unit", "snr_db", "confidence",
+                "category", "match_name", "match_kind", "match_harmonic",
+                "match_frequency_hz", "error_hz", "tolerance_hz", "also_matches",
+                "natural_frequency_hz", "damping_ratio"]
+
+CATEGORIES = ("matched", "natural_candidate", "unexplained")
+
+
+def confidence_from_snr(snr) -> np.ndarray:
+    """Detection confidence (0-1) from the linear signal-to-floor ratio (see module doc)."""
+    snr_db = 20.0 * np.log10(np.maximum(np.asarray(snr, dtype=float), 1e-12))
+    return 1.0 / (1.0 + np.exp(-(snr_db - 20.0) / 3.0))
+
+
+def match_peaks(peaks_frame: pd.DataFrame, table: pd.DataFrame, *, channel: str, unit: str,
+                resolution_hz: float, tolerance_bins: float, tolerance_rel: float,
+                natural_frequencies_hz=(), natural_tolerance_rel: float = 0.03) -> pd.DataFrame:
+    """Match the peaks of one spectrum against the kinematic table.
+
+    Parameters
+    ----------
+    peaks_frame : pandas.DataFrame
+        ``Peaks.to_frame()``: frequency_hz, amplitude, snr, damping_ratio.
+    table : pandas.DataFrame
+        Kinematic frequency table at one speed (``frequency_table``).
+    channel, unit : str
+        Channel name and amplitude unit, copied into every row.
+    resolution_hz : float
+        Spectrum resolution, Hz.
+    tolerance_bins, tolerance_rel : float
+        Matching tolerance: ``max(tolerance_bins * resolution_hz, tolerance_rel * f)``.
+    natural_frequencies_hz : sequence of float
+        Natural frequencies (Hz) that explain an unmatched peak.
+    natural_tolerance_rel : float
+        Relative tolerance for the natural-frequency match.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`PEAK_COLUMNS`, sorted by frequency.
+    """
+    kind_rank = {k: i for i, k in enumerate(KIND_ORDER)}
+    lines = table[table["frequency_hz"] > 0].copy()
+    lines["_rank"] = lines["kind"].map(kind_rank).fillna(len(kind_rank))
+    lf = lines["frequency_hz"].to_numpy(float)
+    nat = np.asarray(list(natural_frequencies_hz), dtype=float)
+    rows = []
+    for p in peaks_frame.itertuples(index=False):
+        f = float(p.frequency_hz)
+        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
+        err = np.abs(lf - f)
+        near = np.flatnonzero(err <= tol)
+        row = {"channel": channel, "frequency_hz": f, "amplitude": float(p.amplitude),
+               "unit": unit, "snr_db": float(20 * np.log10(max(float(p.snr), 1e-12))),
+               "confidence": float(confidence_from_snr(p.snr)), "category": "unexplained",
+               "match_name": None, "match_kind": None, "match_harmonic": None,
+               "match_frequency_hz": None, "error_hz": None, "tolerance_hz": tol,
+               "also_matches": None, "natural_frequency_hz": None,
+               "damping_ratio": None if not np.isfinite(p.damping_ratio) else float(p.damping_ratio)}
+        if near.size:
+            cand = lines.iloc[near].assign(_err=err[near])
+            cand = cand.sort_values(["_err", "_rank"], kind="stable")
+            best = cand.iloc[0]
+            row.update(category="matched", match_name=str(best["name"]),
+                       match_kind=str(best["kind"]), match_harmonic=float(best["harmonic"]),
+                       match_frequency_hz=float(best["frequency_hz"]),
+                       error_hz=f - float(best["frequency_hz"]))
+            others = [str(n) for n in cand["name"].iloc[1:4]]
+            row["also_matches"] = ", ".join(others) if others else None
+        else:
+            if nat.size:
+                j = int(np.argmin(np.abs(nat - f)))
+                if abs(nat[j] - f) <= natural_tolerance_rel * nat[j]:
+                    row.update(category="natural_candidate", natural_frequency_hz=float(nat[j]),
+                               error_hz=f - float(nat[j]))
+            if row["category"] == "unexplained" and row["damping_ratio"] is not None:
+                row["category"] = "natural_candidate"
+        rows.append(row)
+    out = pd.DataFrame(rows, columns=PEAK_COLUMNS)
+    return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
+
+
+def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *,
+                         resolution_hz: float, tolerance_bins: float,
+                         tolerance_rel: float) -> pd.DataFrame:
+    """For each ground-truth line: detected or not, the peak that found it, and the error.
+
+    Parameters
+    ----------
+    ground_truth : pandas.DataFrame
+        The record's ground truth (name, kind, frequency_hz, below_nyquist, ...). Lines with
+        an ``amplitude`` of 0 or ``excited`` False are listed as not excited.
+    identified : pandas.DataFrame
+        The identified-frequency table (all channels).
+    resolution_hz : float
+        Finest spectrum resolution used, Hz.
+    tolerance_bins, tolerance_rel : float
+        As for :func:`match_peaks`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        name, kind, frequency_hz, below_nyquist, excited, found, detected_frequency_hz,
+        error_hz, amplitude, channel.
+    """
+    gt = ground_truth.reset_index(drop=True)
+    excited = np.ones(len(gt), dtype=bool)
+    if "excited" in gt.columns:
+        excited &= gt["excited"].fillna(True).astype(bool).to_numpy()
+    if "amplitude" in gt.columns:
+        amp = pd.to_numeric(gt["amplitude"], errors="coerce").to_numpy(float)
+        excited &= ~(np.isfinite(amp) & (amp == 0))
+    pf = identified["frequency_hz"].to_numpy(float) if len(identified) else np.zeros(0)
+    rows = []
+    for i, g in gt.iterrows():
+        f = float(g["frequency_hz"])
+        below = bool(g["below_nyquist"])
+        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
+        row = {"name": str(g["name"]), "kind": str(g["kind"]), "frequency_hz": f,
+               "below_nyquist": below, "excited": bool(excited[i]), "found": False,
+               "detected_frequency_hz": None, "error_hz": None, "amplitude": None,
+               "channel": None}
+        if below and pf.size:
+            near = np.flatnonzero(np.abs(pf - f) <= tol)
+            if near.size:
+                sub = identified.iloc[near]
+                best = sub.loc[sub["amplitude"].idxmax()]
+                row.update(found=True, detected_frequency_hz=float(best["frequency_hz"]),
+                           error_hz=float(best["frequency_hz"]) - f,
+                           amplitude=float(best["amplitude"]), channel=str(best["channel"]))
+        rows.append(row)
+    return pd.DataFrame(rows, columns=["name", "kind", "frequency_hz", "below_nyquist",
+                                       "excited", "found", "detected_frequency_hz", "error_hz",
+                                       "amplitude", "channel"])

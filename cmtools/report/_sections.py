@@ -1,0 +1,159 @@
+"""Report sections that call other parts of cmtools (private): wavelet packets, Campbell,
+and the adapter to :func:`cmtools.analysis.identify` when it exists."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pandas as pd
+
+from cmtools.errors import InputError, field_error
+from cmtools.report._model import CampbellSection, WaveletSection
+
+__all__ = ["wavelet_section", "campbell_section", "external_identify"]
+
+#: time bins of the band-energy map
+MAP_TIME_BINS = 160
+
+
+def wavelet_section(channel, fs_hz: float, table: pd.DataFrame, *, wavelet: str, level,
+                    n_selected: int, min_snr: float, identified: pd.DataFrame,
+                    window: str = "hann") -> WaveletSection:
+    """Wavelet-packet band energies, a band-energy-over-time map and the band spectra of the
+    ``n_selected`` most energetic nodes of one channel (:mod:`cmtools.analysis.wavelet`)."""
+    from cmtools.analysis import find_peaks
+    from cmtools.analysis.wavelet import default_level, node_spectra, wavelet_packet
+
+    x = channel.data
+    n = len(x)
+    if level is None:
+        level = min(6, default_level(n, fs_hz, wavelet))
+    wp = wavelet_packet(x - x.mean(), fs_hz, level=int(level), wavelet=wavelet,
+                        unit=channel.unit, quantity=channel.quantity)
+    bands = wp.to_frame()
+    lines = table[(table["kind"] != "sideband") & (table["frequency_hz"] > 0)]
+    names = []
+    for row in bands.itertuples(index=False):
+        inside = lines[(lines["frequency_hz"] >= row.nominal_low_hz)
+                       & (lines["frequency_hz"] < row.nominal_high_hz)]
+        names.append(", ".join(inside["name"].head(4)) + (" ..." if len(inside) > 4 else ""))
+    bands["lines"] = names
+    # energy map: node coefficients squared, averaged in time bins (frequency order)
+    m = wp.coefficients.shape[1]
+    valid = max(1, int(np.ceil(n / wp.n_nodes)))        # coefficients covering real samples
+    nb = min(MAP_TIME_BINS, valid)
+    edges = np.linspace(0, valid, nb + 1).astype(int)
+    coef = np.stack([wp.node_coefficients(b)[:valid] for b in range(wp.n_nodes)])
+    sq = coef.astype(np.float64) ** 2
+    emap = np.add.reduceat(sq, edges[:-1], axis=1) / np.maximum(np.diff(edges), 1)[None, :]
+    emap /= wp.n_nodes          # mean square per node and time bin, unit^2 (sums over nodes)
+    t = (edges[:-1] + edges[1:]) / 2 * wp.n_nodes / fs_hz
+    del m
+    order = np.argsort(-bands["energy"].to_numpy())
+    selected = sorted(int(b) for b in order[:n_selected])
+    ns = node_spectra(x - x.mean(), fs_hz, level=int(level), wavelet=wavelet, window=window,
+                      unit=channel.unit, quantity=channel.quantity)
+    rows = []
+    spec = ns.as_spectrum()
+    for b in selected:
+        lo, hi = bands.loc[b, "nominal_low_hz"], bands.loc[b, "nominal_high_hz"]
+        pk = find_peaks(spec, min_snr=min_snr, band_hz=(max(lo, spec.resolution_hz), hi),
+                        max_peaks=5)
+        for f, a in zip(pk.frequency_hz, pk.amplitude):
+            match = None
+            if len(identified):
+                d = np.abs(identified["frequency_hz"].to_numpy(float) - f)
+                j = int(np.argmin(d))
+                if d[j] <= identified["tolerance_hz"].iloc[j]:
+                    match = identified["match_name"].iloc[j]
+            rows.append({"node": b, "frequency_hz": float(f), "amplitude": float(a),
+                         "match_name": match})
+    band_peaks = pd.DataFrame(rows, columns=["node", "frequency_hz", "amplitude", "match_name"])
+    return WaveletSection(channel.name, channel.unit, wp.wavelet, wp.level, wp.band_width_hz,
+                          bands, emap, t, selected, ns, band_peaks)
+
+
+def _campbell_function():
+    for mod in ("cmtools.screening", "cmtools.screening.campbell"):
+        try:
+            m = importlib.import_module(mod)
+        except ImportError:
+            continue
+        if hasattr(m, "campbell"):
+            return m.campbell
+    return None
+
+
+def _frame(result, name):
+    v = getattr(result, name, None)
+    if isinstance(v, pd.DataFrame):
+        return v
+    try:
+        return result.to_frame(name)
+    except Exception:  # noqa: BLE001 - an object without that table
+        return pd.DataFrame(list(v) if v is not None else [])
+
+
+def campbell_section(spec, default_drivetrain, default_frequencies, margin) -> CampbellSection | None:
+    """Normalise the ``campbell=`` argument of :func:`build_report` into a section.
+
+    ``spec`` is ``"auto"`` (screen the report's drivetrain when natural frequencies are
+    given), ``None``/``False`` (no section), a screening result (kept as is), or a dict with
+    ``drivetrain``, ``natural_frequencies_hz`` (or ``modes``) and optional ``margin``.
+    """
+    if spec is None or spec is False:
+        return None
+    if spec == "auto":
+        if default_frequencies is None:
+            return None
+        spec = {"drivetrain": default_drivetrain, "natural_frequencies_hz": default_frequencies}
+    if isinstance(spec, dict):
+        from cmtools.drivetrain import load_drivetrain
+
+        unknown = set(spec) - {"drivetrain", "natural_frequencies_hz", "modes", "margin"}
+        if unknown:
+            raise field_error("campbell", "must be a dict with keys drivetrain, "
+                              "natural_frequencies_hz (or modes), margin", sorted(unknown))
+        dt = spec.get("drivetrain", default_drivetrain)
+        dt = load_drivetrain(dt) if isinstance(dt, str) else dt
+        modes = spec.get("modes", spec.get("natural_frequencies_hz"))
+        if modes is None:
+            raise field_error("campbell.natural_frequencies_hz", "must be given (Hz) or modes",
+                              None)
+        func = _campbell_function()
+        if func is None:
+            raise InputError("campbell: needs cmtools.screening.campbell, which this "
+                             "installation lacks")
+        result = func(dt, modes, margin=spec.get("margin", margin))
+    else:
+        result = spec
+    crossings = _frame(result, "crossings")
+    risks = _frame(result, "risks")
+    modes = getattr(result, "modes", None)
+    freqs = list(np.asarray(getattr(modes, "frequencies_hz", []), dtype=float))
+    dt = getattr(result, "drivetrain", None)
+    return CampbellSection(
+        drivetrain=getattr(dt, "name", str(dt)), natural_frequencies_hz=freqs,
+        margin=float(getattr(result, "margin", margin)),
+        operating_range_rpm=tuple(getattr(result, "operating_range_rpm", (np.nan, np.nan))),
+        speed_range_rpm=tuple(getattr(result, "speed_range_rpm", (np.nan, np.nan))),
+        rated_rpm=float(getattr(result, "rated_rpm", np.nan)), crossings=crossings,
+        risks=risks, result=result, notes=list(getattr(result, "notes", ())))
+
+
+def external_identify(record, drivetrain, channel: str, speed_rpm: float):
+    """Call :func:`cmtools.analysis.identify` when it exists; return its peaks table
+    (DataFrame) or None when the function is absent."""
+    try:
+        analysis = importlib.import_module("cmtools.analysis")
+    except ImportError:  # pragma: no cover
+        return None
+    func = getattr(analysis, "identify", None)
+    if func is None:
+        return None
+    res = func(record, drivetrain, channel=channel, speed_rpm=speed_rpm)
+    peaks = getattr(res, "peaks", res)
+    if not isinstance(peaks, pd.DataFrame):
+        peaks = peaks.to_frame()
+    return peaks

@@ -1,0 +1,113 @@
+"""``write_report``: the report folder (HTML, Markdown, JSON, figures), written atomically."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from cmtools.errors import InputError
+
+__all__ = ["write_report", "load_schema", "validate_report_json", "REPORT_FILES"]
+
+#: the files of a complete report folder
+REPORT_FILES = ("report.html", "report.md", "report.json")
+
+
+def load_schema() -> dict:
+    """The JSON Schema (draft 2020-12) of ``report.json``, shipped in ``cmtools/schemas``."""
+    from importlib import resources
+
+    text = resources.files("cmtools").joinpath("schemas/report.schema.json").read_text("utf-8")
+    return json.loads(text)
+
+
+def validate_report_json(data: dict) -> None:
+    """Validate ``report.json`` data against the schema; raise InputError on the first error.
+
+    Needs ``jsonschema`` (in the ``test`` extra); without it nothing is checked.
+    """
+    try:
+        import jsonschema
+    except ImportError:  # pragma: no cover - jsonschema is a test dependency
+        return
+    schema = load_schema()
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
+    if errors:
+        e = errors[0]
+        where = "/".join(str(p) for p in e.absolute_path) or "(root)"
+        raise InputError(f"report.json {where}: must match the report schema, {e.message}")
+
+
+def _render_into(report, folder: Path) -> list[dict]:
+    from cmtools.report._figures import render_figures
+    from cmtools.report._render import render_html, render_markdown
+
+    figures = render_figures(report, folder / "figures")
+    data = report.to_dict()
+    data["figures"] = figures
+    validate_report_json(data)
+    (folder / "report.md").write_text(render_markdown(report, figures), encoding="utf-8")
+    (folder / "report.html").write_text(render_html(report, figures, folder), encoding="utf-8")
+    (folder / "report.json").write_text(json.dumps(data, indent=1, allow_nan=False) + "\n",
+                                        encoding="utf-8")
+    return figures
+
+
+def write_report(report, out_dir) -> Path:
+    """Write ``report.html`` (self-contained), ``report.md``, ``report.json`` and
+    ``figures/*.png`` into ``out_dir``.
+
+    Everything is first written into a temporary folder beside (or inside) ``out_dir``.
+    A new or empty ``out_dir`` is then created by one rename, so a crash leaves either
+    no report or a whole one. In a folder that already holds other files (e.g. the record
+    itself) the report's own entries are replaced one by one, each by a rename (the
+    figures folder first, ``report.json`` last), so every file present is whole; other
+    files are left alone.
+
+    Parameters
+    ----------
+    report : Report
+        From :func:`cmtools.report.build_report`.
+    out_dir : path-like
+        Target folder (created when missing).
+
+    Returns
+    -------
+    pathlib.Path
+        ``out_dir``.
+    """
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"out_dir: must be a folder, got the file {str(out)!r}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fresh = not out.exists() or not any(out.iterdir())
+    base = out.parent if fresh else out
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.report-", dir=base))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)
+    try:
+        _render_into(report, tmp)
+        if fresh:
+            with contextlib.suppress(FileNotFoundError):
+                out.rmdir()
+            os.replace(tmp, out)
+            return out
+        old = None
+        if (out / "figures").exists():
+            old = out / f".figures-old-{tmp.name}"
+            os.replace(out / "figures", old)
+        os.replace(tmp / "figures", out / "figures")
+        for name in ("report.md", "report.html", "report.json"):
+            os.replace(tmp / name, out / name)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        return out
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)

@@ -82,3 +82,13 @@ def test_unknown_model_name():
     from cmtools.screening._model import model_modes
     with pytest.raises(InputError, match="model: must be one of"):
         model_modes(load_drivetrain("srikanth2016"), model="fem")
+
+
+def test_cli_model_option(tmp_path):
+    assert main(["campbell", "-d", "srikanth2016", "--model", "torsional",
+                 "-o", str(tmp_path)]) == 0
+    crossings = json.loads((tmp_path / "crossings.json").read_text())
+    dt = load_drivetrain("srikanth2016")
+    modal = dyn.modes(dyn.torsional_model(dt))
+    f = {round(x, 9) for x in modal.frequency_hz[~modal.rigid]}
+    assert crossings and {round(c["natural_frequency_hz"], 9) for c in crossings} <= f

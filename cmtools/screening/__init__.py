@@ -14,7 +14,7 @@ from cmtools.screening._io import read_natural_frequencies
 from cmtools.screening._margins import MARGIN_PRESETS, MarginPreset, resolve_margin
 from cmtools.screening._modes import ModeSet, as_mode_set
 from cmtools.screening._risk import VERDICTS, Risk
-from cmtools.screening.campbell import CampbellResult, Crossing, campbell, parse_speed_range
+from cmtools.screening._campbell import CampbellResult, Crossing, campbell, parse_speed_range
 
 __all__ = [
     "campbell", "CampbellResult", "Crossing", "Risk", "VERDICTS", "Excitation",

@@ -321,6 +321,24 @@ def campbell(drivetrain, natural_frequencies_or_modes=None, speed_range_rpm=None
     InputError
         Bad speed range, margin, threshold or natural frequencies; a drivetrain without an
         operating range when no speed range is given.
+
+    Notes
+    -----
+    A line of slope ``s`` (Hz/rpm) meets ``f_n`` at ``n* = f_n / s`` exactly. The margin
+    widens the operating range in speed, ``[(1 - m) n_in, (1 + m) n_out]``, the reading of
+    API 617/684 ("at least 10 % below any operating speed or above the maximum"). The
+    frequency-domain reading (``|f_line - f_n| >= m f_n`` over the range) is equivalent to
+    ``n* < n_in / (1 + m)`` or ``n* > n_out / (1 - m)``: slightly wider (5 %: 1000.0 instead
+    of 997.5 rpm below 1050, 2000.0 instead of 1995 above 1900); pass a larger ``margin``
+    for it. ``separation_from_range_pct`` gives the distance of each crossing from the
+    operating range, so either reading can be applied to the table.
+
+    Examples
+    --------
+    >>> res = campbell("zhang2017-2mw", [1.64], kinds=("rotor",))
+    >>> [(c.excitation, round(c.crossing_speed_rpm, 1), c.in_operating_range)
+    ...  for c in res.crossings]
+    [('rotor.6p', 1890.0, True)]
     """
     if isinstance(drivetrain, str):
         from cmtools.drivetrain import load_drivetrain

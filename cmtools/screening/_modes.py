@@ -207,7 +207,7 @@ def as_mode_set(natural_frequencies_or_modes: Any) -> ModeSet:
         return _from_list(obj["frequency_hz"].tolist(), orders, labels)
     if isinstance(obj, pd.Series):
         return _from_list(obj.tolist())
-    if not isinstance(obj, dict) and hasattr(obj, "frequency_hz") or \
+    if (hasattr(obj, "frequency_hz") if not isinstance(obj, dict) else "frequency_hz" in obj) or \
             _get(obj, "frequencies_hz", "natural_frequencies_hz") is not None:
         return _from_modal(obj)
     if isinstance(obj, (str, bytes)) or not hasattr(obj, "__iter__"):

@@ -15,7 +15,9 @@ Per step the kernel first writes the requested outputs of the current state (tim
 
 Output terms index the flat vector ``[a, v, x, k_j u_j.x, k_j, u_j.x, g]`` (state, mesh
 force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offsets`.
-Mesh modes: 0 constant, 1 periodic table (linear interpolation), 2 rectangular.
+Mesh modes: 0 constant, 1 periodic table (linear interpolation), 2 rectangular, averaged
+over the step window centred on the step time (so a switching instant between two steps
+is not rounded to a step: second-order convergence is kept).
 """
 
 from __future__ import annotations
@@ -84,7 +86,20 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                         i1 = 0
                     dk[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
                 else:
-                    dk[j] = dhi[j] if ph < duty[j] else dlo[j]
+                    # rectangle averaged over the step window [ph - fh/2, ph + fh/2):
+                    # switching instants enter to second order instead of being
+                    # rounded to the nearest step
+                    hw = 0.5 * fh[j]
+                    p0 = ph - hw
+                    p1 = ph + hw
+                    d = duty[j]
+                    ov = 0.0
+                    for sh in range(-1, 2):
+                        lo = p0 if p0 > sh else sh
+                        hi = p1 if p1 < sh + d else sh + d
+                        if hi > lo:
+                            ov += hi - lo
+                    dk[j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
         if nl > 0:
             q = k * lstep
             i0 = int(q)
@@ -197,73 +212,94 @@ else:  # pragma: no cover
 
 
 def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo):
-    """Mesh stiffness variations dk_j at step ``k`` (vectorised over meshes), N/m."""
+    """Mesh stiffness variations dk_j at step(s) ``k``, N/m: shape ``(m,)`` or ``(len(k), m)``."""
+    kk = np.atleast_1d(np.asarray(k, dtype=float))[:, None]
     m = mode.shape[0]
-    dk = np.zeros(m)
-    ph = k * fh - delay
+    dk = np.zeros((kk.shape[0], m))
+    ph = kk * fh - delay
     ph = ph - np.floor(ph)
     ph[ph >= 1.0] = 0.0
-    t = mode == 1
-    if np.any(t):
-        ntab = tables.shape[1]
-        q = ph[t] * ntab
-        i0 = q.astype(np.int64)
-        fr = q - i0
-        i1 = (i0 + 1) % ntab
-        rows = np.nonzero(t)[0]
-        dk[t] = tables[rows, i0] * (1.0 - fr) + tables[rows, i1] * fr
-    r = mode == 2
-    if np.any(r):
-        dk[r] = np.where(ph[r] < duty[r], dhi[r], dlo[r])
-    return dk
+    ntab = tables.shape[1]
+    for j in range(m):
+        pj = ph[:, j]
+        if mode[j] == 1:
+            q = pj * ntab
+            i0 = q.astype(np.int64)
+            fr = q - i0
+            i1 = (i0 + 1) % ntab
+            dk[:, j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
+        elif mode[j] == 2:
+            hw = 0.5 * fh[j]
+            p0, p1 = pj - hw, pj + hw
+            ov = np.zeros(pj.shape)
+            for sh in (-1.0, 0.0, 1.0):
+                ov += np.maximum(np.minimum(p1, sh + duty[j]) - np.maximum(p0, sh), 0.0)
+            dk[:, j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
+    return dk[0] if np.ndim(k) == 0 else dk
 
 
 def load_numpy(k, loads, lstep, p):
-    """Interpolated load amplitudes g(t) at step ``k``."""
+    """Interpolated load amplitudes g at step(s) ``k``: shape ``(p,)`` or ``(len(k), p)``."""
+    kk = np.atleast_1d(np.asarray(k, dtype=float))
     nl = loads.shape[0]
     if nl == 0:
-        return np.zeros(p)
-    q = k * lstep
-    i0 = int(q)
-    if i0 >= nl - 1:
-        return loads[nl - 1].copy()
-    fr = q - i0
-    return loads[i0] * (1.0 - fr) + loads[i0 + 1] * fr
+        out = np.zeros((kk.shape[0], p))
+    else:
+        q = kk * lstep
+        i0 = q.astype(np.int64)
+        fr = q - i0
+        last = i0 >= nl - 1
+        i0 = np.where(last, nl - 1, i0)
+        fr = np.where(last, 0.0, fr)
+        i1 = np.minimum(i0 + 1, nl - 1)
+        out = loads[i0] * (1.0 - fr)[:, None] + loads[i1] * fr[:, None]
+    return out[0] if np.ndim(k) == 0 else out
 
 
 def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                      mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
                      buf):
-    """Same contract and arithmetic as the numba kernel, vectorised per step with numpy."""
+    """Same contract and arithmetic as the numba kernel, in numpy.
+
+    Mesh stiffness and loads of the whole block are evaluated at once; the step loop keeps
+    only the sequential part; the outputs are formed for the whole block at the end.
+    """
     n = x.shape[0]
     m = UT.shape[0]
     p = W.shape[1] - 2 * n - m
     bh, gh = 0.25 * h * h, 0.5 * h
-    nout = buf.shape[1]
+    ks = np.arange(k0, k0 + nsteps + 1)
+    dk = mesh_dk_numpy(ks, mode, fh, delay, tables, duty, dhi, dlo)      # (nsteps+1, m)
+    g = load_numpy(ks, loads, lstep, p)                                   # (nsteps+1, p)
+    states = np.empty((nsteps, 3 * n))
+    states[0] = np.concatenate([a, v, x])
+    sv = np.empty(W.shape[1])
     eye = np.eye(m)
-    for s in range(nsteps + 1):
-        k = k0 + s
-        dk = mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo)
-        g = load_numpy(k, loads, lstep, p)
-        if s > 0:
-            xt = x + h * v + bh * a
-            vt = v + gh * a
-            y = W @ np.concatenate([xt, vt, (UT @ xt) * dk, g])
-            if m > 0:
-                d = bh * dk
-                w = np.linalg.solve(eye + d[:, None] * G, d * (UT @ y))
-                y = y - Z @ w
-            a[:] = y
-            x[:] = xt + bh * y
-            v[:] = vt + gh * y
-        if s == nsteps:
-            break
-        ux = UT @ x
-        vals = np.concatenate([a, v, x, (kmean + dk) * ux, kmean + dk, ux, g])  # = st
-        contrib = t_coef * vals[t_off]
-        row = np.zeros(nout)
-        np.add.at(row, t_row, contrib)
-        buf[s] = row
+    Wx, Wv, Wz, Wg = W[:, :n], W[:, n:2 * n], W[:, 2 * n:2 * n + m], W[:, 2 * n + m:]
+    gload = g @ Wg.T if p else np.zeros((nsteps + 1, n))
+    for s in range(1, nsteps + 1):
+        xt = x + h * v + bh * a
+        vt = v + gh * a
+        d = dk[s]
+        y = Wx @ xt + Wv @ vt + gload[s]
+        if m:
+            y += Wz @ ((UT @ xt) * d)
+            db = bh * d
+            y -= Z @ np.linalg.solve(eye + db[:, None] * G, db * (UT @ y))
+        a = y
+        x = xt + bh * y
+        v = vt + gh * y
+        if s < nsteps:
+            states[s, :n], states[s, n:2 * n], states[s, 2 * n:] = a, v, x
+    xs = states[:, 2 * n:]
+    ux = xs @ UT.T
+    kt = kmean + dk[:nsteps]
+    vals = np.hstack([states, kt * ux, kt, ux, g[:nsteps]])
+    out = np.zeros((nsteps, buf.shape[1]))
+    for row, off, c in zip(t_row, t_off, t_coef):
+        out[:, row] += c * vals[:, off]
+    buf[:] = out
+    return a, v, x
 
 
 def flat_offsets(src, idx, n, m):

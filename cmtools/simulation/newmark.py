@@ -72,7 +72,7 @@ class TimeVaryingMesh:
     table_size: int = 4096
 
     def stiffness_at(self, t_s):
-        """Mesh stiffness k(t), N/m, as the kernel evaluates it (table or exact rectangle)."""
+        """Mesh stiffness k(t), N/m, at the instants ``t_s`` (s) (table-interpolated)."""
         t = np.asarray(t_s, float)
         ph = self.frequency_hz * t - self.delay_cycles
         ph = ph - np.floor(ph)
@@ -83,6 +83,24 @@ class TimeVaryingMesh:
         i0 = np.minimum(q.astype(int), self.table_size - 1)
         fr = q - i0
         return self.stiffness.mean_n_m + tab[i0] * (1 - fr) + tab[(i0 + 1) % self.table_size] * fr
+
+    def stiffness_at_steps(self, n_steps: int, dt_s: float):
+        """k at steps ``0..n_steps-1`` exactly as the integrator uses it, N/m.
+
+        A rectangular wave is averaged over the window of one step centred on each step
+        time; other waveforms are sampled (table-interpolated).
+        """
+        if self.stiffness.kind != "rectangular":
+            return self.stiffness_at(np.arange(n_steps) * dt_s)
+        st = self.stiffness
+        fh = self.frequency_hz * dt_s
+        ph = np.arange(n_steps) * fh - self.delay_cycles
+        ph = ph - np.floor(ph)
+        ph[ph >= 1.0] = 0.0
+        p0, p1 = ph - fh / 2, ph + fh / 2
+        ov = sum(np.maximum(np.minimum(p1, s + st.duty) - np.maximum(p0, s), 0.0)
+                 for s in (-1.0, 0.0, 1.0))
+        return st.low_n_m + (st.high_n_m - st.low_n_m) * ov / fh
 
 
 @dataclass
@@ -366,7 +384,14 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         t0 = time.perf_counter()
         step(0, 1, h, x.copy(), v.copy(), a.copy(), *args, np.empty((1, nout)))
         _COMPILE_S["value"] = time.perf_counter() - t0
-    pieces = []
+    n_out_samples = -(-n_steps // decimate)
+    data = np.empty((n_out_samples, nout))
+    cursor = [0]
+
+    def put(piece):
+        data[cursor[0]:cursor[0] + piece.shape[0]] = piece
+        cursor[0] += piece.shape[0]
+
     t0 = time.perf_counter()
     done = 0
     # double buffering: with numba (GIL released) the decimation of one block runs in a
@@ -380,14 +405,17 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
             nb = min(block_steps, n_steps - done)
             slot = i % len(bufs)
             if pending[slot] is not None:
-                pieces.append(pending[slot].result())
+                put(pending[slot].result())
                 pending[slot] = None
             bb = bufs[slot][:nb]
-            step(done, nb, h, x, v, a, *args, bb)
+            if engine == "numba":
+                step(done, nb, h, x, v, a, *args, bb)
+            else:
+                a, v, x = step(done, nb, h, x, v, a, *args, bb)
             if pool is not None:
                 pending[slot] = pool.submit(dec.process, bb)
             else:
-                pieces.append(dec.process(bb) if dec is not None else bb.copy())
+                put(dec.process(bb) if dec is not None else bb)
             done += nb
             i += 1
             if progress is not None:
@@ -395,7 +423,7 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         order = sorted((j for j in range(len(bufs)) if pending[j] is not None),
                        key=lambda j: (j - i) % len(bufs))
         for j in order:
-            pieces.append(pending[j].result())
+            put(pending[j].result())
             pending[j] = None
     finally:
         if pool is not None:
@@ -403,9 +431,10 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     if dec is not None:
         tail = dec.finish()
         if tail.size:
-            pieces.append(tail)
+            put(tail)
     elapsed = time.perf_counter() - t0
-    data = np.concatenate(pieces) if pieces else np.zeros((0, nout))
+    if cursor[0] != n_out_samples:  # pragma: no cover - internal consistency
+        raise RuntimeError(f"decimation produced {cursor[0]} samples, expected {n_out_samples}")
     return NewmarkResult(names=names, data=data, fs_hz=1.0 / (h * decimate), dt_s=h,
                          n_steps=int(n_steps), x=x, v=v, a=a, engine=engine,
                          elapsed_s=elapsed,
@@ -432,7 +461,8 @@ def newmark_dense(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None,
     B = np.zeros((n, 0)) if load_vectors is None else np.asarray(load_vectors, float).reshape(n, -1)
     L = None if load_vectors is None else np.asarray(load_samples, float).reshape(-1, B.shape[1])
     t = np.arange(n_steps) * h
-    dks = np.array([ms.stiffness_at(t) - ms.stiffness.mean_n_m for ms in meshes]).reshape(
+    dks = np.array([ms.stiffness_at_steps(n_steps, h) - ms.stiffness.mean_n_m
+                    for ms in meshes]).reshape(
         len(meshes), n_steps)
     if L is not None:
         tl = np.arange(L.shape[0]) / load_fs_hz

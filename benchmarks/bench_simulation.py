@@ -1,0 +1,119 @@
+"""Newmark integrator throughput on an 18-DOF model with four time-varying meshes.
+
+The model is the representative random SPD system of ``cmtools.simulation._example``
+(natural frequencies 5 Hz - 1.3 kHz, rectangular meshes at 25.2, 25.2, 83.8, 326.5 Hz,
+Rayleigh damping). Rows: the numba kernel (Woodbury) with 30 outputs decimated to 1 kHz,
+the same without outputs, the numpy fallback path, and the yardstick: a plain numpy loop
+solving the full system every step (``newmark_dense``), all in this process; then a 600 s
+record at 80 kHz (goal <= 20 s) and the numba compile time measured in a subprocess with
+an empty cache. Goals (issue 4 / ../shared/PERFORMANCE.md): >= 3 M steps/s, >= 65x the
+numpy loop. Nothing is asserted.
+
+Run: ``python benchmarks/bench_simulation.py [--quick]``.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+
+import numpy as np
+
+from cmtools.simulation import Output, integrate, newmark_dense
+from cmtools.simulation._example import example_system
+
+FS = 80000.0
+
+
+def _problem():
+    M, C, K, meshes = example_system(0)
+    n = M.shape[0]
+    B = np.zeros((n, 2))
+    B[0, 0], B[7, 1] = 1.0, 1.0
+    t = np.arange(60001) / 100.0
+    L = np.stack([1e5 * (1 + 0.2 * np.sin(2 * np.pi * 0.9 * t)), -3e3 + 0 * t], axis=1)
+    outs = ([Output.of(f"a{i}", "acceleration", i) for i in range(n)]
+            + [Output.of(f"F{j}", "mesh_force", j) for j in range(4)]
+            + [Output.of(f"v{i}", "velocity", i) for i in range(8)])
+    return M, C, K, meshes, B, L, outs
+
+
+def _compile_seconds() -> float | None:
+    code = ("import numpy as np, time\n"
+            "t0=time.perf_counter()\n"
+            "from cmtools.simulation import integrate, Output, kernel_compile_seconds\n"
+            "from cmtools.simulation._example import example_system\n"
+            "M,C,K,ms=example_system(0)\n"
+            "integrate(M,C,K,dt_s=1e-5,n_steps=10,meshes=ms,decimate=2,"
+            "outputs=[Output.of('a','acceleration',0)])\n"
+            "print(kernel_compile_seconds(), time.perf_counter()-t0)\n")
+    with tempfile.TemporaryDirectory() as d:
+        env = dict(os.environ, NUMBA_CACHE_DIR=d)
+        try:
+            out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                 text=True, timeout=300, check=True).stdout.split()
+            return float(out[0])
+        except Exception:
+            return None
+
+
+def run(quick: bool = False) -> list[dict]:
+    """Measure and return the benchmark rows."""
+    M, C, K, meshes, B, L, outs = _problem()
+    kw = dict(dt_s=1 / FS, meshes=meshes, load_vectors=B, load_samples=L, load_fs_hz=100.0)
+    rows = []
+    # yardstick: plain numpy loop, np.linalg.solve every step
+    n_ref = 20000 if quick else 60000
+    t0 = time.perf_counter()
+    newmark_dense(M, C, K, n_steps=n_ref, **kw)
+    ref_sps = n_ref / (time.perf_counter() - t0)
+    rows.append(dict(case="numpy loop, np.linalg.solve each step (yardstick)",
+                     steps_per_s=ref_sps, ratio=1.0, rt_factor_80kHz=ref_sps / FS,
+                     goal="PERFORMANCE.md: 45 k steps/s"))
+    n_np = 20000 if quick else 60000
+    r = integrate(M, C, K, n_steps=n_np, engine="numpy", outputs=outs, decimate=80, **kw)
+    rows.append(dict(case="numpy path, Woodbury (fallback without numba)",
+                     steps_per_s=r.steps_per_s, ratio=r.steps_per_s / ref_sps,
+                     rt_factor_80kHz=r.steps_per_s / FS, goal="55 k steps/s"))
+    n_nb = 1_000_000 if quick else 4_000_000
+    integrate(M, C, K, n_steps=1000, outputs=outs, decimate=80, **kw)   # warm-up / compile
+    for label, o, dec in (("numba, Woodbury, no outputs", [], 1),
+                          ("numba, Woodbury, 30 outputs decimated to 1 kHz", outs, 80)):
+        best = 0.0
+        for _ in range(3):
+            r = integrate(M, C, K, n_steps=n_nb, outputs=o, decimate=dec, **kw)
+            best = max(best, r.steps_per_s)
+        rows.append(dict(case=label, steps_per_s=best, ratio=best / ref_sps,
+                         rt_factor_80kHz=best / FS, goal=">= 3 M steps/s, >= 65x"))
+    # 600 s record at 80 kHz (48 M steps), 30 outputs at 1 kHz
+    dur = 60.0 if quick else 600.0
+    t0 = time.perf_counter()
+    r = integrate(M, C, K, n_steps=int(dur * FS), outputs=outs, decimate=80, **kw)
+    wall = time.perf_counter() - t0
+    rows.append(dict(case=f"{dur:.0f} s record at 80 kHz -> 1 kHz, 30 channels",
+                     steps_per_s=r.steps_per_s, ratio=r.steps_per_s / ref_sps,
+                     rt_factor_80kHz=dur / wall, wall_s=wall, outputs_mb=r.data.nbytes / 1e6,
+                     goal="600 s in <= 20 s"))
+    # memory: traced peak of a 30 s run minus its outputs = the constant part
+    tracemalloc.start()
+    r = integrate(M, C, K, n_steps=int(30 * FS), outputs=outs, decimate=80, **kw)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    rows.append(dict(case="memory beyond the decimated outputs (30 s run, tracemalloc)",
+                     memory_mb=(peak - r.data.nbytes) / 1e6, outputs_mb=r.data.nbytes / 1e6,
+                     goal="small constant (two 32768-step blocks + filter state)"))
+    comp = _compile_seconds()
+    rows.append(dict(case="numba compile time (empty cache, subprocess)", wall_s=comp,
+                     goal="reported separately; cache=True reuses it"))
+    return rows
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__))))
+    from run import _print_rows
+
+    _print_rows(run(quick="--quick" in sys.argv))

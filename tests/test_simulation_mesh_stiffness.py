@@ -1,0 +1,65 @@
+"""Mesh stiffness waveforms, their harmonic content and planet mesh phasing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cmtools.errors import InputError
+from cmtools.simulation import (fourier_mesh_stiffness, planet_mesh_phases,
+                                rectangular_mesh_stiffness)
+
+P = np.arange(2**14) / 2**14
+
+
+def _fft_amplitudes(k, n_max):
+    c = np.fft.rfft(k) / k.size
+    return 2 * np.abs(c[1:n_max + 1])
+
+
+@pytest.mark.parametrize("eps", [1.6242, 1.9342, 1.5984])
+def test_rectangular_wave_from_contact_ratio(eps):
+    ms = rectangular_mesh_stiffness(0.73e8, eps, stiffness_ratio=1.6)
+    k = ms(P)
+    assert k.mean() == pytest.approx(0.73e8, rel=1e-3)              # mean as given
+    assert np.mean(k == ms.high_n_m) == pytest.approx(eps - 1, abs=1e-3)  # double contact
+    assert ms.high_n_m / ms.low_n_m == pytest.approx(1.6)
+    # closed-form harmonics 2 dk |sin(pi h d)|/(pi h) against the FFT of the waveform
+    np.testing.assert_allclose(ms.harmonic_amplitudes(6), _fft_amplitudes(k, 6),
+                               rtol=2e-3, atol=1e-4 * ms.peak_to_peak_n_m)
+
+
+def test_half_duty_has_no_even_harmonics():
+    ms = rectangular_mesh_stiffness(1e8, 1.5, 2.0)
+    orders, amps = ms.significant_harmonics(8, rel_threshold=0.01)
+    assert list(orders) == [1, 3, 5, 7]
+    assert amps[1] / amps[0] == pytest.approx(1 / 3)
+
+
+def test_fourier_waveform_round_trip():
+    ms = fourier_mesh_stiffness(2e9, [2e8, 5e7, 1e6], [0.3, -1.0, 2.0])
+    amps = _fft_amplitudes(ms(P), 4)
+    np.testing.assert_allclose(amps[:3], [2e8, 5e7, 1e6], rtol=1e-9)
+    assert amps[3] < 1e-3
+    orders, _ = ms.significant_harmonics(10, rel_threshold=0.02)
+    assert list(orders) == [1, 2]
+    tab = ms.table(1024)
+    assert tab.mean() == pytest.approx(0.0, abs=1e-3)
+
+
+def test_planet_phases_parker_lin():
+    # 3 equally spaced planets: Z_sun=22 -> delays 0, 1/3, 2/3; Z_ring=84 (divisible) -> 0
+    gs, gr = planet_mesh_phases(22, 84, 3)
+    np.testing.assert_allclose(gs, [0, 1 / 3, 2 / 3], atol=1e-12)
+    np.testing.assert_allclose(gr, [0, 0, 0], atol=1e-12)
+    gs, gr = planet_mesh_phases(22, 86, [0.0, np.pi / 2])
+    np.testing.assert_allclose(gs, [0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(gr, [0, 0.5], atol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs", [dict(contact_ratio=2.3), dict(contact_ratio=0.9),
+                                    dict(stiffness_ratio=0.5)])
+def test_bad_mesh_parameters(kwargs):
+    args = dict(mean_n_m=1e8, contact_ratio=1.6, stiffness_ratio=1.5) | kwargs
+    with pytest.raises(InputError):
+        rectangular_mesh_stiffness(**args)

@@ -90,3 +90,16 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "speed_range_rpm" in err and "reversed" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_include_exclude_by_name_or_alias():
+    import pandas as pd
+
+    res = campbell("zhang2017-2mw", [184.18], include=["mesh2_*"])
+    assert {e.name for e in res.excitations} == {"stage2.mesh.1x", "stage2.mesh.2x",
+                                                  "stage2.mesh.3x"}
+    res = campbell("zhang2017-2mw", [184.18], exclude=["stage*"])
+    assert all(e.kind in ("rotor", "shaft") for e in res.excitations)
+    with pytest.raises(InputError) as e:
+        campbell("zhang2017-2mw", pd.DataFrame({"frequency_hz": [1.0], "order": ["a"]}))
+    _one_line(e, "natural_frequencies.order")

@@ -103,7 +103,14 @@ def _from_list(values: Sequence, orders=None, labels=None) -> ModeSet:
     freqs = np.array([_number(v, f"natural_frequencies[{i}]") for i, v in enumerate(values)])
     if orders is None:
         orders = range(1, len(freqs) + 1)
-    orders = tuple(int(o) for o in orders)
+    try:
+        orders = tuple(int(o) for o in orders)
+    except (TypeError, ValueError):
+        raise field_error("natural_frequencies.order", "must be integers", list(orders)) \
+            from None
+    if len(orders) != len(freqs):
+        raise field_error("natural_frequencies.order", f"must give one order per frequency "
+                          f"({len(freqs)})", len(orders))
     labels = tuple("" if lb is None else str(lb) for lb in labels) if labels is not None \
         else ("",) * len(freqs)
     return ModeSet(freqs, orders, labels, source="list")

@@ -229,7 +229,8 @@ def modes(model, *, rigid_tol_hz: float | None = None) -> ModalResult:
     model : LinearModel
     rigid_tol_hz : float, optional
         Modes below this undamped frequency are rigid-body modes. Units: Hz.
-        Default ``1e-6 * max(frequency, 1 Hz)``, i.e. numerically zero.
+        Default ``1e-7 * max(frequency, 1 Hz)``, i.e. numerically zero (the
+        round-off of a zero eigenvalue is about 1.5e-8 of the highest frequency).
 
     Returns
     -------
@@ -242,7 +243,7 @@ def modes(model, *, rigid_tol_hz: float | None = None) -> ModalResult:
     w2, phi = scipy.linalg.eigh(K, M)
     wmax = float(np.sqrt(max(w2.max(), 0.0)))
     fmax = wmax / (2 * np.pi)
-    tol = rigid_tol_hz if rigid_tol_hz is not None else 1e-6 * max(fmax, 1.0)
+    tol = rigid_tol_hz if rigid_tol_hz is not None else 1e-7 * max(fmax, 1.0)
     freq = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
     rigid = freq < tol
     freq[rigid] = 0.0

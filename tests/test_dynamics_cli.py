@@ -1,0 +1,49 @@
+"""``cmtools modes`` and the modal figure."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cmtools.cli import main
+
+
+def test_modes_json_lists_modes_with_frequency_damping_label_and_energy(capsys):
+    assert main(["modes", "--drivetrain", "nrel5mw", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 2
+    m = rows[1]
+    assert {"frequency_hz", "damping_ratio", "label", "kinetic_energy_percent",
+            "strain_energy_percent"} <= set(m)
+    assert m["frequency_hz"] == pytest.approx(2.2227, abs=5e-5)
+    assert m["damping_ratio"] == pytest.approx(0.05, abs=5e-4)
+    assert m["kinetic_energy_percent"]["generator"] == pytest.approx(88.5, abs=0.05)
+    assert rows[0]["rigid"] is True and rows[0]["damping_ratio"] is None
+
+
+def test_modes_table_for_the_18_dof_model(capsys):
+    assert main(["modes", "-d", "srikanth2016", "--model", "torsional-lateral"]) == 0
+    out = capsys.readouterr().out
+    assert "18 DOFs" in out and "rigid" in out and "rotor vs generator torsion" in out
+
+
+def test_modes_bad_input_is_one_line_and_status_2(capsys):
+    assert main(["modes", "-d", "zhang2017-2mw"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "needs rotor.inertia_kg_m2" in err
+    assert main(["modes", "-d", "no-such-preset"]) == 2
+
+
+def test_modal_plot_has_labelled_axes(tmp_path):
+    from cmtools.drivetrain import load_drivetrain
+    from cmtools.dynamics import modes, torsional_lateral_model
+
+    res = modes(torsional_lateral_model(load_drivetrain("srikanth2016")))
+    fig = res.plot(modes=[1, 2])
+    axes = fig.axes
+    assert len(axes) == 4
+    assert all(a.get_xlabel() and (a.get_ylabel() or a.get_yticklabels()) for a in axes)
+    assert "1.853 Hz" in axes[0].get_title(loc="left")
+    fig.savefig(tmp_path / "modes.png")
+    assert (tmp_path / "modes.png").stat().st_size > 10_000

@@ -258,3 +258,46 @@ def test_bad_options_are_input_errors():
         drivetrain_model(dt, planets="some")
     with pytest.raises(InputError, match="^rotor.hub_inertia_kg_m2|needs rotor.blade"):
         drivetrain_model(dt, rotor="split")
+
+
+# -- damping -----------------------------------------------------------------------------------
+
+def _nrel_dict() -> dict:
+    import tomllib
+
+    from cmtools.drivetrain import preset_path
+
+    return tomllib.loads(preset_path("nrel5mw").read_text())
+
+
+def test_overdamped_mode_reports_the_damping_ratio_of_its_two_real_poles():
+    raw = _nrel_dict()
+    raw["shafts"]["rotor"]["damping_nms_per_rad"] = 100 * 6.215e6     # 100 x De: zeta = 5.0
+    res = modes(torsional_model(parse_drivetrain(raw)))
+    assert res.damped_frequency_hz[1] == 0.0
+    assert res.damping_ratio[1] == pytest.approx(5.0018, rel=1e-4)    # 100 x 0.050018
+
+
+def test_explicit_zero_damping_is_kept_and_rayleigh_hits_its_anchors():
+    raw = _nrel_dict()
+    raw["shafts"]["rotor"]["damping_nms_per_rad"] = 0.0
+    res = modes(torsional_model(parse_drivetrain(raw)))
+    assert res.damping_ratio[1] == pytest.approx(0.0, abs=1e-12)
+    dt = load_drivetrain("srikanth2016-geometric")        # no dampers: Rayleigh 5 %
+    model = torsional_model(dt, planets="lumped", mesh_radius="pitch")
+    assert model.damping_source.startswith("rayleigh 0.05")
+    z = modes(model).damping_ratio
+    assert z[1] == pytest.approx(0.05, rel=1e-6) and z[-1] == pytest.approx(0.05, rel=1e-6)
+    assert np.all(z[2:-1] < 0.05)                           # between the anchors: less
+
+
+def test_scaled_stiffness_and_planet_angles_for_the_simulator():
+    model = torsional_lateral_model(load_drivetrain("srikanth2016"))
+    assert [model.spring(f"stage1.ring_planet{n}").angle_deg for n in (1, 2, 3)] == \
+        pytest.approx([0.0, 118.8679245, 241.1320755])
+    f0 = modes(model).frequency_hz
+    stiff = model.with_stiffness({"stage3.mesh": 4.0})
+    assert stiff.spring("stage3.mesh").stiffness == pytest.approx(4.4e7)
+    assert modes(stiff).frequency_hz[2] > f0[2] * 1.3     # the gear2-3 mesh mode stiffens
+    with pytest.raises(InputError, match="^scale: unknown spring"):
+        model.with_stiffness({"nope": 2.0})

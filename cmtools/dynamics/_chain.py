@@ -35,7 +35,7 @@ class Member:
 class Chain:
     members: dict = field(default_factory=dict)      # key -> Member
     rigid: list = field(default_factory=list)        # (a, b, ratio): rot b = ratio * rot a
-    shafts: list = field(default_factory=list)       # (name, a, b, k, c)
+    shafts: list = field(default_factory=list)       # (name, a, b, k, c or None, kind)
     fixed: set = field(default_factory=set)
     groups: list = field(default_factory=list)       # list of member-key lists
     group_fixed: list = field(default_factory=list)
@@ -69,7 +69,7 @@ def build_chain(drivetrain, *, rotor: str = "single", planets: str = "individual
         ch.add(Member("rotor", "hub", r.hub_inertia_kg_m2, "rotor.hub_inertia_kg_m2"))
         if r.blade_stiffness_nm_per_rad is not None:
             ch.shafts.append(("blades", "blades", "rotor", r.blade_stiffness_nm_per_rad,
-                              r.blade_damping_nms_per_rad or 0.0, "blade"))
+                              r.blade_damping_nms_per_rad, "blade"))
     elif rotor == "single":
         ch.add(Member("rotor", "rotor", ch.need(r.inertia_kg_m2, "rotor.inertia_kg_m2"),
                       "rotor.inertia_kg_m2"))
@@ -141,7 +141,7 @@ def _join(ch: Chain, shaft, a: str, b: str) -> None:
         ch.rigid.append((a, b, 1.0))
     else:
         ch.shafts.append((f"shaft.{shaft.name}", a, b, shaft.stiffness_nm_per_rad,
-                          shaft.damping_nms_per_rad or 0.0, "shaft"))
+                          shaft.damping_nms_per_rad, "shaft"))
 
 
 def _group(ch: Chain) -> None:

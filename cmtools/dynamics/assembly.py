@@ -29,6 +29,7 @@ Coordinates
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -208,7 +209,7 @@ class _Assembler:
             t = dict(self.rot(b))
             _add(t, self.rot(a), -1.0)
             ca, cb = ch.members[a].component, ch.members[b].component
-            springs.append(Spring(name, kind, k, V(t), c, between=(ca, cb)))
+            springs.append(Spring(name, kind, k, V(t), c or 0.0, between=(ca, cb)))
         for k, st in enumerate(self.dt.stages, start=1):
             if st.type == "planetary":
                 self._planetary(k, st, inertias, springs)
@@ -248,8 +249,8 @@ class _Assembler:
                 springs.append(Spring(f"stage{k}.{mesh}{n + 1}", "mesh",
                                       st.mesh_stiffness_n_per_m[mesh], V(acc),
                                       st.mesh_damping_ns_per_m.get(mesh, 0.0),
-                                      between=(self.ch.members[okey].component, f"{p}planet{n + 1}"),
-                                      stage=k, contact_ratio=cr.get(mesh)))
+                                      between=(self.ch.members[okey].component, comp),
+                                      stage=k, contact_ratio=cr.get(mesh), angle_deg=deg))
             if (k, n) in self.planet_trans and kb is not None:
                 dr, dtn = self.planet_trans[(k, n)]
                 cy, cz = self.centre(f"stage{k}.carrier")
@@ -259,8 +260,9 @@ class _Assembler:
                 _add(tan, self.rot(f"stage{k}.carrier"), -rc)
                 springs.append(Spring(f"bearing.{p}planet{n + 1}", "bearing", kb,
                                       np.column_stack([V(rad), V(tan)]),
-                                      between=(f"{p}planet{n + 1}", self.ch.members[
-                                          f"stage{k}.carrier"].component), stage=k))
+                                      between=(comp, self.ch.members[
+                                          f"stage{k}.carrier"].component), stage=k,
+                                      angle_deg=deg))
 
     def _parallel(self, k, st, springs) -> None:
         a = self.alpha(st, k)
@@ -332,15 +334,26 @@ def drivetrain_model(drivetrain, *, lateral: bool = False, planets: str = "indiv
     ] + asm.notes
     label = name or f"{drivetrain.name} ({'torsional-lateral' if lateral else 'torsional'})"
     model = assemble(asm.dofs, asm.comps, asm.kinds, inertias, springs, name=label, notes=notes)
-    explicit = any(s.damping > 0 for s in model.springs)
+    explicit = _damping_given(drivetrain, asm.ch)
     if damping == "rayleigh" or (damping == "auto" and not explicit):
         model = _with_rayleigh(model, drivetrain.damping)
     elif damping == "none":
         model = assemble(model.dofs, model.dof_components, model.dof_kinds, model.inertias,
-                         [Spring(s.name, s.kind, s.stiffness, s.pattern, 0.0, s.between, s.stage,
-                                 s.contact_ratio) for s in model.springs],
+                         [replace(s, damping=0.0) for s in model.springs],
                          name=model.name, notes=model.notes, damping_source="none")
     return model
+
+
+def _damping_given(dt, ch) -> bool:
+    """True when the description gives any damper (a 0 counts: explicitly undamped)."""
+    if any(c is not None for *_, c, _kind in ch.shafts):
+        return True
+    for st in dt.stages:
+        if st.type == "planetary" and st.mesh_damping_ns_per_m:
+            return True
+        if st.type == "parallel" and st.mesh_damping_ns_per_m is not None:
+            return True
+    return False
 
 
 def _with_rayleigh(model: LinearModel, damp) -> LinearModel:
@@ -360,8 +373,7 @@ def _with_rayleigh(model: LinearModel, damp) -> LinearModel:
             f2 = f1 * 2.0
         where = f"anchors at the lowest and highest elastic frequency ({f1:.4g}, {f2:.4g} Hz)"
     a, b = rayleigh_coefficients(damp.ratio, f1, f2)
-    springs = [Spring(s.name, s.kind, s.stiffness, s.pattern, 0.0, s.between, s.stage,
-                      s.contact_ratio) for s in model.springs]
+    springs = [replace(s, damping=0.0) for s in model.springs]
     return assemble(model.dofs, model.dof_components, model.dof_kinds, model.inertias, springs,
                     model.dampers, name=model.name,
                     notes=model.notes + (f"Rayleigh damping {damp.ratio:g}, {where}",),

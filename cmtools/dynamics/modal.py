@@ -37,7 +37,8 @@ class ModalResult:
     damped_frequency_hz : ndarray, shape (n,)
         ``Im(s) / 2 pi`` of the matched damped eigenvalue (0 if overdamped). Units: Hz.
     damping_ratio : ndarray, shape (n,)
-        ``-Re(s) / |s|`` (NaN for rigid-body modes).
+        ``-Re(s) / |s|`` (NaN for rigid-body modes); for an overdamped mode (two real
+        eigenvalues s1, s2) ``-(s1 + s2) / (2 sqrt(s1 s2))`` (> 1).
     eigenvalues : ndarray of complex, shape (n,)
         Matched damped eigenvalues ``s`` (upper half plane). Units: 1/s.
     rigid : ndarray of bool, shape (n,)
@@ -254,6 +255,7 @@ def modes(model, *, rigid_tol_hz: float | None = None) -> ModalResult:
     keep = lam.imag >= -1e-12 * max(wmax, 1.0)
     lam, X = lam[keep], vec[:n, keep]
     eig = np.full(n, np.nan + 0j)
+    overdamped: dict = {}
     elastic = np.flatnonzero(~rigid)
     if elastic.size:
         cand = np.flatnonzero(np.abs(lam) > 1e-9 * max(wmax, 1.0))
@@ -270,8 +272,23 @@ def modes(model, *, rigid_tol_hz: float | None = None) -> ModalResult:
 
             r, c = linear_sum_assignment(-(mac + 1e-3 * closeness))
             eig[elastic[r]] = lam[cand[c]]
+            # an overdamped mode has two real eigenvalues: pair the unmatched one with it
+            used = set(c.tolist())
+            for row, col in zip(r, c):
+                l1 = lam[cand[col]]
+                if abs(l1.imag) > 1e-9 * abs(l1):
+                    continue
+                rest = [j for j in range(cand.size) if j not in used
+                        and abs(lam[cand[j]].imag) <= 1e-9 * abs(lam[cand[j]])]
+                if rest:
+                    j = max(rest, key=lambda q: mac[row, q])
+                    used.add(j)
+                    l2 = lam[cand[j]].real
+                    overdamped[elastic[row]] = -(l1.real + l2) / (2 * np.sqrt(l1.real * l2))
     with np.errstate(invalid="ignore", divide="ignore"):
         zeta = np.where(rigid, np.nan, -eig.real / np.abs(eig))
+    for i, z in overdamped.items():
+        zeta[i] = z
     fd = np.where(rigid, 0.0, np.abs(eig.imag) / (2 * np.pi))
     comps = model.components
     ke = np.zeros((n, len(comps)))

@@ -17,7 +17,7 @@ and the strain energy of every spring in a mode are computable (:func:`cmtools.d
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -84,6 +84,9 @@ class Spring:
         Stage number (1-based) for meshes and stage bearings.
     contact_ratio : float or None
         Mesh contact ratio (time-varying stiffness models need it).
+    angle_deg : float or None
+        Planet meshes and bearings: the planet's position angle on the carrier (deg), from
+        which a simulator phases each planet's mesh stiffness.
     """
 
     name: str
@@ -94,6 +97,7 @@ class Spring:
     between: tuple = ()
     stage: int | None = None
     contact_ratio: float | None = None
+    angle_deg: float | None = None
 
     @property
     def line_of_action(self) -> np.ndarray:
@@ -215,11 +219,12 @@ class LinearModel:
 
     def with_stiffness(self, scale: dict) -> "LinearModel":
         """A copy with spring stiffnesses scaled: ``{"shaft.rotor": 2.0}`` (M and C unchanged)."""
-        springs = []
-        for s in self.springs:
-            f = scale.get(s.name, 1.0)
-            springs.append(Spring(s.name, s.kind, s.stiffness * f, s.pattern, s.damping,
-                                  s.between, s.stage, s.contact_ratio))
+        unknown = set(scale) - {s.name for s in self.springs}
+        if unknown:
+            raise InputError(f"scale: unknown spring(s) {', '.join(sorted(unknown))}; springs "
+                             f"are {', '.join(s.name for s in self.springs)}")
+        springs = [replace(s, stiffness=s.stiffness * scale.get(s.name, 1.0))
+                   for s in self.springs]
         return assemble(self.dofs, self.dof_components, self.dof_kinds, self.inertias,
                         springs, self.dampers, name=self.name, notes=self.notes)
 
@@ -283,8 +288,8 @@ def assemble(dofs, dof_components, dof_kinds, inertias, springs, dampers=(), *,
         if not np.isfinite(s.damping) or s.damping < 0:
             raise field_error(f"{s.name}.damping", "must be non-negative", s.damping)
         p = _pattern(s.pattern, n, s.name)
-        sps.append(Spring(s.name, s.kind, float(s.stiffness), p, float(s.damping), tuple(s.between),
-                          s.stage, s.contact_ratio))
+        sps.append(replace(s, stiffness=float(s.stiffness), pattern=p, damping=float(s.damping),
+                           between=tuple(s.between)))
         K += s.stiffness * (p @ p.T)
         C += s.damping * (p @ p.T)
     for d in dampers:

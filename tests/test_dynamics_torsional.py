@@ -256,8 +256,22 @@ def test_bad_options_are_input_errors():
     dt = load_drivetrain("nrel5mw")
     with pytest.raises(InputError, match="^planets: must be individual or lumped"):
         drivetrain_model(dt, planets="some")
-    with pytest.raises(InputError, match="^rotor.hub_inertia_kg_m2|needs rotor.blade"):
-        drivetrain_model(dt, rotor="split")
+    with pytest.raises(InputError, match="needs rotor.hub_inertia_kg_m2, rotor.blade_inertia"):
+        drivetrain_model(load_drivetrain("srikanth2016"), rotor="split")
+
+
+def test_nrel5mw_split_rotor_matches_an_lss_referred_three_mass_chain():
+    import scipy.linalg
+
+    dt = load_drivetrain("nrel5mw")
+    res = modes(torsional_model(dt, rotor="split"))
+    r, nx = dt.rotor, 97.0
+    J = np.diag([r.blade_inertia_kg_m2, r.hub_inertia_kg_m2, nx ** 2 * dt.generator.inertia_kg_m2])
+    kb, ke = r.blade_stiffness_nm_per_rad, dt.shafts[0].stiffness_nm_per_rad
+    K = np.array([[kb, -kb, 0], [-kb, kb + ke, -ke], [0, -ke, ke]])
+    w = np.sqrt(np.clip(scipy.linalg.eigh(K, J, eigvals_only=True), 0, None))
+    assert res.omega_rad_s[1:] == pytest.approx(w[1:], rel=1e-9)
+    assert res.labels[1].startswith("blades vs generator torsion")
 
 
 # -- damping -----------------------------------------------------------------------------------

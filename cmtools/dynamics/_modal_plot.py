@@ -23,13 +23,14 @@ def plot_modes(res, ax=None, modes=None):
     x = np.arange(len(res.dofs))
     for row, m in enumerate(modes):
         a_shape, a_energy = axes[row]
-        phi = res.shapes[:, m]
+        referred = res.kinematic_factors is not None and not np.all(res.kinematic_factors == 1)
+        phi = res.referred_shapes[:, m]
         scale = np.max(np.abs(phi)) or 1.0
         a_shape.bar(x, phi / scale, color=["C0" if "rotation" in d else "C2" for d in res.dofs])
         a_shape.axhline(0, color="k", lw=0.6)
         a_shape.set_xticks(x)
         a_shape.set_xticklabels(res.dofs, rotation=60, ha="right", fontsize=7)
-        a_shape.set_ylabel("normalised shape (-)")
+        a_shape.set_ylabel("shape, referred (-)" if referred else "normalised shape (-)")
         a_shape.set_xlabel("degree of freedom (rad or m)", fontsize=8)
         a_shape.set_ylim(-1.15, 1.15)
         f = res.frequency_hz[m]
@@ -58,7 +59,11 @@ def plot_modes(res, ax=None, modes=None):
         a_energy.set_title("\n".join(textwrap.wrap(res.labels[m], 70)), fontsize=8, loc="left")
     from matplotlib.patches import Patch
 
-    fig.legend(handles=[Patch(color="C0", label="rotation DOF"),
+    ref = res.dofs[0].split(".")[0]
+    fig.legend(handles=[Patch(color="C0", label=f"rotation DOF (referred to the {ref} shaft "
+                                                "by the speed ratios)" if res.kinematic_factors
+                                                is not None and not np.all(res.kinematic_factors == 1)
+                              else "rotation DOF"),
                         Patch(color="C2", label="translation DOF"),
                         Patch(color="C1", label="kinetic energy (KE) per component"),
                         Patch(color="C4", label="strain energy (SE) per spring")],

@@ -51,6 +51,10 @@ class ModalResult:
     labels : tuple of str
         Readable description per mode.
     model_name : str
+    kinematic_factors : ndarray, shape (n_dof,)
+        Rotation of each DOF in the rigid-body mode per unit rotation of the first DOF (the
+        speed ratios, signed; 1 for translations or when there is no single rigid mode).
+        ``shapes / kinematic_factors[:, None]`` refers every rotation to the first shaft.
     """
 
     frequency_hz: np.ndarray
@@ -67,6 +71,14 @@ class ModalResult:
     dofs: tuple
     labels: tuple
     model_name: str = ""
+    kinematic_factors: np.ndarray | None = None
+
+    @property
+    def referred_shapes(self) -> np.ndarray:
+        """Shapes with every rotation referred to the first DOF's shaft (see kinematic_factors)."""
+        if self.kinematic_factors is None:
+            return self.shapes
+        return self.shapes / self.kinematic_factors[:, None]
 
     @property
     def n_modes(self) -> int:
@@ -192,6 +204,25 @@ def _component_signature(model, phi):
     return ke, sign, rot
 
 
+def _kinematic_factors(model, phi, rigid) -> np.ndarray:
+    """Rigid-body rotation of each DOF per unit of the first DOF (1 where there is none).
+
+    Dividing a shape by these factors refers every rotation to the first body's shaft, so
+    that bodies turning together in the rigid-body mode have the same sign.
+    """
+    g = np.ones(model.n_dof)
+    r = np.flatnonzero(rigid)
+    if r.size == 1:
+        x = phi[:, r[0]]
+        rot = np.array([k == "rotation" for k in model.dof_kinds])
+        ref = np.flatnonzero(rot & (np.abs(x) > 1e-9 * np.abs(x).max()))
+        if ref.size:
+            x = x / x[ref[0]]
+            ok = rot & (np.abs(x) > 1e-9)
+            g[ok] = x[ok]
+    return g
+
+
 def _label(model, phi, ke_share, se_share, rigid, rot_share) -> str:
     comps = model.components
     order = np.argsort(-ke_share)
@@ -303,11 +334,12 @@ def modes(model, *, rigid_tol_hz: float | None = None) -> ModalResult:
                       for s in model.springs])
         ut = u.sum()
         se[i] = u / ut if (not rigid[i] and ut > 0) else np.nan
-    labels = tuple(_label(model, phi[:, i], ke[i], se[i], bool(rigid[i]), rot_share[i])
+    kin = _kinematic_factors(model, phi, rigid)
+    labels = tuple(_label(model, phi[:, i] / kin, ke[i], se[i], bool(rigid[i]), rot_share[i])
                    for i in range(n))
     return ModalResult(
         frequency_hz=freq, shapes=phi, damped_frequency_hz=fd, damping_ratio=zeta,
         eigenvalues=eig, rigid=rigid, kinetic_energy_share=ke, strain_energy_share=se,
         components=comps, springs=tuple(s.name for s in model.springs),
         spring_kinds=tuple(s.kind for s in model.springs), dofs=model.dofs, labels=labels,
-        model_name=model.name)
+        model_name=model.name, kinematic_factors=kin)

@@ -315,3 +315,32 @@ def test_scaled_stiffness_and_planet_angles_for_the_simulator():
     assert modes(stiff).frequency_hz[2] > f0[2] * 1.3     # the gear2-3 mesh mode stiffens
     with pytest.raises(InputError, match="^scale: unknown spring"):
         model.with_stiffness({"nope": 2.0})
+
+
+# -- kinematics: the rigid-body mode is the gear train (independent: cmtools.kinematics) ------
+
+@pytest.mark.parametrize("fixed, inp, out", [("ring", "carrier", "sun"), ("sun", "carrier", "ring"),
+                                             ("carrier", "ring", "sun")])
+@pytest.mark.parametrize("lateral", [False, True])
+def test_rigid_mode_speed_ratios_match_the_kinematics(fixed, inp, out, lateral):
+    from cmtools.kinematics import shaft_speeds
+
+    raw = _srikanth_dict()
+    st = raw["stages"][0]
+    st.update(fixed=fixed, input=inp, output=out)
+    st["inertia_kg_m2"] = {"carrier": 57.72, "planet": 1.12, "sun": 0.86, "ring": 20.0}
+    st["inertia_kg_m2"][fixed] = 0.0
+    st["mass_kg"]["ring"] = 300.0
+    st["bearing_stiffness_n_per_m"]["ring"] = 3e9
+    if fixed == "sun":
+        del st["bearing_stiffness_n_per_m"]["sun"]
+    dt = parse_drivetrain(raw)
+    res = modes(drivetrain_model(dt, lateral=lateral))
+    assert res.rigid.sum() == 1
+    g = res.kinematic_factors
+    sp = shaft_speeds(dt, 1.0, shaft="rotor").set_index("shaft")["speed_rpm"]
+    dofs = res.dofs
+    assert g[dofs.index("generator.rotation")] == pytest.approx(sp["shaft3"], rel=1e-9)
+    assert g[dofs.index(f"{out}.rotation")] == pytest.approx(sp["shaft1"], rel=1e-9)
+    assert g[dofs.index("gear2.rotation")] == pytest.approx(sp["shaft2"], rel=1e-9)
+    assert f"{fixed}.rotation" not in dofs

@@ -37,12 +37,12 @@ _SHAFT_KEYS = {"name", "stiffness_nm_per_rad", "damping_nms_per_rad"}
 
 _PLANETARY_DICTS = {
     "radius_m": {"sun", "planet", "ring", "carrier"},
-    "inertia_kg_m2": {"sun", "planet", "carrier"},
-    "mass_kg": {"sun", "planet", "carrier"},
+    "inertia_kg_m2": {"sun", "planet", "carrier", "ring"},   # ring: when it is not fixed
+    "mass_kg": {"sun", "planet", "carrier", "ring"},
     "mesh_stiffness_n_per_m": {"sun_planet", "ring_planet"},
     "mesh_damping_ns_per_m": {"sun_planet", "ring_planet"},
     "contact_ratio": {"sun_planet", "ring_planet"},
-    "bearing_stiffness_n_per_m": {"sun", "planet", "carrier"},
+    "bearing_stiffness_n_per_m": {"sun", "planet", "carrier", "ring"},
 }
 _PARALLEL_DICTS = {
     "radius_m": {"gear", "pinion"},

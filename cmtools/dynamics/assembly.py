@@ -97,10 +97,17 @@ class _Assembler:
                 continue
             comp = ch.members[ch.group_rep[gi]].component
             self.rot_dof[gi] = self._dof(f"{comp}.rotation", comp, "rotation")
-            # planets of a stage come right after its carrier
+            # planets of a stage come right after its carrier (its input if the carrier is held)
             for key in keys:
-                if key.endswith(".carrier"):
-                    self._planet_dofs(int(key[5:key.index(".")]))
+                if not key.startswith("stage"):
+                    continue
+                k = int(key[5:key.index(".")])
+                st = self.dt.stages[k - 1]
+                if st.type != "planetary":
+                    continue
+                anchor = "carrier" if st.fixed != "carrier" else st.input
+                if key == f"stage{k}.{anchor}":
+                    self._planet_dofs(k)
         if self.lateral:
             for k, st in enumerate(self.dt.stages, start=1):
                 if st.type == "planetary" and "planet" in st.bearing_stiffness_n_per_m:

@@ -26,6 +26,12 @@ def _figure(w=10.0, h=4.6):
     return fig
 
 
+def _no_minor(ax):
+    from matplotlib.ticker import NullLocator
+
+    ax.yaxis.set_minor_locator(NullLocator())
+
+
 def _unit(u: str) -> str:
     return f" [{u}]" if u else ""
 
@@ -43,6 +49,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     ax.plot(f, a, lw=0.5, color="0.5", label=f"amplitude spectrum ({s.window}, "
                                                 f"df = {s.resolution_hz:.3g} Hz)")
     ax.set_yscale("log")
+    _no_minor(ax)
     pk = cs.peaks[(cs.peaks["frequency_hz"] >= fmin) & (cs.peaks["frequency_hz"] <= fmax)]
     pos = a[a > 0]
     floor = float(np.median(pos)) if pos.size else 1e-12
@@ -56,7 +63,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
                     color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(sub)})", mfc="none"
                     if cat != "unexplained" else None)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"{s.quantity or 'amplitude'} amplitude (peak){_unit(s.unit)}")
+    ax.set_ylabel(f"{(s.quantity or '').replace('_', ' ')} amplitude (peak){_unit(s.unit)}".strip())
     if title:
         ax.set_title(title, fontsize=9, loc="left")
     ax.grid(True, which="major", lw=0.3, alpha=0.6)
@@ -77,7 +84,7 @@ def _label_peaks(ax, pk, threshold, leg, n_labels):
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
     renderer = ax.figure.canvas.get_renderer()
-    place_labels(ax, items[: 3 * n_labels], fontsize=6.5, tiers=5, step_pt=19,
+    place_labels(ax, items, fontsize=6.5, tiers=5, step_pt=19,
                  avoid=[leg.get_window_extent(renderer).expanded(1.02, 1.05)])
 
 
@@ -87,12 +94,11 @@ def spectrum_figure(cs, table, threshold):
     nyq = float(s.frequency_hz[-1])
     fig = _figure(10, 7.2)
     ax1, ax2 = fig.add_axes([0.08, 0.57, 0.9, 0.37]), fig.add_axes([0.08, 0.08, 0.9, 0.37])
-    mesh = table[(table["kind"] == "mesh") & table["name"].str.endswith(".3x")
-                 & (table["frequency_hz"] < nyq)]["frequency_hz"]
-    fmax = min(nyq, 1.15 * float(mesh.max())) if len(mesh) else nyq
-    pk_full = cs.peaks[cs.peaks["frequency_hz"] <= fmax]
-    if len(pk_full):
-        fmax = min(nyq, max(fmax, 1.05 * float(pk_full["frequency_hz"].max())))
+    mesh = table[(table["kind"] == "mesh") & (table["frequency_hz"] < nyq)]["frequency_hz"]
+    strong = cs.peaks[cs.peaks["confidence"] >= threshold]["frequency_hz"]
+    top = max([float(mesh.max()) if len(mesh) else 0.0,
+               float(strong.max()) if len(strong) else 0.0])
+    fmax = min(nyq, 1.1 * top) if top > 0 else nyq
     shafts = table[table["kind"].isin(["shaft", "rotor"]) & table["name"].str.endswith(("1x", "1p"))]
     flow = min(fmax, max(4.0 * float(shafts["frequency_hz"].max()) if len(shafts) else fmax / 10,
                          20 * s.resolution_hz))
@@ -163,6 +169,7 @@ def wavelet_bands_figure(ws):
         ax.plot(f[m], a[m], lw=0.6, color="0.3")
         ax.axvspan(lo, hi, color="#54aeff", alpha=0.12, lw=0, label="nominal band")
         ax.set_yscale("log")
+        _no_minor(ax)
         pos = a[m][a[m] > 0]
         if pos.size:
             ax.set_ylim(float(np.median(pos)) / 5, float(pos.max()) * 40)

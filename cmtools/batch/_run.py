@@ -1,0 +1,267 @@
+"""``run_batch``: report a fleet of records, locally (process pool) or on Dask."""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from cmtools.errors import InputError, field_error
+
+__all__ = ["run_batch", "BatchResult", "discover_inputs"]
+
+
+@dataclass(eq=False)
+class BatchResult:
+    """What a batch did.
+
+    Attributes
+    ----------
+    out_dir : pathlib.Path
+    rows : list of dict
+        One summary row per record, in input order (see ``summary.json``).
+    summary : pandas.DataFrame
+        The table written to ``summary.csv``.
+    paths : dict
+        ``csv``, ``json``, ``trends`` -> file.
+    wall_time_s : float
+        Units: s.
+    workers : int
+    scheduler : str or None
+    """
+
+    out_dir: Path
+    rows: list
+    summary: pd.DataFrame
+    paths: dict
+    wall_time_s: float
+    workers: int
+    scheduler: str | None = None
+    notes: list = field(default_factory=list)
+
+    @property
+    def n_errors(self) -> int:
+        return sum(r["status"] == "error" for r in self.rows)
+
+    @property
+    def n_skipped(self) -> int:
+        return sum(bool(r.get("skipped")) for r in self.rows)
+
+    @property
+    def exit_status(self) -> int:
+        """0 when every record was reported, 1 when any failed."""
+        return 1 if self.n_errors else 0
+
+    def to_frame(self) -> pd.DataFrame:
+        """The summary table (one row per record)."""
+        return self.summary
+
+
+def discover_inputs(inputs) -> list[Path]:
+    """Record files from a folder (every file with a record suffix, sorted), a glob pattern,
+    a single file, or a list of those.
+
+    Parameters
+    ----------
+    inputs : path-like, str glob, or sequence of them
+    """
+    from cmtools.records import SUFFIXES
+
+    items = [inputs] if isinstance(inputs, (str, os.PathLike)) else list(inputs)
+    out: list[Path] = []
+    for item in items:
+        p = Path(item)
+        if p.is_dir():
+            out += sorted(q for q in p.iterdir() if q.is_file() and q.suffix.lower() in SUFFIXES
+                          and not q.name.startswith("."))
+        elif p.is_file():
+            out.append(p)
+        else:
+            hits = sorted(Path(h) for h in glob.glob(str(item), recursive=True))
+            out += [h for h in hits if h.is_file()]
+    seen, unique = set(), []
+    for p in out:
+        key = p.resolve()
+        if key not in seen:
+            seen.add(key)
+            unique.append(p)
+    if not unique:
+        raise field_error("inputs", "must name a folder, file or glob pattern matching record "
+                          "files", str(inputs))
+    return unique
+
+
+def _names(paths: list[Path]) -> list[str]:
+    stems = [p.stem for p in paths]
+    out = []
+    for p, s in zip(paths, stems):
+        if stems.count(s) > 1:
+            s = f"{s}-{hashlib.sha256(str(p.resolve()).encode()).hexdigest()[:8]}"
+        out.append(s)
+    return out
+
+
+def _drivetrain_identity(drivetrain):
+    """A picklable drivetrain argument and its identity for the settings hash."""
+    if isinstance(drivetrain, (str, os.PathLike)):
+        p = Path(drivetrain)
+        if p.is_file():
+            digest = hashlib.sha256(p.read_bytes()).hexdigest()
+            return str(p.resolve()), {"file": str(p.resolve()), "sha256": digest}
+        from cmtools.drivetrain import load_drivetrain
+
+        load_drivetrain(str(drivetrain))      # fail early on an unknown name
+        return str(drivetrain), {"preset": str(drivetrain)}
+    return drivetrain, {"object": repr(drivetrain)}
+
+
+def _warm_up():
+    """Import and compile what every report needs once, before worker processes fork."""
+    import numpy as np
+
+    from cmtools.analysis import amplitude_spectrum
+    from cmtools.report import _figures  # noqa: F401 - imports matplotlib's Agg backend
+
+    try:
+        from cmtools.analysis.wavelet import node_spectra, wavelet_packet
+
+        x = np.random.default_rng(0).normal(size=4096)
+        wavelet_packet(x, 1024.0, level=3).to_frame()
+        node_spectra(x, 1024.0, level=3)
+    except ImportError:  # pragma: no cover
+        pass
+    amplitude_spectrum(np.sin(np.arange(64.0)), 64.0)
+
+
+def _local(tasks, workers, notes):
+    from cmtools.batch._task import report_one
+
+    if workers == 1 or len(tasks) <= 1:
+        return [report_one(t) for t in tasks]
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    _warm_up()
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        return list(pool.map(report_one, tasks, chunksize=1))
+
+
+def _dask(tasks, scheduler, notes):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("scheduler: needs the optional package 'distributed' (Dask); install "
+                         "it with `pip install cmtools[distributed]`") from None
+    from cmtools.batch._task import report_one
+
+    own = True
+    if isinstance(scheduler, Client):
+        client, own = scheduler, False
+    else:
+        target = scheduler
+        if not isinstance(scheduler, str) and hasattr(scheduler, "scheduler_address"):
+            target = scheduler          # a LocalCluster / deployed cluster object
+        try:
+            client = Client(target, timeout="15s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"scheduler: must be the address of a running Dask scheduler, got "
+                             f"{str(scheduler)!r} ({type(exc).__name__})") from None
+    try:
+        futures = client.map(report_one, tasks, pure=False)
+        return client.gather(futures)
+    finally:
+        if own:
+            client.close()
+
+
+def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
+              speed_rpm: float | None = None, channels=None, natural_frequencies_hz=None,
+              campbell="auto", skip_complete: bool = True, **settings) -> BatchResult:
+    """Report every record of a fleet and write the fleet summary.
+
+    Each record gets its own folder ``out_dir/<file stem>/`` (a full report, see
+    :func:`cmtools.report.write_report`, plus ``manifest.json``). ``out_dir`` receives
+    ``summary.csv``, ``summary.json`` (one row per record: speed, matched lines with
+    amplitudes, unexplained peaks, risk flags, status ``ok``/``error`` with the error line)
+    and ``trends.png`` (speed, line amplitudes, unexplained peaks and risk flags across
+    records by start time). A record that fails is an error row; the others go on.
+
+    A record whose folder holds a complete report for the same input (SHA-256) and the
+    same settings is skipped (``skipped`` True, row taken from its manifest).
+
+    Parameters
+    ----------
+    inputs : folder, glob pattern, file, or a list of them
+        Record files (suffixes of :data:`cmtools.records.SUFFIXES`).
+    drivetrain : str or path-like
+        Preset name or TOML file (for every record).
+    out_dir : path-like
+        Output folder (created).
+    workers : int
+        Local worker processes (``concurrent.futures.ProcessPoolExecutor``); 1 runs in this
+        process.
+    scheduler : str, distributed.Client or cluster, optional
+        Run on a Dask distributed cluster instead (``tcp://host:8786``, a Client, or a
+        ``LocalCluster``); needs the extra ``cmtools[distributed]``.
+    speed_rpm : float, optional
+        Speed for every record (rpm); default each record's own.
+    channels, natural_frequencies_hz, campbell, **settings
+        As for :func:`cmtools.report.build_report` (the ``campbell`` dict may name a
+        drivetrain by preset or file).
+    skip_complete : bool
+        Skip records whose report is complete for the same input hash and settings.
+
+    Returns
+    -------
+    BatchResult
+        ``exit_status`` is 1 when any record failed.
+    """
+    from cmtools.batch._summary import write_summary
+    from cmtools.batch._task import settings_hash
+    from cmtools.report._build import DEFAULTS
+
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise field_error("workers", "must be a positive integer", workers)
+    unknown = set(settings) - set(DEFAULTS)
+    if unknown:
+        raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
+    paths = discover_inputs(inputs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    dt_arg, dt_id = _drivetrain_identity(drivetrain)
+    camp = campbell
+    if isinstance(campbell, dict) and isinstance(campbell.get("drivetrain"), (str, os.PathLike)):
+        camp = dict(campbell, drivetrain=str(campbell["drivetrain"]))
+    if natural_frequencies_hz is not None:
+        natural_frequencies_hz = [float(v) for v in natural_frequencies_hz]
+    hashed = {"drivetrain": dt_id, "speed_rpm": speed_rpm, "channels": channels,
+              "natural_frequencies_hz": natural_frequencies_hz, "campbell": camp,
+              "settings": {**DEFAULTS, **settings}}
+    digest = settings_hash(hashed)
+    tasks = [{"path": str(p), "name": n, "out_dir": str(out), "drivetrain": dt_arg,
+              "speed_rpm": speed_rpm, "channels": channels,
+              "natural_frequencies_hz": natural_frequencies_hz, "campbell": camp,
+              "settings": dict(settings), "settings_sha256": digest,
+              "skip_complete": skip_complete}
+             for p, n in zip(paths, _names(paths))]
+    notes: list[str] = []
+    t0 = time.perf_counter()
+    if scheduler is not None:
+        rows = _dask(tasks, scheduler, notes)
+        where = str(getattr(scheduler, "scheduler_address", scheduler))
+    else:
+        rows = _local(tasks, workers, notes)
+        where = None
+    rows = list(rows)
+    meta = {k: v for k, v in hashed.items()}
+    meta["settings_sha256"] = digest
+    written = write_summary(rows, out, meta)
+    wall = time.perf_counter() - t0
+    return BatchResult(out, rows, pd.read_csv(written["csv"]), written, wall, workers,
+                       where, notes)

@@ -1,0 +1,124 @@
+"""Fleet summary files (private): summary.csv, summary.json and the trend plots."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+
+from cmtools._atomic import atomic_path, atomic_write_text
+from cmtools.batch._task import ROW_FIELDS
+
+__all__ = ["summary_frame", "write_summary", "TIMING_FIELDS"]
+
+#: fields that depend on the run, not on the records (left out of comparisons)
+TIMING_FIELDS = ("elapsed_s", "skipped")
+
+
+def _line_key(item: dict) -> str:
+    return f"{item['line']}@{item['channel']}"
+
+
+def summary_frame(rows: list[dict]) -> pd.DataFrame:
+    """One row per record: the fixed fields, then ``amp:<line>@<channel>`` (peak amplitude
+    of each kinematic line matched in at least one record, in its channel's unit), lines
+    matched most often first."""
+    base = pd.DataFrame([{k: r.get(k) for k in ROW_FIELDS} for r in rows], columns=ROW_FIELDS)
+    counts: dict[str, int] = {}
+    for r in rows:
+        for it in r.get("matched_lines") or []:
+            counts[_line_key(it)] = counts.get(_line_key(it), 0) + 1
+    keys = sorted(counts, key=lambda k: (-counts[k], k))
+    amp = pd.DataFrame([{f"amp:{k}": next((it["amplitude"] for it in r.get("matched_lines") or []
+                                           if _line_key(it) == k), np.nan) for k in keys}
+                        for r in rows], columns=[f"amp:{k}" for k in keys], dtype=float)
+    flags = pd.Series(["; ".join(r.get("risk_flags") or []) for r in rows], name="risk_flags")
+    return pd.concat([base, flags, amp], axis=1)
+
+
+def _clean(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, np.generic):
+        return _clean(v.item())
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_clean(x) for x in v]
+    return v
+
+
+def write_summary(rows: list[dict], out_dir, settings: dict) -> dict:
+    """Write ``summary.csv``, ``summary.json`` and ``trends.png`` into ``out_dir``
+    (each atomically); return the paths."""
+    frame = summary_frame(rows)
+    with atomic_path(out_dir / "summary.csv") as tmp:
+        frame.to_csv(tmp, index=False)
+    n_err = sum(r["status"] == "error" for r in rows)
+    doc = {"schema": "cmtools-batch-summary", "schema_version": "1.0",
+           "n_records": len(rows), "n_ok": len(rows) - n_err, "n_errors": n_err,
+           "n_skipped": sum(bool(r.get("skipped")) for r in rows), "settings": settings,
+           "records": [_clean({k: v for k, v in r.items() if k != "traceback"}) for r in rows]}
+    atomic_write_text(out_dir / "summary.json", json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    paths = {"csv": out_dir / "summary.csv", "json": out_dir / "summary.json"}
+    if len(rows):
+        paths["trends"] = _trend_plot(frame, out_dir / "trends.png")
+    return paths
+
+
+def _times(frame):
+    t = pd.to_datetime(frame["start_time"], utc=True, errors="coerce")
+    ok = t.notna()
+    if ok.sum() >= 2 and t[ok].nunique() >= 2:
+        return t, "record start time (UTC)", True
+    return pd.Series(np.arange(len(frame)), index=frame.index), "record (input order)", False
+
+
+def _trend_plot(frame: pd.DataFrame, target):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 8.5), dpi=100)
+    FigureCanvasAgg(fig)
+    axs = [fig.add_axes([0.09, 0.74, 0.62, 0.20]), fig.add_axes([0.09, 0.43, 0.62, 0.27]),
+           fig.add_axes([0.09, 0.14, 0.62, 0.22])]
+    x, xlabel, is_time = _times(frame)
+    ok = frame["status"] == "ok"
+    order = np.argsort(x.to_numpy())
+    xs = x.iloc[order]
+    f = frame.iloc[order]
+    okm = (f["status"] == "ok").to_numpy()
+    axs[0].plot(xs[okm], f["speed_rpm"][okm], "o-", ms=3, lw=0.8, color="C0")
+    axs[0].set_ylabel("speed [rpm]")
+    axs[0].set_title(f"Fleet trends: {int(ok.sum())} records reported, "
+                     f"{int((~ok).sum())} failed", fontsize=10, loc="left")
+    amp_cols = [c for c in frame.columns if c.startswith("amp:")][:8]
+    for k, c in enumerate(amp_cols):
+        y = f[c].to_numpy(float)
+        axs[1].plot(xs[okm], y[okm], "o-", ms=3, lw=0.8, color=f"C{k % 10}",
+                    label=c[4:])
+    if amp_cols:
+        axs[1].set_yscale("log")
+        axs[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+                      title="matched line @ channel", title_fontsize=7)
+    axs[1].set_ylabel("line amplitude (peak)\n[channel unit]")
+    axs[2].plot(xs[okm], f["n_unexplained"][okm], "s-", ms=3, lw=0.8, color="#cf222e",
+                label="unexplained peaks")
+    axs[2].plot(xs[okm], f["n_risk_flags"][okm], "^-", ms=3, lw=0.8, color="#9a6700",
+                label="Campbell risk flags")
+    if (~okm).any():
+        bad = ", ".join(f["record"][~okm].astype(str).head(6))
+        axs[2].text(0.0, -0.32, f"failed (not plotted): {bad}", transform=axs[2].transAxes,
+                    fontsize=7, color="#cf222e", va="top")
+    axs[2].set_ylabel("count")
+    axs[2].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    axs[2].set_xlabel(xlabel)
+    for ax in axs:
+        ax.grid(True, lw=0.3, alpha=0.6)
+        if is_time:
+            ax.tick_params(axis="x", labelrotation=20, labelsize=7)
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, dpi=100, format="png", metadata={"Software": None})
+    return target

@@ -1,0 +1,57 @@
+"""``cmtools batch``: reports for a fleet of records and the fleet summary."""
+
+from __future__ import annotations
+
+from cmtools.cli._common import add_drivetrain_argument
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "batch", help="report every record of a folder or glob and write a fleet summary",
+        description="One report folder per record under OUTDIR, plus OUTDIR/summary.csv, "
+                    "summary.json and trends.png. Exit status 1 when any record failed.")
+    p.add_argument("inputs", metavar="DIR_OR_GLOB", nargs="+",
+                   help="folder of records, glob pattern (quote it) or files")
+    add_drivetrain_argument(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUTDIR")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="local worker processes (default 1)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler address, e.g. tcp://host:8786 (needs cmtools[distributed])")
+    p.add_argument("--speed", type=float, metavar="RPM",
+                   help="speed for every record (default: each record's own)")
+    p.add_argument("--natural-frequencies", metavar="FILE",
+                   help="natural frequencies in Hz (see `cmtools report --help`)")
+    p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
+                   help="screen this drivetrain with --natural-frequencies")
+    p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
+    p.add_argument("--force", action="store_true",
+                   help="report again even when a complete report exists")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from cmtools.batch import run_batch
+    from cmtools.report._inputs import read_natural_frequencies
+
+    nat = (read_natural_frequencies(args.natural_frequencies)
+           if args.natural_frequencies else None)
+    campbell = "auto"
+    if args.campbell_drivetrain:
+        campbell = ({"drivetrain": args.campbell_drivetrain, "natural_frequencies_hz": nat}
+                    if nat is not None else None)
+        nat = None
+    inputs = args.inputs[0] if len(args.inputs) == 1 else args.inputs
+    res = run_batch(inputs, args.drivetrain, args.output, workers=args.workers,
+                    scheduler=args.scheduler, speed_rpm=args.speed,
+                    channels=args.channels.split(",") if args.channels else None,
+                    natural_frequencies_hz=nat, campbell=campbell,
+                    skip_complete=not args.force)
+    n = len(res.rows)
+    print(f"batch: {n - res.n_errors} of {n} records reported ({res.n_skipped} up to date), "
+          f"{res.n_errors} failed, {res.wall_time_s:.1f} s")
+    for r in res.rows:
+        if r["status"] == "error":
+            print(f"  {r['record']}: {r['error']}")
+    print(f"summary: {res.paths['csv']}")
+    return res.exit_status

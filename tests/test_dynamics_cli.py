@@ -47,3 +47,18 @@ def test_modal_plot_has_labelled_axes(tmp_path):
     assert "1.853 Hz" in axes[0].get_title(loc="left")
     fig.savefig(tmp_path / "modes.png")
     assert (tmp_path / "modes.png").stat().st_size > 10_000
+
+
+def test_modes_state_space_models(capsys):
+    assert main(["modes", "--model", "seed001:2M-R1", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    osc = [r for r in rows if r["label"] == "oscillatory pole pair"]
+    assert len(osc) == 1 and osc[0]["pole_im"] == pytest.approx(13.893, abs=2e-3)
+    assert main(["modes", "--model", "seed000", "--kh", "5e5", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert sum(r["rigid"] for r in rows) == 1                     # s9 = 0
+    assert min(r["pole_im"] for r in rows if r["pole_im"] > 0) == pytest.approx(1.18, abs=0.02)
+    assert main(["modes", "--model", "seed000", "--kh", "-1"]) == 2
+    assert "K_H: must be positive" in capsys.readouterr().err
+    assert main(["modes"]) == 2
+    assert "--drivetrain: required" in capsys.readouterr().err

@@ -63,6 +63,15 @@ class StateSpaceModel:
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(np.abs(p) > 0, -p.real / np.abs(p), np.nan)
 
+    def to_records(self) -> list[dict]:
+        """JSON-ready list, one dict per real pole or conjugate pair (upper half plane).
+
+        Keys as :meth:`cmtools.dynamics.ModalResult.to_records` (``frequency_hz`` = ``|p|/2 pi``,
+        ``damping_ratio``, ``label``; energy shares None: a state-space model has no
+        mass and stiffness split), plus ``pole_re`` and ``pole_im`` (1/s).
+        """
+        return _pole_records(self)
+
     def to_frame(self):
         """One row per pole: re, im, natural_frequency_rad_s, frequency_hz, damping_ratio."""
         import pandas as pd
@@ -71,6 +80,29 @@ class StateSpaceModel:
         return pd.DataFrame({"re": p.real, "im": p.imag, "natural_frequency_rad_s": np.abs(p),
                              "frequency_hz": np.abs(p) / (2 * np.pi),
                              "damping_ratio": self.damping_ratios()})
+
+
+def _pole_records(ss: "StateSpaceModel") -> list[dict]:
+    out = []
+    poles = ss.poles()
+    scale = float(np.abs(poles).max()) if poles.size else 1.0
+    for p in poles:
+        if p.imag < -1e-12 * max(scale, 1.0):
+            continue
+        w = abs(p)
+        if w <= 1e-12 * max(scale, 1.0):
+            p, w = 0j, 0.0
+        real = abs(p.imag) <= 1e-12 * max(w, 1.0)
+        out.append({
+            "mode": len(out) + 1, "frequency_hz": w / (2 * np.pi),
+            "damped_frequency_hz": 0.0 if real else p.imag / (2 * np.pi),
+            "damping_ratio": None if w == 0 else float(-p.real / w), "rigid": bool(w == 0),
+            "pole_re": float(p.real), "pole_im": float(p.imag),
+            "label": ("pole at 0 (rigid-body / integrator)" if w == 0 else
+                      "real pole" if real else "oscillatory pole pair"),
+            "kinetic_energy_percent": None, "strain_energy_percent": None,
+        })
+    return out
 
 
 def chain_state_space(inertias, frictions, springs, inputs, *, body_names, state_order=None,

@@ -63,3 +63,12 @@ def test_bad_mesh_parameters(kwargs):
     args = dict(mean_n_m=1e8, contact_ratio=1.6, stiffness_ratio=1.5) | kwargs
     with pytest.raises(InputError):
         rectangular_mesh_stiffness(**args)
+
+
+def test_truncated_fourier_series_of_rectangle_matches_its_fft():
+    ms = rectangular_mesh_stiffness(2.02e9, 1.6616, 1.5)
+    tr = ms.truncated(4)
+    c_rect = np.fft.rfft(ms(P))[1:5]
+    c_tr = np.fft.rfft(tr(P))[1:5]
+    np.testing.assert_allclose(c_tr, c_rect, rtol=2e-3, atol=1e-4 * abs(c_rect).max())
+    assert tr(P).mean() == pytest.approx(2.02e9, rel=1e-9)

@@ -183,9 +183,14 @@ def test_propose_time_step_for_seed003_like_model():
     ch = propose_time_step([2.0, 58.9, 1050.0, 1300.0, 9000.0], [25.2, 83.8, 3 * 326.5],
                            fs_out_hz=1000.0)
     assert ch.governing_frequency_hz == pytest.approx(1300.0)   # 9 kHz mode is not kept
-    assert ch.fs_internal_hz == pytest.approx(75000.0)           # integer multiple of fs_out
-    assert ch.decimation == 75
-    assert ch.period_error <= 1e-3
+    # 81 points per period (period error 5e-4), rounded up to a multiple of fs_out
+    assert ch.fs_internal_hz == pytest.approx(106000.0)
+    assert ch.decimation == 106
+    assert ch.period_error <= 5e-4
+    # seed 003: 3rd harmonic of the 326.5 Hz mesh and the 979.6 Hz mode -> 80 kHz
+    ch = propose_time_step([1.85, 979.6, 1879.0, 2079.0], [25.2, 83.8, 3 * 326.52],
+                           fs_out_hz=1000.0)
+    assert ch.fs_internal_hz == pytest.approx(80000.0)
     # second order: the period error at 20 kHz is 16 times the one at 80 kHz
     e20 = (2 * np.pi * 1300 / 20000) ** 2 / 12
     e80 = (2 * np.pi * 1300 / 80000) ** 2 / 12

@@ -18,7 +18,7 @@ from cmtools.errors import InputError
 __all__ = ["main", "build_parser"]
 
 #: subcommand modules, in the order ``cmtools --help`` lists them
-SUBCOMMANDS = ("presets", "frequencies", "demo", "campbell", "modes", "report", "batch")
+SUBCOMMANDS = ("presets", "frequencies", "demo", "campbell", "modes", "report", "batch", "simulate")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -6,6 +6,7 @@ Public API::
     TimeVaryingMesh, Output, integrate(...) -> NewmarkResult, newmark_dense(...)
     propose_time_step(...) -> TimeStepChoice
     StreamingDecimator                         zero-phase block anti-alias decimation
+    simulate(drivetrain, duration_s, fs_hz, seed, wind=WindSpec, ...) -> Record
 """
 
 from cmtools.simulation._decimate import StreamingDecimator
@@ -15,8 +16,9 @@ from cmtools.simulation.mesh_stiffness import (MeshStiffness, fourier_mesh_stiff
 from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
                                         TimeVaryingMesh, integrate, kernel_compile_seconds,
                                         newmark_dense, propose_time_step)
+from cmtools.simulation.simulate import SimulationWarning, simulate
 
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
-           "kernel_compile_seconds"]
+           "kernel_compile_seconds", "simulate", "SimulationWarning"]

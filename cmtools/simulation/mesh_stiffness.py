@@ -108,6 +108,25 @@ class MeshStiffness:
         k = self(np.linspace(0, 1, 4097))
         return float(k.max() - k.min())
 
+    def truncated(self, n_harmonics: int) -> "MeshStiffness":
+        """Fourier series of this waveform truncated to ``n_harmonics`` (same mean), smooth.
+
+        A rectangle high on ``[0, d)`` has ``k_h = 2 dk sin(pi h d)/(pi h)`` at phase
+        ``-pi h d``: ``k(p) = mean + sum_h k_h cos(2 pi h p - pi h d)``.
+        """
+        h = np.arange(1, n_harmonics + 1)
+        if self.kind == "rectangular":
+            dk = self.high_n_m - self.low_n_m
+            amps = 2.0 * dk * np.sin(np.pi * h * self.duty) / (np.pi * h)
+            phases = -np.pi * h * self.duty
+        elif self.kind == "fourier":
+            m = min(n_harmonics, len(self.amplitudes_n_m))
+            amps, phases = self.amplitudes_n_m[:m], self.phases_rad[:m]
+        else:
+            return self
+        return MeshStiffness(mean_n_m=self.mean_n_m, kind="fourier", amplitudes_n_m=amps,
+                             phases_rad=phases, contact_ratio=self.contact_ratio)
+
     def table(self, n: int = 4096) -> np.ndarray:
         """``n`` samples of ``k - mean`` over one period at phases ``j/n``, N/m."""
         return self(np.arange(n) / n) - self.mean_n_m

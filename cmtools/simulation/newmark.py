@@ -517,7 +517,7 @@ class TimeStepChoice:
 
 
 def propose_time_step(natural_frequencies_hz=(), excitation_frequencies_hz=(), *,
-                      fs_out_hz=None, period_error=1e-3, min_points_per_period=20.0,
+                      fs_out_hz=None, period_error=5e-4, min_points_per_period=20.0,
                       mode_cutoff_factor=1.5) -> TimeStepChoice:
     """Propose a fixed internal step for accuracy, independent of the output rate.
 
@@ -528,8 +528,10 @@ def propose_time_step(natural_frequencies_hz=(), excitation_frequencies_hz=(), *
     ``mode_cutoff_factor`` times it (modes far above every excitation respond
     quasi-statically). The step gives ``(omega dt)^2 / 12 <= period_error`` and at least
     ``min_points_per_period`` steps per period; with ``fs_out_hz`` the internal rate is
-    rounded up to an integer multiple of it. Default 1e-3 -> 57 points per period; for the
-    18-DOF seed 003 model (modes to 1.3 kHz, 3rd harmonic of the 327 Hz mesh) ~75 kHz.
+    rounded up to an integer multiple of it. Default 5e-4 -> 81 points per period; for the
+    seed 003 model (3rd harmonic of the 326.5 Hz mesh at 980 Hz, a mode at 980 Hz) that is
+    80 kHz at fs_out = 1 kHz, the step that PERFORMANCE.md finds 0.6 % off a converged
+    reference (20 kHz: 8-9 %).
 
     Parameters
     ----------

@@ -1,0 +1,106 @@
+"""``cmtools simulate``: simulate a drivetrain record (wind, aerodynamics, time-varying
+mesh stiffness) and write it, with its ground truth, to an HDF5 file."""
+
+from __future__ import annotations
+
+import sys
+
+from cmtools.cli._common import add_drivetrain_argument
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate", help="simulate a record with ground truth (seed 003 simulator)",
+        description="Simulate wind -> aerodynamic torque -> torsional-lateral drivetrain with "
+                    "time-varying mesh stiffness, decimate to --fs and write a cmtools HDF5 "
+                    "record with its ground-truth table. Written atomically: an interrupted "
+                    "run leaves no partial file.")
+    add_drivetrain_argument(p)
+    p.add_argument("--duration", type=float, default=10.0, metavar="S",
+                   help="record length in s (default 10)")
+    p.add_argument("--fs", type=float, default=1000.0, metavar="HZ",
+                   help="output sample rate in Hz (default 1000, as seed 003)")
+    p.add_argument("--seed", type=int, default=1, help="turbulence seed (default 1)")
+    p.add_argument("--wind", default="srikanth2016", choices=("srikanth2016", "steady"),
+                   help="wind preset: seed 003 Table 1 (default) or a steady mean wind")
+    p.add_argument("--wind-set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="override a WindSpec field, e.g. mean_speed_m_s=8 (repeatable)")
+    p.add_argument("--speed", type=float, default=None, metavar="RPM",
+                   help="reference-shaft speed in rpm (default: rated)")
+    p.add_argument("--planets", choices=("lumped", "individual"), default="lumped")
+    p.add_argument("--mesh-waveform", choices=("rectangular", "fourier", "constant"),
+                   default="rectangular")
+    p.add_argument("--engine", choices=("auto", "numba", "numpy"), default="auto")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.h5", help="output record")
+    p.set_defaults(func=run)
+
+
+def _wind(args):
+    from cmtools.errors import InputError
+    from cmtools.wind import WindSpec
+
+    changes = {}
+    if args.wind == "steady":
+        changes.update(turbulence_intensity=0.0, ramp_amplitude_m_s=0.0, gust_amplitude_m_s=0.0)
+    fields = {f.name: f.type for f in WindSpec.__dataclass_fields__.values()}
+    for item in args.wind_set:
+        key, sep, value = item.partition("=")
+        if not sep or key not in fields:
+            raise InputError(f"--wind-set: must be FIELD=VALUE with FIELD one of "
+                             f"{', '.join(fields)}, got {item!r}")
+        default = getattr(WindSpec(), key)
+        try:
+            if isinstance(default, bool):
+                changes[key] = value.lower() in ("1", "true", "yes")
+            elif isinstance(default, int):
+                changes[key] = int(value)
+            elif isinstance(default, float):
+                changes[key] = float(value)
+            else:
+                changes[key] = value
+        except ValueError:
+            raise InputError(f"--wind-set: {key} must be a number, got {value!r}") from None
+    return WindSpec.srikanth2016(**changes)
+
+
+class _Bar:
+    def __init__(self, enabled):
+        self.enabled = enabled
+        self.last = -1
+
+    def __call__(self, done, total):
+        if not self.enabled:
+            return
+        pct = int(100 * done / total)
+        if pct != self.last:
+            self.last = pct
+            n = pct // 4
+            sys.stderr.write(f"\rsimulating [{'#' * n}{' ' * (25 - n)}] {pct:3d}%")
+            if done >= total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run(args) -> int:
+    import warnings
+
+    from cmtools.simulation import simulate
+
+    wind = _wind(args)
+    long_run = args.duration * args.fs > 2e5 or args.duration > 30
+    bar = _Bar(enabled=not args.quiet and long_run and sys.stderr.isatty())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        record = simulate(args.drivetrain, args.duration, args.fs, args.seed, wind=wind,
+                          speed_rpm=args.speed, planets=args.planets,
+                          mesh_waveform=args.mesh_waveform, engine=args.engine, progress=bar)
+    for w in caught:
+        print(f"cmtools simulate: warning: {w.message}", file=sys.stderr)
+    path = record.save(args.output)
+    md = record.metadata["simulator"]
+    print(f"wrote {path}: {len(record.names)} channels, {record.n_samples} samples at "
+          f"{record.fs_hz:g} Hz ({record.duration_s:g} s); internal step "
+          f"{md['dt_s'] * 1e6:.4g} us, {md['steps']} steps in {md['elapsed_s']:.2f} s; "
+          f"ground truth {len(record.ground_truth)} lines")
+    return 0

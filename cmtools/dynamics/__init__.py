@@ -21,8 +21,14 @@ from cmtools.dynamics.model import (
 )
 from cmtools.dynamics.assembly import drivetrain_model, torsional_model, torsional_lateral_model
 from cmtools.dynamics.modal import ModalResult, modes
+from cmtools.dynamics.statespace import StateSpaceModel, chain_state_space
+from cmtools.dynamics.nrel5mw import Seed001Parameters, nrel5mw_model
+from cmtools.dynamics.powersplit import PowerSplitParameters, power_split_model
+from cmtools.dynamics.gl2010 import GL2010Check, gl2010_fundamental_frequency
 
 __all__ = [
     "Inertia", "Spring", "Damper", "LinearModel", "assemble", "rayleigh_coefficients",
     "drivetrain_model", "torsional_model", "torsional_lateral_model", "ModalResult", "modes",
+    "StateSpaceModel", "chain_state_space", "Seed001Parameters", "nrel5mw_model",
+    "PowerSplitParameters", "power_split_model", "GL2010Check", "gl2010_fundamental_frequency",
 ]

@@ -136,7 +136,9 @@ def noise_floor(values, width_bins: int) -> np.ndarray:
     nb = n // w
     if nb < 2:
         return np.full(n, float(np.median(v)))
-    med = np.median(v[: nb * w].reshape(nb, w), axis=1)
+    blocks = v[: nb * w].reshape(nb, w)
+    step = max(1, (1 << 20) // w)  # a few MB of temporaries at a time
+    med = np.concatenate([np.median(blocks[i:i + step], axis=1) for i in range(0, nb, step)])
     if n > nb * w:
         med = np.append(med, np.median(v[nb * w:]))
         centres = np.append(np.arange(nb) * w + (w - 1) / 2, (nb * w + n - 1) / 2)
@@ -145,7 +147,11 @@ def noise_floor(values, width_bins: int) -> np.ndarray:
     if len(med) >= 3:
         padded = np.concatenate([med[:1], med, med[-1:]])
         med = np.median(np.stack([padded[:-2], padded[1:-1], padded[2:]]), axis=0)
-    return np.interp(np.arange(n), centres, med)
+    out = np.empty(n)
+    for a in range(0, n, 1 << 20):
+        b = min(n, a + (1 << 20))
+        out[a:b] = np.interp(np.arange(a, b, dtype=np.float64), centres, med)
+    return out
 
 
 def _kernel_fit(values, idx, p, nu_k, k_k):
@@ -249,14 +255,18 @@ def find_peaks(spectrum: Spectrum, *, min_snr: float = DEFAULT_MIN_SNR,
     else:
         width = int(round(as_positive(floor_width_hz, "floor_width_hz") / spectrum.bin_width_hz))
     floor = noise_floor(v, max(width, 16))
-    floor = np.maximum(floor, np.finfo(np.float64).tiny)
+    np.maximum(floor, np.finfo(np.float64).tiny, out=floor)
     lo_i, hi_i = 1, n - 1
     if band_hz is not None:
         lo_i = max(1, int(np.searchsorted(f, band_hz[0])))
         hi_i = min(n - 1, int(np.searchsorted(f, band_hz[1], side="right")))
-    core = v[lo_i:hi_i]
-    cand = np.flatnonzero((core > v[lo_i - 1:hi_i - 1]) & (core >= v[lo_i + 1:hi_i + 1])
-                          & (core > min_snr * floor[lo_i:hi_i]) & (core > min_amplitude)) + lo_i
+    found = []
+    for a in range(lo_i, hi_i, 1 << 20):  # chunks: temporaries of a few MB
+        b = min(hi_i, a + (1 << 20))
+        core = v[a:b]
+        found.append(np.flatnonzero((core > v[a - 1:b - 1]) & (core >= v[a + 1:b + 1])
+                                    & (core > min_snr * floor[a:b]) & (core > min_amplitude)) + a)
+    cand = np.concatenate(found) if found else np.zeros(0, dtype=np.int64)
     name = spectrum.window if spectrum.window not in ("custom",) else "hann"
     try:
         nu_k, k_k = window_kernel(name)

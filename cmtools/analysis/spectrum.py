@@ -24,6 +24,7 @@ import scipy.signal
 from cmtools.errors import field_error
 
 from ._checks import as_band, as_fs, as_signal
+from ._fft import rfft_abs
 from ._plot import axes, unit_label
 from ._windows import apply_window, window_info
 
@@ -158,8 +159,8 @@ def _decimate_for_plot(f, v, max_points):
 
 
 def _fast_nfft(n: int, nfft) -> int:
-    if nfft is None:
-        return scipy.fft.next_fast_len(n, real=True)
+    if nfft is None:  # even, with a fast half length (see _fft.rfft_abs)
+        return 2 * scipy.fft.next_fast_len(-(-n // 2))
     nfft = int(nfft)
     if nfft < n:
         raise field_error("nfft", f"must be at least the record length {n}", nfft)
@@ -207,11 +208,9 @@ def amplitude_spectrum(x, fs, *, window: str = "flattop", nfft: int | None = Non
     buf = np.zeros(nfft, dtype=x.dtype)
     mean = float(np.mean(x, dtype=np.float64)) if detrend == "mean" else 0.0
     apply_window(x, info, buf, subtract=mean)
-    spec = scipy.fft.rfft(buf, overwrite_x=True)
-    nbin = len(spec)
-    # the windowed buffer is no longer needed: write |X| into its first half (no new array)
-    amp = np.abs(spec, out=buf[:nbin]) if buf.size >= nbin else np.abs(spec)
-    del spec
+    amp = rfft_abs(buf)  # |rfft|, reusing buf's memory (buf is destroyed)
+    del buf
+    nbin = len(amp)
     amp *= 2.0 / info.s1
     amp[0] /= 2.0
     if nfft % 2 == 0:
@@ -219,7 +218,8 @@ def amplitude_spectrum(x, fs, *, window: str = "flattop", nfft: int | None = Non
     if scaling == "rms":
         end = nbin - 1 if nfft % 2 == 0 else nbin
         amp[1:end] /= np.sqrt(2.0)
-    freq = np.arange(nbin) * (fs / nfft)
+    freq = np.arange(nbin, dtype=np.float64)
+    freq *= fs / nfft
     return Spectrum(freq, amp, scaling, unit, quantity, info.name, fs, n, nfft, fs / n, fs / nfft,
                     info.enbw_bins * fs / n)
 

@@ -286,7 +286,7 @@ class WaveletPacket:
     def spectra(self) -> "NodeSpectra":
         """Node spectra of this decomposition (rectangular window: each equals the FFT of
         the reconstructed node signal)."""
-        return _spectra(self.coefficients, self.fs_hz, self.level, _wavelet(self.wavelet),
+        return _spectra([self.coefficients], self.fs_hz, self.level, _wavelet(self.wavelet),
                         self.n_samples, float(self.n_samples), "rect", self.unit, self.quantity)
 
     def plot(self, ax=None, *, db: bool = False):
@@ -333,9 +333,9 @@ def wavelet_packet(x, fs, *, level: int | None = None, wavelet="sym8",
     n = len(x)
     level = default_level(n, fs, w, band_width_hz) if level is None else _check_level(level, n, w)
     m, npad = _padded_length(n, level)
-    xp = np.zeros(npad, dtype=x.dtype)
-    xp[:n] = x
-    coef = _decompose([xp], level, w, x.dtype)
+    rows = [np.zeros(npad, dtype=x.dtype)]
+    rows[0][:n] = x
+    coef = _decompose(rows, level, w, x.dtype)  # consumes rows: the padded copy is freed early
     return WaveletPacket(coef, fs, level, w.name, n, npad, unit, quantity)
 
 
@@ -425,7 +425,10 @@ class NodeSpectra:
         return ax
 
 
-def _spectra(coef, fs, level, w, n, s1, window, unit, quantity) -> NodeSpectra:
+def _spectra(holder: list, fs, level, w, n, s1, window, unit, quantity) -> NodeSpectra:
+    """Node spectra from the coefficients in ``holder[0]`` (the list is emptied, so the
+    caller's only reference can be released before the frequency axis is built)."""
+    coef = holder.pop()
     n_nodes, m = coef.shape
     npad = m * n_nodes
     nbins = npad // 2 + 1
@@ -440,10 +443,12 @@ def _spectra(coef, fs, level, w, n, s1, window, unit, quantity) -> NodeSpectra:
         c_abs = np.abs(scipy.fft.rfft(coef[r].astype(np.float64, copy=False)))
         wf.node_amplitude_gain(table, npad, wf.path_bits(r, level), k0, k1, c_abs, m, scale,
                                amp[k0:k1])
+    del coef, table
     amp[0] /= 2.0
     if npad % 2 == 0:
         amp[-1] /= 2.0
-    freq = np.arange(nbins) * (fs / npad)
+    freq = np.arange(nbins, dtype=np.float64)
+    freq *= fs / npad
     return NodeSpectra(freq, amp, starts, level, w.name, window, fs, n, npad, unit, quantity)
 
 
@@ -482,8 +487,7 @@ def node_spectra(x, fs, *, level: int | None = None, wavelet="sym8", window: str
     level = default_level(n, fs, w, band_width_hz) if level is None else _check_level(level, n, w)
     m, npad = _padded_length(n, level)
     info = window_info(window, n)
-    xp = np.zeros(npad, dtype=x.dtype)
-    apply_window(x, info, xp, subtract=float(np.mean(x, dtype=np.float64)))
-    coef = _decompose([xp], level, w, x.dtype)
-    del xp
-    return _spectra(coef, fs, level, w, n, info.s1, info.name, unit, quantity)
+    rows = [np.zeros(npad, dtype=x.dtype)]
+    apply_window(x, info, rows[0], subtract=float(np.mean(x, dtype=np.float64)))
+    holder = [_decompose(rows, level, w, x.dtype)]  # consumes rows: windowed copy freed early
+    return _spectra(holder, fs, level, w, n, info.s1, info.name, unit, quantity)

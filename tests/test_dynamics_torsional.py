@@ -73,7 +73,7 @@ def test_nrel5mw_two_inertia_mode(reference):
     assert res.strain_share(1, "shaft.rotor") == pytest.approx(1.0)
     assert res.rigid[0] and res.frequency_hz[0] == 0.0
     assert "rotor vs generator torsion" in res.labels[1]
-    assert "of kinetic energy in the generator" in res.labels[1]
+    assert "88.5 % of kinetic energy in the generator" in res.labels[1]
 
 
 # -- seed 003 8-DOF torsional model (reference README section D) ----------------------------

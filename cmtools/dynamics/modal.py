@@ -223,12 +223,17 @@ def _kinematic_factors(model, phi, rigid) -> np.ndarray:
     return g
 
 
+def _pct(x: float) -> str:
+    v = 100 * x
+    return f"{v:.0f}" if v >= 99.95 or v < 0.05 else f"{v:.1f}"
+
+
 def _label(model, phi, ke_share, se_share, rigid, rot_share) -> str:
     comps = model.components
     order = np.argsort(-ke_share)
     top = comps[order[0]]
     if rigid:
-        return f"rigid-body rotation, {100 * ke_share[order[0]]:.0f} % of kinetic energy in the {top}"
+        return f"rigid-body rotation, {_pct(ke_share[order[0]])} % of kinetic energy in the {top}"
     _, sgn, _ = _component_signature(model, phi)
     kind = "torsion" if rot_share >= 0.5 else "lateral"
     s_top = np.sign(sgn[order[0]])
@@ -246,10 +251,10 @@ def _label(model, phi, ke_share, se_share, rigid, rot_share) -> str:
         head = f"{pair[0]} vs {pair[1]} {kind}"
     else:
         head = f"{top} {kind}"
-    text = f"{head}, {100 * ke_share[order[0]]:.0f} % of kinetic energy in the {top}"
+    text = f"{head}, {_pct(ke_share[order[0]])} % of kinetic energy in the {top}"
     if se_share.size and np.any(np.isfinite(se_share)):
         js = int(np.nanargmax(se_share))
-        text += f"; {100 * se_share[js]:.0f} % of strain energy in {model.springs[js].name}"
+        text += f"; {_pct(se_share[js])} % of strain energy in {model.springs[js].name}"
     return text
 
 

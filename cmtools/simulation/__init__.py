@@ -16,7 +16,7 @@ from cmtools.simulation.mesh_stiffness import (MeshStiffness, fourier_mesh_stiff
 from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
                                         TimeVaryingMesh, integrate, kernel_compile_seconds,
                                         newmark_dense, propose_time_step)
-from cmtools.simulation.simulate import SimulationWarning, simulate
+from cmtools.simulation._simulate import SimulationWarning, simulate
 
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",

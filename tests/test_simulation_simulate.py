@@ -1,0 +1,203 @@
+"""End to end: seed 003 drivetrain under Table 1 wind -> record with ground truth."""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from cmtools.errors import InputError
+from cmtools.simulation import SimulationWarning, simulate
+from cmtools.wind import WindSpec
+
+FS = 1000.0
+MESH_HZ = {"stage1": 25.2, "stage2": 83.836, "stage3": 326.52}   # Table 2 / kinematics
+
+
+def _spectrum(x, fs):
+    x = np.asarray(x) - np.mean(x)
+    X = np.abs(np.fft.rfft(x * np.hanning(x.size))) * 4 / x.size
+    return np.fft.rfftfreq(x.size, 1 / fs), X
+
+
+def _top_peaks(x, fs, f_min, k=5):
+    f, X = _spectrum(x, fs)
+    p, _ = signal.find_peaks(X)
+    p = p[f[p] > f_min]
+    p = p[np.argsort(X[p])[::-1][:k]]
+    return f[p], X[p]
+
+
+def _line(x, fs, f0):
+    f, X = _spectrum(x, fs)
+    band = np.abs(f - f0) <= 2 * (f[1] - f[0])
+    i = np.argmax(np.where(band, X, 0))
+    return f[i], X[i]
+
+
+@pytest.fixture(scope="module")
+def record():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SimulationWarning)
+        return simulate("srikanth2016", 10.0, FS, seed=1)
+
+
+def test_mesh_frequencies_in_internal_torque_and_dte(record):
+    # stages 1 and 3: the mesh frequency is among the five largest peaks above 10 Hz of the
+    # internal resistive torque, within 1 % of the kinematic value
+    for ch, stage in (("stage1.sun_planet1/internal_torque", "stage1"),
+                      ("stage1.ring_planet1/internal_torque", "stage1"),
+                      ("stage3.mesh/internal_torque", "stage3")):
+        f, _ = _top_peaks(record.channel(ch).data, FS, 10.0)
+        assert np.any(np.abs(f - MESH_HZ[stage]) <= 0.01 * MESH_HZ[stage]), (ch, f)
+    # stage 2 (Kg12 = 2.02e9 N/m, local mesh mode ~ 707 Hz): at 83.8 Hz the mesh is
+    # quasi-static, its force follows the transmitted torque and the stiffness variation
+    # shows in the transmission error instead (largest peak) -- not in k(t) * DTE
+    f, _ = _top_peaks(record.channel("stage2.mesh/transmission_error").data, FS, 10.0)
+    assert abs(f[0] - MESH_HZ["stage2"]) <= 0.01 * MESH_HZ["stage2"]
+    f, _ = _top_peaks(record.channel("stage2.mesh/internal_torque").data, FS, 10.0)
+    assert np.any(np.abs(f - MESH_HZ["stage3"]) <= 3.3)        # gear2 carries the stage-3 mesh
+
+
+def test_gear3_vibration_largest_peak(record):
+    # seed 003 finds the largest gear3 peak below 10 Hz (5.127 Hz, near its 4.7 Hz mode).
+    # Table 2 has no mode between 2 and 55 Hz (reference README D), so this model puts the
+    # largest peak at the stage-3 mesh; the low-frequency peak is reported for comparison.
+    x = record.channel("gear3/angular_acceleration").data
+    f, A = _top_peaks(x, FS, 0.05, k=1)
+    f_all, X = _spectrum(x, FS)
+    p, _ = signal.find_peaks(X)
+    p = p[(f_all[p] > 0.05) & (f_all[p] < 10.0)]
+    i_low = p[np.argmax(X[p])]
+    ratio = X[i_low] / A[0]
+    print(f"gear3: largest peak {f[0]:.2f} Hz; largest below 10 Hz {f_all[i_low]:.3f} Hz, "
+          f"{ratio:.2e} of it")
+    assert abs(f[0] - MESH_HZ["stage3"]) <= 0.01 * MESH_HZ["stage3"]
+    assert ratio < 1e-2          # the paper's finding (largest peak < 10 Hz) is not reproduced
+
+
+def test_ground_truth_lists_the_excited_lines(record):
+    gt = record.ground_truth.set_index("name")
+    for stage, f in MESH_HZ.items():
+        assert gt.loc[f"{stage}.mesh.1x", "frequency_hz"] == pytest.approx(f, rel=1e-4)
+    assert gt.loc["rotor.3p", "frequency_hz"] == pytest.approx(0.9)
+    assert gt.loc["wind.gust", "frequency_hz"] == pytest.approx(0.2)
+    assert gt.loc["mode1", "frequency_hz"] == pytest.approx(1.853, abs=1e-3)  # README D: 1.863 (LoA, 8 DOF)
+    # 3rd harmonic of the stage-3 mesh (979.6 Hz) is above the 500 Hz Nyquist frequency
+    assert not gt.loc["stage3.mesh.3x", "below_nyquist"]
+    assert gt.loc["stage3.mesh.1x", "below_nyquist"] and gt.loc["stage3.mesh.1x", "in_passband"]
+    # a 50 % duty rectangle has no even harmonics; these contact ratios give e.g. no 3x at stage 2
+    assert "stage2.mesh.3x" not in gt.index
+    assert record.metadata["source"] == "simulated" and record.metadata["seed"] == 1
+    names = {r["name"] for r in record.metadata["kinematics"]}
+    assert "stage3.mesh.1x" in names
+
+
+def test_torque_balance_and_speeds(record):
+    md = record.metadata["simulator"]
+    G = md["gear_ratio_signed"]
+    t_r = record.channel("rotor/torque").data
+    t_g = record.channel("generator/torque").data
+    # T_G = T_R / G (seed 003 eq 19): the mean shaft torque balances the mean rotor torque
+    assert t_g.mean() == pytest.approx(t_r.mean() / abs(G), rel=0.01)
+    # Fig. 5d / Fig. 15 scales: aerodynamic torque ~1e6 N m, output torque ~1e4 N m
+    assert 4e5 < t_r.max() < 2e6 and 5e3 < t_g.mean() < 5e4
+    assert record.channel("rotor/speed").data.mean() == pytest.approx(18.0, rel=1e-4)
+    # the soft stage-3 mesh winds up as the ramp raises the torque: the generator lags by
+    # about 0.7 rad over the 10 s, so its mean speed is 0.1 % below the nominal
+    assert record.channel("generator/speed").data.mean() == pytest.approx(18.0 * abs(G), rel=5e-3)
+    assert md["fs_internal_hz"] == pytest.approx(80000.0)
+
+
+def test_same_seed_same_record_bits_different_seed_differs():
+    kw = dict(duration_s=1.0, fs_hz=FS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SimulationWarning)
+        a = simulate("srikanth2016", seed=3, **kw)
+        b = simulate("srikanth2016", seed=3, **kw)
+        c = simulate("srikanth2016", seed=4, **kw)
+    for name in ("gear3/angular_acceleration", "wind/wind_speed", "stage3.mesh/internal_torque"):
+        assert np.array_equal(a.channel(name).data, b.channel(name).data)
+        assert not np.array_equal(a.channel(name).data, c.channel(name).data)
+
+
+def test_peaks_within_1_percent_of_converged_reference():
+    # default step (80 kHz) against a 4x finer run: line frequencies and amplitudes
+    wind = WindSpec.srikanth2016()
+    runs = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SimulationWarning)
+        for label, dt_s in (("default", None), ("reference", 1 / 320000), ("coarse", 1 / 20000)):
+            runs[label] = simulate("srikanth2016", 2.0, FS, 2, wind=wind, dt_s=dt_s)
+    checks = (("stage1.sun_planet1/internal_torque", 25.2),
+              ("stage3.mesh/internal_torque", 326.52),
+              ("stage2.mesh/transmission_error", 83.836),
+              ("gear3/angular_acceleration", 326.52))
+    errs = {}
+    for ch, f0 in checks:
+        fr, ar = _line(runs["reference"].channel(ch).data, FS, f0)
+        fd, ad = _line(runs["default"].channel(ch).data, FS, f0)
+        _, ac = _line(runs["coarse"].channel(ch).data, FS, f0)
+        assert fd == fr
+        assert ad == pytest.approx(ar, rel=0.01), ch
+        errs[ch] = (abs(ad / ar - 1), abs(ac / ar - 1))
+    print({k: f"80 kHz {v[0]:.2e}, 20 kHz {v[1]:.2e}" for k, v in errs.items()})
+
+
+def test_bad_input_rejected_before_work():
+    with pytest.raises(InputError, match="duration_s"):
+        simulate("srikanth2016", 0.0, FS, 1)
+    with pytest.raises(InputError, match="fs_hz"):
+        simulate("srikanth2016", 1.0, -5.0, 1)
+    with pytest.raises(InputError, match="first-stage mesh frequency"):
+        simulate("srikanth2016", 1.0, 40.0, 1)
+    with pytest.raises(InputError, match="turbulence_intensity"):
+        simulate("srikanth2016", 1.0, FS, 1, wind=WindSpec.srikanth2016(turbulence_intensity=1.2))
+    from cmtools.drivetrain import load_drivetrain
+
+    dt = load_drivetrain("srikanth2016")
+    st = list(dt.stages)
+    st[1] = dataclasses.replace(st[1], mesh_stiffness_n_per_m=None)
+    bad = dataclasses.replace(dt, stages=tuple(st),
+                              rotor=dataclasses.replace(dt.rotor, radius_m=None))
+    with pytest.raises(InputError) as err:
+        simulate(bad, 1.0, FS, 1)
+    msg = str(err.value)
+    assert "mesh_stiffness" in msg and "rotor.radius_m" in msg and "\n" not in msg
+
+
+def test_lines_above_nyquist_warn_and_are_marked():
+    with pytest.warns(SimulationWarning, match="Nyquist"):
+        rec = simulate("srikanth2016", 0.5, 120.0, 1)
+    gt = rec.ground_truth.set_index("name")
+    assert gt.loc["stage1.mesh.1x", "below_nyquist"]
+    assert not gt.loc["stage2.mesh.1x", "below_nyquist"]
+    assert rec.n_samples == 60
+
+
+def test_cli_writes_record_and_interrupt_leaves_no_file(tmp_path, monkeypatch):
+    from cmtools.cli import main
+    from cmtools.records import Record
+
+    out = tmp_path / "r.h5"
+    assert main(["simulate", "--drivetrain", "srikanth2016", "--duration", "0.5", "--fs",
+                 "1000", "--seed", "1", "--quiet", "-o", str(out)]) == 0
+    rec = Record.load(out)
+    assert rec.n_samples == 500 and rec.ground_truth is not None
+    assert "stage3.mesh/internal_torque" in rec.names
+
+    import cmtools.simulation._simulate as sim
+
+    def boom(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sim, "integrate", boom)
+    out2 = tmp_path / "r2.h5"
+    assert main(["simulate", "--drivetrain", "srikanth2016", "--duration", "0.5",
+                 "-o", str(out2)]) == 130
+    assert not out2.exists() and list(tmp_path.iterdir()) == [out]
+    assert main(["simulate", "--drivetrain", "srikanth2016", "--fs", "30", "-o",
+                 str(out2)]) == 2

@@ -2,7 +2,7 @@
 
 The model is the representative random SPD system of ``cmtools.simulation._example``
 (natural frequencies 5 Hz - 1.3 kHz, rectangular meshes at 25.2, 25.2, 83.8, 326.5 Hz,
-Rayleigh damping). Rows: the numba kernel (Woodbury) with 30 outputs decimated to 1 kHz,
+Rayleigh damping), and the real seed 003 model through ``simulate``. Rows: the numba kernel (Woodbury) with 30 outputs decimated to 1 kHz,
 the same without outputs, the numpy fallback path, and the yardstick: a plain numpy loop
 solving the full system every step (``newmark_dense``), all in this process; then a 600 s
 record at 80 kHz (goal <= 20 s) and the numba compile time measured in a subprocess with
@@ -106,6 +106,26 @@ def run(quick: bool = False) -> list[dict]:
     rows.append(dict(case="memory beyond the decimated outputs (30 s run, tracemalloc)",
                      memory_mb=(peak - r.data.nbytes) / 1e6, outputs_mb=r.data.nbytes / 1e6,
                      goal="small constant (two 32768-step blocks + filter state)"))
+    # the real seed 003 model: 18 DOF, 8 meshes (3 lumped planets x 2 + 2), 45 channels
+    try:
+        import warnings
+
+        from cmtools.simulation import simulate
+
+        dur = 10.0 if quick else 60.0
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            rec = simulate("srikanth2016", dur, 1000.0, 1)
+            wall = time.perf_counter() - t0
+        md = rec.metadata["simulator"]
+        sps = md["steps"] / md["elapsed_s"]
+        rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s): 18 DOF, 8 meshes, "
+                              f"{len(rec.names)} channels", steps_per_s=sps, ratio=sps / ref_sps,
+                         rt_factor_80kHz=dur / wall, wall_s=wall,
+                         goal="end to end incl. wind, set-up and Record"))
+    except Exception as exc:  # the dynamics/records packages may be absent
+        rows.append(dict(case="simulate('srikanth2016') skipped", goal=str(exc)[:80]))
     comp = _compile_seconds()
     rows.append(dict(case="numba compile time (empty cache, subprocess)", wall_s=comp,
                      goal="reported separately; cache=True reuses it"))

@@ -208,3 +208,22 @@ def test_bad_inputs_raise_input_error():
         integrate(-M, C, K, dt_s=1e-3, n_steps=10)
     with pytest.raises(InputError, match="index"):
         integrate(M, C, K, dt_s=1e-3, n_steps=10, outputs=[Output.of("x", "displacement", 3)])
+
+
+def test_works_without_numba():
+    # the pure-numpy path is chosen when numba cannot be imported
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['numba'] = None\n"
+            "import numpy as np\n"
+            "from cmtools.simulation import integrate, Output\n"
+            "from cmtools.simulation._kernel import HAVE_NUMBA\n"
+            "from cmtools.simulation._example import example_system\n"
+            "M, C, K, ms = example_system(0)\n"
+            "r = integrate(M, C, K, dt_s=1e-5, n_steps=400, meshes=ms, decimate=4, x0=np.ones(18)*1e-6,\n"
+            "              outputs=[Output.of('a', 'acceleration', 3)])\n"
+            "print(HAVE_NUMBA, r.engine, r.data.shape, float(np.abs(r.data).max()) > 0)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split()
+    assert out == ["False", "numpy", "(100,", "1)", "True"]

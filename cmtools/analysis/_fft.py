@@ -23,13 +23,17 @@ _CHUNK = 1 << 19
 def _untangle(zf, n, out):  # pragma: no cover - compiled
     m = n // 2
     step = -2.0 * np.pi / n
+    rot = complex(np.cos(step), np.sin(step))
+    tw = 1.0 + 0.0j
     for k in range(m + 1):
-        a = zf[k % m]
-        b = np.conj(zf[(m - k) % m])
+        if k % 256 == 0:  # re-seed the twiddle recurrence (keeps rounding at 1e-16)
+            tw = complex(np.cos(step * k), np.sin(step * k))
+        a = zf[k % m] if k < m else zf[0]
+        b = np.conj(zf[m - k]) if k > 0 else np.conj(zf[0])
         even = 0.5 * (a + b)
         odd = -0.5j * (a - b)
-        ang = step * k
-        out[k] = abs(even + complex(np.cos(ang), np.sin(ang)) * odd)
+        out[k] = abs(even + tw * odd)
+        tw *= rot
 
 
 def rfft_abs(buf: np.ndarray) -> np.ndarray:

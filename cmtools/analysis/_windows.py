@@ -15,6 +15,8 @@ import scipy.signal
 
 from cmtools.errors import field_error
 
+from ._wpfilters import njit
+
 __all__ = ["WindowInfo", "window_info", "apply_window", "window_kernel"]
 
 #: periodic cosine-sum windows: w[n] = sum_k (-1)^k a_k cos(2 pi k n / N)
@@ -92,9 +94,34 @@ def _cosine_sum(a, start: int, stop: int, n: int, dtype) -> np.ndarray:
     return w.astype(dtype, copy=False)
 
 
+@njit(cache=True)
+def _apply_cosine_sum(x, a, subtract, out):  # pragma: no cover - compiled
+    n = x.shape[0]
+    na = a.shape[0]
+    step = 2.0 * np.pi / n
+    for i in range(n):
+        c1 = np.cos(step * i)
+        # w = sum_k (-1)^k a_k T_k(c1)  (Clenshaw on the Chebyshev series)
+        b1 = 0.0
+        b2 = 0.0
+        for k in range(na - 1, 0, -1):
+            ak = a[k] if k % 2 == 0 else -a[k]
+            b0 = ak + 2.0 * c1 * b1 - b2
+            b2 = b1
+            b1 = b0
+        w = a[0] + c1 * b1 - b2
+        out[i] = (x[i] - subtract) * w
+
+
 def apply_window(x: np.ndarray, info: WindowInfo, out: np.ndarray, *, subtract: float = 0.0) -> None:
-    """Write ``(x - subtract) * w`` into ``out[:len(x)]`` chunk by chunk."""
+    """Write ``(x - subtract) * w`` into ``out[:len(x)]`` (one pass, no window array)."""
     n = len(x)
+    if info.values is None and n > 1:
+        try:
+            _apply_cosine_sum(x, np.asarray(info.coefficients, dtype=np.float64), float(subtract), out[:n])
+            return
+        except Exception:  # noqa: BLE001 - numba unavailable: numpy chunks below
+            pass
     if info.values is not None:
         np.subtract(x, subtract, out=out[:n])
         out[:n] *= info.values.astype(out.dtype, copy=False)

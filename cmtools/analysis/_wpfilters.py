@@ -118,17 +118,14 @@ def _cos_poly_table(r, n_grid):  # pragma: no cover - compiled
     nr = r.shape[0]
     for m in range(nh):
         c1 = np.cos(2.0 * np.pi * m / n_grid)
-        t_prev = 1.0
-        t_cur = c1
-        s = r[0]
-        if nr > 1:
-            s += 2.0 * r[1] * c1
-        for t in range(2, nr):
-            t_next = 2.0 * c1 * t_cur - t_prev
-            s += 2.0 * r[t] * t_next
-            t_prev = t_cur
-            t_cur = t_next
-        out[m] = s
+        # Clenshaw: s = r0 + 2 sum_t r_t T_t(c1)
+        b1 = 0.0
+        b2 = 0.0
+        for t in range(nr - 1, 0, -1):
+            b0 = 2.0 * r[t] + 2.0 * c1 * b1 - b2
+            b2 = b1
+            b1 = b0
+        out[m] = r[0] + c1 * b1 - b2
     return out
 
 
@@ -143,19 +140,30 @@ def lo_power_table(wavelet: pywt.Wavelet, n_grid: int) -> np.ndarray:
 def _node_gain_kernel(table, n_grid, bits, k0, k1, coef_abs, m_coef, scale, out):  # pragma: no cover
     half = n_grid // 2
     nb = bits.shape[0]
+    # index of level j's factor is (k * 2^j + shift_j) mod n_grid: advanced incrementally
+    idx = np.empty(nb, dtype=np.int64)
+    inc = np.empty(nb, dtype=np.int64)
+    for j in range(nb):
+        inc[j] = (1 << j) % n_grid
+        idx[j] = ((k0 % n_grid) * inc[j]) % n_grid
+        if bits[j] == 1:  # |H_hi(w)|^2 = |H_lo(w + pi)|^2 (alternating flip, exact)
+            idx[j] = (idx[j] + half) % n_grid
+    u = k0 % m_coef
     for k in range(k0, k1):
         g = 1.0
         for j in range(nb):
-            m = (k << j) % n_grid
-            if bits[j] == 1:  # |H_hi(w)|^2 = |H_lo(w + pi)|^2 (alternating flip, exact)
-                m = (m + half) % n_grid
+            m = idx[j]
             if m > half:
                 m = n_grid - m
             g *= table[m]
-        u = k % m_coef
-        if 2 * u > m_coef:
-            u = m_coef - u
-        out[k - k0] = coef_abs[u] * np.sqrt(g) * scale
+            idx[j] += inc[j]
+            if idx[j] >= n_grid:
+                idx[j] -= n_grid
+        uu = m_coef - u if 2 * u > m_coef else u
+        out[k - k0] = coef_abs[uu] * np.sqrt(g) * scale
+        u += 1
+        if u == m_coef:
+            u = 0
 
 
 def node_amplitude_gain(table, n_grid, bits, k0, k1, coef_abs, m_coef, scale, out):

@@ -201,3 +201,23 @@ def test_cli_writes_record_and_interrupt_leaves_no_file(tmp_path, monkeypatch):
     assert not out2.exists() and list(tmp_path.iterdir()) == [out]
     assert main(["simulate", "--drivetrain", "srikanth2016", "--fs", "30", "-o",
                  str(out2)]) == 2
+
+
+def test_slip_generator_speed_follows_torque():
+    # linear torque-speed characteristic: after the ramp (+4 m/s, held) the generator runs
+    # faster by rated_slip * (T_end / T_0 - 1) of its nominal speed (time constant ~2 s)
+    from cmtools.wind import aero_torque
+
+    wind = WindSpec.srikanth2016(turbulence_intensity=0.0, gust_amplitude_m_s=0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SimulationWarning)
+        rec = simulate("srikanth2016", 20.0, 200.0, 1, wind=wind, generator="slip",
+                       rated_slip=0.01, mesh_waveform="constant")
+    t0, t1 = (aero_torque(u, 18.0, radius_m=28.0).torque_n_m for u in (6.0, 10.0))
+    sp = rec.channel("generator/speed").data
+    nominal = 18.0 * abs(rec.metadata["simulator"]["gear_ratio_signed"])
+    assert sp[:100].mean() == pytest.approx(nominal, rel=1e-6)      # before the ramp
+    assert sp[-200:].mean() / nominal - 1 == pytest.approx(0.01 * (t1 / t0 - 1), rel=0.05)
+    tg = rec.channel("generator/torque").data
+    assert tg[-200:].mean() == pytest.approx(t1 / abs(rec.metadata["simulator"]["gear_ratio_signed"]),
+                                             rel=0.02)

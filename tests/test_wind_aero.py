@@ -76,3 +76,18 @@ def test_cp_table_interpolates_and_clamps():
     t = aero_torque(8.0, RPM, radius_m=R, pitch_deg=BETA, cp=tab)
     direct = aero_torque(8.0, RPM, radius_m=R, pitch_deg=BETA)
     assert t.torque_n_m == pytest.approx(direct.torque_n_m, rel=2e-3)
+
+
+def test_results_plot_and_frame():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    w = wind_speed(WindSpec.srikanth2016(), time_grid(10.0, 20.0), seed=0)
+    ax = w.plot()
+    assert ax.get_xlabel() == "time (s)" and "m/s" in ax.get_ylabel()
+    assert list(w.to_frame().columns)[0] == "ramp_m_s"
+    with pytest.warns(CpWarning):
+        a = aero_torque(w.speed, RPM, radius_m=R, cp="si")
+    ax = a.plot(w.t_s)
+    assert "N m" in ax.get_ylabel() and len(ax.get_legend().get_texts()) == 2
+    assert a.to_frame().shape == (w.t_s.size, 5)

@@ -10,6 +10,8 @@ rank-1 term along its line of action, Rayleigh damping as the model states it.
 
 Coordinates are the vibratory rotations about the steady rotation at ``speed_rpm`` (and the
 transverse displacements). The run starts in static equilibrium under the initial load.
+The rigid-body rotation is not damped (the mass-proportional part of Rayleigh damping is
+removed from it: it would act as a dashpot to ground).
 Loads: the aerodynamic torque on the rotor and, by default, the generator torque
 ``T_G = T_R / G`` (seed 003 eq 19, G signed as the rigid-body mode gives it), so the rigid
 mode carries no net load; ``generator="slip"`` instead applies a linear torque-speed
@@ -103,8 +105,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              speed_rpm=None, planets="lumped", mesh_waveform="rectangular",
              stiffness_ratio=1.5, fourier_harmonics=3, kept_harmonics=3,
              generator="proportional", rated_slip=0.01, cp="mph", air_density_kg_m3=1.225,
-             pitch_deg=2.0, wind_fs_hz=25.0, dt_s=None, period_error=5e-4, engine="auto",
-             progress=None):
+             pitch_deg=2.0, wind_fs_hz=25.0, damping_hz=None, dt_s=None, period_error=5e-4,
+             engine="auto", progress=None):
     """Simulate a record of the drivetrain under stochastic wind (seed 003).
 
     Parameters
@@ -147,6 +149,10 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         Pitch angle, degrees.
     wind_fs_hz : float
         Sample rate of the wind and torque series (linearly interpolated at every step), Hz.
+    damping_hz : (float, float), optional
+        Rayleigh damping ``C = a M + b K`` with the drivetrain's damping ratio (default 5 %)
+        at these two frequencies, Hz. Default: the model's damping (for the presets, Rayleigh
+        at the lowest and highest elastic natural frequency).
     dt_s : float, optional
         Internal step, s; must divide the output period. Default: proposed from the modes
         and the kept mesh harmonics with ``period_error``.
@@ -226,6 +232,18 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     # ---------------------------------------------------------------- mean model, modes
     M, K = model.M, model.K
     C = model.C.copy()
+    damping_note = model.damping_source
+    if damping_hz is not None:
+        from cmtools.dynamics import rayleigh_coefficients
+
+        f1, f2 = (float(v) for v in damping_hz)
+        if not (0 < f1 < f2):
+            raise field_error("damping_hz", "must be two increasing positive frequencies (Hz)",
+                              damping_hz)
+        zeta = dt.damping.ratio if dt.damping is not None else 0.05
+        a_r, b_r = rayleigh_coefficients(zeta, f1, f2)
+        C = a_r * M + b_r * K
+        damping_note = f"rayleigh {zeta:g} at {f1:g} and {f2:g} Hz"
     n = M.shape[0]
     w2, vecs = scipy.linalg.eigh(K, M)
     f_all = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
@@ -240,8 +258,12 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     i_rot = i_rot[0]
     ratios = None
     if rigid.sum() == 1:
-        phi = vecs[:, np.nonzero(rigid)[0][0]]
+        phi = vecs[:, np.nonzero(rigid)[0][0]]            # M-normalised by eigh
         ratios = phi / phi[i_rot]
+        # the mass-proportional part of Rayleigh damping would damp the rigid-body rotation
+        # like a dashpot to ground; remove the rigid mode's damping (elastic modes unchanged)
+        Mphi = M @ phi
+        C = C - (phi @ C @ phi) * np.outer(Mphi, Mphi)
 
     # ---------------------------------------------------------------- meshes
     tv_meshes, mesh_info = [], []
@@ -384,7 +406,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         speed_rpm=float(speed_rpm), seed=int(seed),
         simulator=dict(
             model=model.name, n_dof=n, dofs=list(model.dofs), planets=planets,
-            damping=model.damping_source, generator=generator, gear_ratio_signed=gear_ratio,
+            damping=damping_note, generator=generator, gear_ratio_signed=gear_ratio,
             rated_slip=rated_slip if generator == "slip" else None,
             mesh_waveform=mesh_waveform, stiffness_ratio=stiffness_ratio,
             fourier_harmonics=fourier_harmonics if mesh_waveform == "fourier" else None,

@@ -162,6 +162,22 @@ class AeroTorque:
         return pd.DataFrame({"torque_n_m": self.torque_n_m, "power_w": self.power_w,
                              "cp": self.cp, "tsr": self.tsr, "clipped": self.clipped})
 
+    def plot(self, t_s=None, ax=None):
+        """Torque against time ``t_s`` (s; sample index without it), clipped samples marked."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(8, 3.5))
+        x = np.arange(self.torque_n_m.size) if t_s is None else np.asarray(t_s)
+        ax.plot(x, self.torque_n_m, lw=0.8, label="aerodynamic torque T_R")
+        if np.any(self.clipped):
+            ax.plot(x[self.clipped], self.torque_n_m[self.clipped], "rx", ms=3,
+                    label="Cp < 0: clipped to 0")
+        ax.set_xlabel("time (s)" if t_s is not None else "sample")
+        ax.set_ylabel("torque (N m)")
+        ax.legend(loc="upper left", fontsize=8)
+        return ax
+
 
 def aero_torque(wind_speed_m_s, rotor_speed_rpm, *, radius_m, pitch_deg=2.0,
                 air_density_kg_m3=1.225, cp="mph") -> AeroTorque:

@@ -399,5 +399,15 @@ def torsional_lateral_model(drivetrain, *, planets: str = "lumped", **options) -
     planets, sun, gear1, gear2, gear3, generator) and 10 translations (planets radial and
     tangential, sun, gear1, gear2, gear3 in y and z), mean mesh stiffness along the line of
     action, bearing stiffnesses K1..K6. See :func:`drivetrain_model` for the options.
+
+    Relation to seed 003's Appendix A (garbled in the extraction; this model is derived from
+    the energies, Eqs. 15-18, instead): the presets map K1 to each planet bearing, K2 to the
+    sun, K3 to gear1, K4 + K5 to gear2 (stage-2 pinion and stage-3 gear on one shaft) and K6
+    to gear3. With the planets in phase, the planet translations do not load the sun; the sun
+    translation sees ``k sum_n d_n d_n^T`` (1.5 k for three planets, the 1.5 K_si of Eq. A2c,d).
+    The Appendix's coupled sun/gear1 bearing terms ((k2 + 9 k3)/4, (k2 - 3 k3)/4, ...) are not
+    reproduced: every body sits on its own isotropic bearing. Line of centres of the parallel
+    stages along y; mean model at carrier angle 0; gyroscopic terms neglected. The sun, gear
+    and pinion masses are not in the paper (assumed in the presets: solid discs).
     """
     return drivetrain_model(drivetrain, lateral=True, planets=planets, **options)

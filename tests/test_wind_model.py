@@ -30,11 +30,11 @@ def test_psd_low_frequency_level_and_table1_derived_values():
     assert SPEC.gust_frequency_hz == pytest.approx(0.2)
 
 
-@pytest.fixture(scope="module")
-def ensemble():
+@pytest.fixture(scope="module", params=["von_karman", "kaimal"])
+def ensemble(request):
     """20 records of 600 s at 10 Hz of pure (unfiltered) Table 1 turbulence."""
     spec = WindSpec.srikanth2016(ramp_amplitude_m_s=0.0, gust_amplitude_m_s=0.0,
-                                 n_components=600)
+                                 n_components=600, spectrum=request.param)
     t = time_grid(600.0, 10.0)
     return spec, np.array([wind_speed(spec, t, seed).turbulence for seed in range(20)])
 
@@ -51,7 +51,8 @@ def test_turbulence_spectrum_matches_target_in_bands(ensemble):
     f, p = signal.welch(u, fs=10.0, nperseg=4096, axis=-1)
     p = p.mean(axis=0)
     edges = np.geomspace(0.01, 1.0, 7)
-    target = von_karman_psd(f, spec.sigma_m_s, spec.length_scale_m, spec.mean_speed_m_s)
+    psd = von_karman_psd if spec.spectrum == "von_karman" else kaimal_psd
+    target = psd(f, spec.sigma_m_s, spec.length_scale_m, spec.mean_speed_m_s)
     for lo, hi in zip(edges[:-1], edges[1:]):
         band = (f >= lo) & (f < hi)
         assert p[band].mean() == pytest.approx(target[band].mean(), rel=0.20), (lo, hi)
@@ -104,7 +105,7 @@ def test_filters_unit_dc_gain_and_h2_amplifies_at_3p():
     assert abs(spatial_filter_response([0.26], fs, b)[0]) == pytest.approx(0.10, abs=0.01)
 
 
-def test_filtered_turbulence_gains_match_filters(ensemble):
+def test_filtered_turbulence_gains_match_filters():
     # the turbulence after H1*H2 has the spectrum |H1 H2|^2 times the hub spectrum
     spec = WindSpec.srikanth2016(ramp_amplitude_m_s=0.0, gust_amplitude_m_s=0.0,
                                  n_components=600)
@@ -118,6 +119,15 @@ def test_filtered_turbulence_gains_match_filters(ensemble):
                                               spec.rotor_damping_rad_s)) ** 2
     band = (f > 0.02) & (f < 1.5)
     np.testing.assert_allclose(ratio[band], h[band], rtol=0.15)
+
+
+def test_filtering_the_gust_too_cuts_it_to_2_m_s():
+    # the paper's literal order (filter U + u_r + u_g + u_t) would flatten the Table 1 gust
+    spec = WindSpec.srikanth2016(turbulence_intensity=0.0, ramp_amplitude_m_s=0.0,
+                                 filter_deterministic=True)
+    w = wind_speed(spec, time_grid(20.0, 25.0), 0)
+    assert (w.speed - 6.0).max() == pytest.approx(2.08, abs=0.02)
+    assert w.speed.min() == pytest.approx(6.0, abs=1e-9)     # unit DC gain, no undershoot
 
 
 def test_same_seed_bit_identical_different_seed_differs():

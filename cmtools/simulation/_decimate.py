@@ -28,17 +28,21 @@ if HAVE_NUMBA:
 
     @numba.njit(cache=True, fastmath=True, nogil=True)
     def _fir_numba(buf, h, r, start, nout, out):
+        # symmetric taps (linear phase): h[i] = h[N-1-i], half the multiplications
         nt = h.shape[0]
+        kh = (nt - 1) // 2
         nc = buf.shape[1]
         for mi in range(nout):
             base = start + mi * r
+            hc = h[kh]
             for c in range(nc):
-                out[mi, c] = 0.0
-            for i in range(nt):
+                out[mi, c] = hc * buf[base + kh, c]
+            for i in range(kh):
                 hi = h[i]
-                row = base + i
+                r0 = base + i
+                r1 = base + nt - 1 - i
                 for c in range(nc):
-                    out[mi, c] += hi * buf[row, c]
+                    out[mi, c] += hi * (buf[r0, c] + buf[r1, c])
 else:  # pragma: no cover
     _fir_numba = None
 

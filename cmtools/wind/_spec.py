@@ -54,8 +54,8 @@ class WindSpec:
         Spacing of the component frequencies.
     filter_deterministic : bool
         Pass the ramp and gust through H1 and H2 too (False by default: a coherent gust is
-        not averaged out over the disc; with True the Table 1 gust of 7 m/s is cut to about
-        1 m/s by H1, which contradicts the paper's Fig. 5c).
+        not averaged out over the disc; with True the Table 1 gust of 7 m/s is cut to a
+        2.1 m/s peak by H1 and H2, which contradicts the paper's Fig. 5c).
     """
 
     mean_speed_m_s: float = 6.0

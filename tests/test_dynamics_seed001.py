@@ -109,3 +109,15 @@ def test_bad_parameters_and_names():
         Seed001Parameters(Jr=-1.0)
     with pytest.raises(InputError, match="^rigid_friction"):
         nrel5mw_model("1M-R1", rigid_friction="x")
+
+
+def test_2m_r1_poles_match_the_printed_poles_with_the_decimal_moved(table3):
+    # printed "-1.3507 +- i 1.3893": the imaginary part is 13.893 (misplaced decimal)
+    row = table3["2M-R1"]
+    poles = nrel5mw_model("2M-R1").poles()
+    upper = [p for p in poles if p.imag >= 0]
+    for ref in row["poles_reconstructed_upper_half_plane"]:
+        s = complex(ref["re"], ref["im"])
+        best = min(upper, key=lambda p: abs(p - s))
+        assert abs(best - s) <= 1e-4 * abs(s) + 5e-5       # printed to 5 significant digits
+    assert max(p.imag for p in poles) == pytest.approx(13.893, abs=5e-4)

@@ -71,7 +71,8 @@ def synthetic_record(speed_rpm: float = 18.0, *, drivetrain="srikanth2016",
 
 
 def synthetic_fleet(folder, n: int = 20, *, corrupt: int = 0, duration_s: float = 4.0,
-                    fs_hz: float = 1024.0, drivetrain="srikanth2016") -> list[Path]:
+                    fs_hz: float = 1024.0, drivetrain="srikanth2016",
+                    internal_torque: bool = True) -> list[Path]:
     """Write ``n`` synthetic records (HDF5), one a day, speeds 15-20 rpm, the stage-2 mesh
     growing; the last ``corrupt`` files are truncated garbage. Returns the paths."""
     folder = Path(folder)
@@ -85,7 +86,7 @@ def synthetic_fleet(folder, n: int = 20, *, corrupt: int = 0, duration_s: float 
             rec = synthetic_record(15.0 + 5.0 * ((i * 7) % n) / max(n - 1, 1),
                                    drivetrain=drivetrain, duration_s=duration_s, fs_hz=fs_hz,
                                    seed=i, start_time=f"2026-01-{1 + i % 28:02d}T{i // 28:02d}:00:00Z",
-                                   growth=1.0 + 0.05 * i)
+                                   growth=1.0 + 0.05 * i, internal_torque=internal_torque)
             rec.save(p)
         paths.append(p)
     return paths

@@ -115,6 +115,20 @@ def _natural(natural_frequencies_hz):
     return [float(v) for v in arr]
 
 
+def _floor_width_hz(spec) -> float:
+    """Running-median width for find_peaks: about 64 resolution bins, nudged so that the
+    spectrum length leaves no tiny last block (a block of 1-3 bins, e.g. the halved Nyquist
+    bin alone, would pull the interpolated floor down near fs/2 and let noise through)."""
+    n = len(spec.values)
+    p = spec.resolution_hz / spec.bin_width_hz if spec.bin_width_hz else 1.0
+    w0 = max(16, int(round(64 * p)))
+    for w in range(w0, 2 * w0):
+        r = n % w
+        if r == 0 or r >= w // 4:
+            return w * spec.bin_width_hz
+    return w0 * spec.bin_width_hz
+
+
 def _versions() -> dict:
     import matplotlib
     import scipy
@@ -210,7 +224,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
             if ext is None:
                 notes.append("identify='analysis' asked but cmtools.analysis.identify is "
                              "absent: the report's own matching was used")
-        pk = find_peaks(spec, min_snr=float(opts["min_snr"]), max_peaks=int(opts["max_peaks"]))
+        pk = find_peaks(spec, min_snr=float(opts["min_snr"]), max_peaks=int(opts["max_peaks"]),
+                        floor_width_hz=_floor_width_hz(spec))
         base = ext if ext is not None else pk.to_frame()
         for col, val in (("snr", np.inf), ("damping_ratio", np.nan)):
             if col not in base.columns:

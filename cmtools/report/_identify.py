@@ -116,7 +116,8 @@ def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *
     ----------
     ground_truth : pandas.DataFrame
         The record's ground truth (name, kind, frequency_hz, below_nyquist, ...). Lines with
-        an ``amplitude`` of 0 or ``excited`` False are listed as not excited.
+        an ``amplitude`` of 0 or ``excited`` False are listed as not excited. With a
+        ``channel`` column, a line is looked for in that channel (when it was analysed).
     identified : pandas.DataFrame
         The identified-frequency table (all channels).
     resolution_hz : float
@@ -148,7 +149,11 @@ def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *
                "detected_frequency_hz": None, "error_hz": None, "amplitude": None,
                "channel": None}
         if below and pf.size:
-            near = np.flatnonzero(np.abs(pf - f) <= tol)
+            ok = np.abs(pf - f) <= tol
+            ch = g.get("channel") if "channel" in gt.columns else None
+            if isinstance(ch, str) and (identified["channel"] == ch).any():
+                ok &= (identified["channel"] == ch).to_numpy()   # the channel it was put in
+            near = np.flatnonzero(ok)
             if near.size:
                 sub = identified.iloc[near]
                 best = sub.loc[sub["amplitude"].idxmax()]

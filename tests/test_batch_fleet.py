@@ -1,0 +1,131 @@
+"""Fleet batch: 20 records with one corrupt file, local pool vs Dask, re-run skips."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import pandas as pd
+import pytest
+
+from cmtools.batch import TIMING_FIELDS, run_batch
+from cmtools.batch._synthetic import synthetic_fleet
+from cmtools.cli import main
+from cmtools.errors import InputError
+
+N = 20
+
+
+@pytest.fixture(scope="module")
+def fleet(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fleet")
+    paths = synthetic_fleet(folder, N, corrupt=1, duration_s=2.0, fs_hz=1024.0,
+                            internal_torque=False)
+    return folder, paths
+
+
+@pytest.fixture(scope="module")
+def local_run(fleet, tmp_path_factory):
+    folder, _ = fleet
+    out = tmp_path_factory.mktemp("out") / "local"
+    rc = main(["batch", str(folder), "--drivetrain", "srikanth2016", "-o", str(out),
+               "--workers", "2"])
+    return rc, out
+
+
+def _records(out):
+    doc = json.loads((out / "summary.json").read_text())
+    return [{k: v for k, v in r.items() if k not in TIMING_FIELDS} for r in doc["records"]]
+
+
+def test_one_corrupt_file_one_error_row(local_run, fleet):
+    rc, out = local_run
+    _, paths = fleet
+    assert rc == 1
+    summary = pd.read_csv(out / "summary.csv")
+    assert len(summary) == N
+    assert (summary["status"] == "ok").sum() == N - 1
+    bad = summary[summary["status"] == "error"]
+    assert list(bad["record"]) == [paths[-1].stem]
+    assert "must be a readable HDF5 file" in bad["error"].iloc[0]
+    assert "\n" not in bad["error"].iloc[0]
+    reports = sorted(p.parent.name for p in out.glob("*/report.html"))
+    assert reports == sorted(p.stem for p in paths[:-1])
+    for name in reports:
+        assert (out / name / "report.json").is_file() and (out / name / "manifest.json").is_file()
+    assert (out / "trends.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_summary_rows_carry_the_lines_put_in(local_run):
+    _, out = local_run
+    s = pd.read_csv(out / "summary.csv")
+    ok = s[s["status"] == "ok"]
+    assert (ok["gt_found"] == ok["gt_lines"]).all() and (ok["gt_lines"] == 5).all()
+    assert (ok["n_unexplained"] == 0).all()
+    col = "amp:stage2.mesh.1x@gearbox/acceleration/y"
+    # synthetic_fleet grows the stage-2 mesh amplitude by 5 % per record: 0.5 (1 + 0.05 i)
+    idx = ok["record"].str[-3:].astype(int)
+    pd.testing.assert_series_equal(ok[col].round(2), (0.5 * (1 + 0.05 * idx)).round(2),
+                                   check_names=False, atol=0.011)
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["n_records"] == N and doc["n_errors"] == 1
+    first = next(r for r in doc["records"] if r["status"] == "ok")
+    assert {m["line"] for m in first["matched_lines"]} >= {"stage1.mesh.1x", "stage2.mesh.1x",
+                                                           "stage3.mesh.1x"}
+
+
+def test_rerun_skips_complete_reports(local_run, fleet):
+    rc0, out = local_run
+    folder, paths = fleet
+    stamp = {p: p.stat().st_mtime_ns for p in out.glob("*/report.json")}
+    before = _records(out)
+    res = run_batch(folder, "srikanth2016", out, workers=1)
+    assert res.exit_status == 1
+    assert res.n_skipped == N - 1
+    assert {p: p.stat().st_mtime_ns for p in out.glob("*/report.json")} == stamp
+    assert _records(out) == before
+    # a damaged report is redone; other settings redo everything they touch
+    (out / paths[0].stem / "report.html").write_text("half")
+    res = run_batch(folder, "srikanth2016", out, workers=1)
+    assert res.n_skipped == N - 2
+
+
+def test_settings_change_is_not_skipped(fleet, tmp_path):
+    folder, paths = fleet
+    two = [str(p) for p in paths[:2]]
+    out = tmp_path / "two"
+    assert run_batch(two, "srikanth2016", out).n_skipped == 0
+    assert run_batch(two, "srikanth2016", out).n_skipped == 2
+    assert run_batch(two, "srikanth2016", out, confidence_threshold=0.7).n_skipped == 0
+
+
+def test_dask_local_cluster_gives_identical_summaries(local_run, fleet, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _, out_local = local_run
+    folder, _ = fleet
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0") as cluster:
+        res = run_batch(folder, "srikanth2016", tmp_path / "dask",
+                        scheduler=cluster.scheduler_address)
+    assert res.exit_status == 1
+    for a, b in zip(_records(tmp_path / "dask"), _records(out_local)):
+        diff = {k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)}
+        assert not diff, (a["record"], diff)
+    assert len(_records(tmp_path / "dask")) == N
+    a = pd.read_csv(tmp_path / "dask" / "summary.csv").drop(columns=list(TIMING_FIELDS))
+    b = pd.read_csv(out_local / "summary.csv").drop(columns=list(TIMING_FIELDS))
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_missing_dask_names_the_extra(fleet, tmp_path, monkeypatch):
+    folder, _ = fleet
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(InputError, match=r"cmtools\[distributed\]"):
+        run_batch(folder, "srikanth2016", tmp_path / "x", scheduler="tcp://127.0.0.1:1")
+
+
+def test_bad_inputs(tmp_path):
+    with pytest.raises(InputError, match="^inputs: must name"):
+        run_batch(tmp_path / "nothing*.h5", "srikanth2016", tmp_path / "o")
+    with pytest.raises(InputError, match="^workers: must be a positive integer"):
+        run_batch(tmp_path, "srikanth2016", tmp_path / "o", workers=0)

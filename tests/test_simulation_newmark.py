@@ -208,6 +208,11 @@ def test_bad_inputs_raise_input_error():
         integrate(-M, C, K, dt_s=1e-3, n_steps=10)
     with pytest.raises(InputError, match="index"):
         integrate(M, C, K, dt_s=1e-3, n_steps=10, outputs=[Output.of("x", "displacement", 3)])
+    with pytest.raises(InputError, match="x0"):
+        integrate(M, C, K, dt_s=1e-3, n_steps=10, x0=[1.0, 2.0])
+    with pytest.raises(InputError, match="load_samples"):
+        integrate(M, C, K, dt_s=1e-3, n_steps=10, load_vectors=[[1.0]],
+                  load_samples=np.ones((5, 2)), load_fs_hz=10.0)
 
 
 def test_works_without_numba():

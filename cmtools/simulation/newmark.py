@@ -339,8 +339,15 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         L = np.zeros((0, 0))
         lstep = 0.0
     else:
-        B = np.asarray(load_vectors, float).reshape(n, -1)
-        L = np.asarray(load_samples, float).reshape(-1, B.shape[1])
+        B = np.asarray(load_vectors, float)
+        if B.ndim == 1:
+            B = B[:, None]
+        if B.shape[0] != n:
+            raise field_error("load_vectors", f"must have {n} rows", B.shape)
+        L = np.asarray(load_samples, float)
+        L = L[:, None] if L.ndim == 1 else L
+        if L.ndim != 2 or L.shape[1] != B.shape[1] or not np.all(np.isfinite(L)):
+            raise field_error("load_samples", f"must be finite, shape (n, {B.shape[1]})", L.shape)
         if L.shape[0] < 1 or not (load_fs_hz and load_fs_hz > 0):
             raise field_error("load_fs_hz", "must be positive with at least one load sample",
                               load_fs_hz)
@@ -363,8 +370,11 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     Z = np.ascontiguousarray(scipy.linalg.cho_solve(cho, U)) if m else np.zeros((n, 0))
     UT = np.ascontiguousarray(U.T)
     G = np.ascontiguousarray(U.T @ Z)
-    x = np.zeros(n) if x0 is None else np.array(x0, float).copy()
-    v = np.zeros(n) if v0 is None else np.array(v0, float).copy()
+    x = np.zeros(n) if x0 is None else np.array(x0, float).reshape(-1).copy()
+    v = np.zeros(n) if v0 is None else np.array(v0, float).reshape(-1).copy()
+    for nm, arr in (("x0", x), ("v0", v)):
+        if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+            raise field_error(nm, f"must be {n} finite values", arr.shape)
     dk0 = _kernel.mesh_dk_numpy(0, mode, fh, delay, tables, duty, dhi, dlo)
     g0 = _kernel.load_numpy(0, L, lstep, p)
     K0 = K + (U * dk0) @ U.T

@@ -82,8 +82,8 @@ def _trend_plot(frame: pd.DataFrame, target):
 
     fig = Figure(figsize=(11, 8.5), dpi=100)
     FigureCanvasAgg(fig)
-    axs = [fig.add_axes([0.09, 0.74, 0.62, 0.20]), fig.add_axes([0.09, 0.43, 0.62, 0.27]),
-           fig.add_axes([0.09, 0.14, 0.62, 0.22])]
+    axs = [fig.add_axes([0.09, 0.74, 0.56, 0.20]), fig.add_axes([0.09, 0.43, 0.56, 0.27]),
+           fig.add_axes([0.09, 0.14, 0.56, 0.22])]
     x, xlabel, is_time = _times(frame)
     ok = frame["status"] == "ok"
     order = np.argsort(x.to_numpy())
@@ -97,13 +97,19 @@ def _trend_plot(frame: pd.DataFrame, target):
     amp_cols = [c for c in frame.columns if c.startswith("amp:")][:8]
     for k, c in enumerate(amp_cols):
         y = f[c].to_numpy(float)
-        axs[1].plot(xs[okm], y[okm], "o-", ms=3, lw=0.8, color=f"C{k % 10}",
-                    label=c[4:])
+        med = np.nanmedian(y) if np.isfinite(y).any() else np.nan
+        axs[1].plot(xs[okm], (y / med)[okm], "o-", ms=3, lw=0.8, color=f"C{k % 10}",
+                    label=f"{c[4:]} ({med:.3g})")
     if amp_cols:
-        axs[1].set_yscale("log")
         axs[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
-                      title="matched line @ channel", title_fontsize=7)
-    axs[1].set_ylabel("line amplitude (peak)\n[channel unit]")
+                      title="line @ channel (fleet median, channel unit)", title_fontsize=7)
+    axs[1].set_ylabel("line amplitude /\nfleet median [-]")
+    from matplotlib.ticker import MaxNLocator
+
+    axs[2].yaxis.set_major_locator(MaxNLocator(integer=True))
+    counts = np.concatenate([f["n_unexplained"][okm].to_numpy(float),
+                             f["n_risk_flags"][okm].to_numpy(float), [0.0]])
+    axs[2].set_ylim(-0.3, max(1.0, float(np.nanmax(counts))) * 1.15 + 0.3)
     axs[2].plot(xs[okm], f["n_unexplained"][okm], "s-", ms=3, lw=0.8, color="#cf222e",
                 label="unexplained peaks")
     axs[2].plot(xs[okm], f["n_risk_flags"][okm], "^-", ms=3, lw=0.8, color="#9a6700",

@@ -18,7 +18,8 @@ from cmtools.errors import InputError
 __all__ = ["main", "build_parser"]
 
 #: subcommand modules, in the order ``cmtools --help`` lists them
-SUBCOMMANDS = ("presets", "frequencies", "demo", "campbell", "modes", "report", "batch", "simulate")
+SUBCOMMANDS = ("presets", "frequencies", "demo", "campbell", "modes", "report", "batch", "simulate",
+               "identify")
 
 
 class _Parser(argparse.ArgumentParser):

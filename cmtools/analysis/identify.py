@@ -1,0 +1,582 @@
+"""Frequency identification: peaks of a record's spectrum matched to the kinematic lines.
+
+``identify(record, drivetrain, channel=..., speed_rpm=...)`` computes one spectrum of a
+channel (``method``: plain FFT, wavelet-packet node spectra, envelope spectrum, or order
+spectrum), detects its peaks against the local noise floor, and matches every peak to the
+lines of :func:`cmtools.kinematics.frequency_table` at the record's speed.
+
+Matching
+--------
+A line ``f`` matches a peak within the tolerance
+``tol(f) = hypot(resolution_tolerance_bins * resolution_hz, speed_tolerance * f)``: the
+spectral resolution plus the speed uncertainty (every line is proportional to speed; the
+default ``speed_tolerance = 0.02`` accepts a nominal speed 1.5 % off plus rolling slip of
+bearings). Before matching, the speed is refined from the peaks that shaft, rotor and mesh
+lines explain (:func:`refine_speed`); speed-locked lines are then matched within
+``REFINED_SPEED_TOLERANCE`` (0.2 %) while bearing lines keep ``speed_tolerance``. When
+several lines fit, the one with the highest score ``prior(kind) * closeness`` wins (shaft
+and mesh lines before bearing lines, sidebands last); one line explains at most one peak.
+
+Confidence (0..1)
+-----------------
+``confidence = closeness * strength * uniqueness``, raised to ``1 - (1 - c) / 2`` when the
+line's family is confirmed (another harmonic of the same source, or a sideband of it, is
+matched too), where
+
+- ``closeness = exp(-2 (error / tol)^2)``: 1 on the line, 0.14 at the tolerance edge;
+- ``strength = 1 - 0.5 * min_snr / snr``: 0.5 at the detection threshold, -> 1 for strong peaks;
+- ``uniqueness = score of the chosen line / sum of the scores of all lines that fit``.
+
+Matches with ``confidence >= reporting_threshold`` (default :data:`REPORTING_THRESHOLD`
+= 0.5) are reported as explained; every other peak is listed as unexplained. Natural-
+frequency candidates are the broad peaks (resonance humps, not lines) of a smoothed Welch
+spectrum that no line explains, with their half-power damping ratio.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from cmtools.errors import field_error
+
+from ._checks import as_positive, as_signal
+from ._plot import axes, unit_label
+from .envelope import envelope_spectrum
+from .orders import order_spectrum
+from .peaks import DEFAULT_MIN_SNR, find_peaks
+from .spectrum import Spectrum, amplitude_spectrum
+from .wavelet import node_spectra
+
+__all__ = ["Identification", "identify", "match_peaks", "refine_speed", "REPORTING_THRESHOLD",
+           "REFINED_SPEED_TOLERANCE", "METHODS"]
+
+#: default confidence from which a match is reported as an explanation of the peak
+REPORTING_THRESHOLD = 0.5
+METHODS = ("fft", "wavelet", "envelope", "order")
+#: prior weight of a line kind when several lines fit one peak (shaft and mesh lines are
+#: always present in drivetrain vibration; bearing-defect lines need more evidence)
+_PRIOR = {"shaft": 1.0, "rotor": 1.0, "mesh": 1.0, "planet": 0.8, "bearing": 0.7, "sideband": 0.5}
+#: kinds locked to the shaft speed (no slip): tolerance shrinks once the speed is refined
+_LOCKED = ("shaft", "rotor", "mesh", "planet")
+#: relative tolerance of speed-locked lines after the speed was refined from the peaks
+REFINED_SPEED_TOLERANCE = 0.002
+_HARM = re.compile(r"\.(\d+)[xp]$")
+
+PEAK_COLUMNS = ["frequency_hz", "amplitude", "snr", "match", "kind", "harmonic", "line_frequency_hz",
+                "error_hz", "tolerance_hz", "confidence", "explained", "family", "damping_ratio",
+                "tone_like"]
+
+
+@dataclass(eq=False)
+class Identification:
+    """Result of :func:`identify`.
+
+    Attributes
+    ----------
+    peaks : pandas.DataFrame
+        One row per peak (strongest first): ``frequency_hz`` (Hz), ``amplitude`` (channel
+        unit), ``snr``, ``match`` (line name or None), ``kind``, ``harmonic``,
+        ``line_frequency_hz``, ``error_hz`` (peak - line, Hz), ``tolerance_hz``,
+        ``confidence`` (0..1, see the module notes), ``explained``
+        (``confidence >= reporting_threshold``), ``family``, ``damping_ratio``, ``tone_like``.
+    spectrum : Spectrum
+        The spectrum searched (Hz axis; for ``method="order"`` converted to Hz at the mean
+        speed).
+    lines : pandas.DataFrame
+        The kinematic table used (:func:`cmtools.kinematics.frequency_table`).
+    speed_rpm : float
+        Speed of the reference shaft the lines were computed at, rpm.
+    method, channel : str
+    reporting_threshold : float
+    harmonic_families, sideband_families : pandas.DataFrame
+        Matched families: a source with >= 2 harmonics; a carrier with its sidebands.
+    natural_frequency_candidates : pandas.DataFrame
+        Broad peaks of the smoothed spectrum no line explains, with half-power damping
+        (:func:`natural_frequency_candidates`).
+    """
+
+    peaks: pd.DataFrame
+    spectrum: Spectrum
+    lines: pd.DataFrame
+    speed_rpm: float
+    method: str
+    channel: str
+    reporting_threshold: float
+    harmonic_families: pd.DataFrame
+    sideband_families: pd.DataFrame
+    details: dict = field(default_factory=dict)
+
+    @property
+    def matched(self) -> pd.DataFrame:
+        """Peaks explained by a kinematic line (confidence >= threshold)."""
+        return self.peaks[self.peaks["explained"]].reset_index(drop=True)
+
+    @property
+    def unexplained(self) -> pd.DataFrame:
+        """Peaks no line explains with enough confidence."""
+        return self.peaks[~self.peaks["explained"]].reset_index(drop=True)
+
+    natural_frequency_candidates: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+    def lines_found(self, name_pattern: str) -> pd.DataFrame:
+        """Explained peaks whose line name matches a regular expression."""
+        m = self.matched
+        return m[m["match"].fillna("").str.contains(name_pattern, regex=True)].reset_index(drop=True)
+
+    def to_frame(self) -> pd.DataFrame:
+        """The peaks table."""
+        return self.peaks.copy()
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary: settings, peaks, families."""
+        def rows(df):
+            out = []
+            for rec in df.to_dict(orient="records"):
+                clean = {}
+                for k, v in rec.items():
+                    if v is None or v is pd.NA or (isinstance(v, float) and np.isnan(v)):
+                        clean[k] = None
+                    elif isinstance(v, np.generic):
+                        clean[k] = v.item()
+                    else:
+                        clean[k] = v
+                out.append(clean)
+            return out
+
+        return {"method": self.method, "channel": self.channel, "speed_rpm": self.speed_rpm,
+                "resolution_hz": self.spectrum.resolution_hz,
+                "reporting_threshold": self.reporting_threshold,
+                "peaks": rows(self.peaks), "harmonic_families": rows(self.harmonic_families),
+                "natural_frequency_candidates": rows(self.natural_frequency_candidates),
+                "sideband_families": rows(self.sideband_families), **{
+                    k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
+
+    def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):
+        """Spectrum with explained peaks labelled by line name and unexplained peaks marked."""
+        from .spectrum import _decimate_for_plot
+
+        ax = axes(ax)
+        s = self.spectrum
+        top = fmax_hz or float(np.nanmax(self.peaks["frequency_hz"]) * 1.2 if len(self.peaks) else s.frequency_hz[-1])
+        m = s.frequency_hz <= top
+        f, v = _decimate_for_plot(s.frequency_hz[m], s.values[m], 100_000)
+        ax.plot(f, v, lw=0.7, color="0.35", label=f"{self.method} spectrum, {self.channel}")
+        pk = self.peaks[self.peaks["frequency_hz"] <= top]
+        ex, un = pk[pk["explained"]], pk[~pk["explained"]]
+        ax.plot(ex["frequency_hz"], ex["amplitude"], "o", ms=5, mfc="none", color="C2",
+                label=f"explained (confidence >= {self.reporting_threshold:g}), n = {len(ex)}")
+        ax.plot(un["frequency_hz"], un["amplitude"], "x", ms=5, color="C3",
+                label=f"unexplained, n = {len(un)}")
+        shown = ex.nlargest(annotate, "amplitude").sort_values("frequency_hz")
+        for rank, (_, r) in enumerate(shown.iterrows()):
+            ax.annotate(f"{r['match']}\n{r['frequency_hz']:.4g} Hz", (r["frequency_hz"], r["amplitude"]),
+                        xytext=(0, 10 + 14 * (rank % 3)), textcoords="offset points", ha="center",
+                        fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5})
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(unit_label("amplitude (peak)", s.unit))
+        ax.set_title(f"{self.speed_rpm:.6g} rpm", fontsize=9)
+        ax.legend(loc="upper right", fontsize=8)
+        return ax
+
+
+def _prior(kind: str, harmonic) -> float:
+    """Prior weight of a line: high shaft harmonics fade (0.85 per harmonic above 3) so that a
+    mesh at Z x shaft speed is named a mesh, not the Z-th shaft harmonic."""
+    p = _PRIOR.get(kind, 0.8)
+    h = int(harmonic) if harmonic is not None and not pd.isna(harmonic) else 1
+    if kind in ("shaft", "rotor") and h > 3:
+        p *= max(0.85 ** (h - 3), 0.01)
+    elif kind == "bearing" and h > 1:
+        p *= 0.9
+    return p
+
+
+def _family(name: str, kind: str, carrier) -> str:
+    if kind == "sideband" and isinstance(carrier, str):
+        return _HARM.sub("", carrier)
+    return _HARM.sub("", name)
+
+
+def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float = 0.02,
+                resolution_tolerance_bins: float = 1.0, min_snr: float = DEFAULT_MIN_SNR,
+                reporting_threshold: float = REPORTING_THRESHOLD,
+                locked_tolerance: float | None = None) -> pd.DataFrame:
+    """Match detected peaks to kinematic lines (see the module notes for the rules).
+
+    Parameters
+    ----------
+    peaks : Peaks
+        From :func:`find_peaks` (frequencies in Hz).
+    lines : pandas.DataFrame
+        ``name, kind, harmonic, frequency_hz, carrier`` (a frequency table at one speed).
+    resolution_hz : float
+        Spectral resolution, Hz.
+    speed_tolerance : float
+        Relative speed uncertainty (0.02 = 2 %).
+    resolution_tolerance_bins : float
+        Resolution part of the tolerance, in resolution bins.
+    locked_tolerance : float, optional
+        Relative tolerance of speed-locked lines (shaft, rotor, mesh, planet and their
+        sidebands) once the speed is known precisely; bearing lines keep
+        ``speed_tolerance`` (rolling slip).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The peaks table (columns :data:`PEAK_COLUMNS`).
+    """
+    fpk = np.asarray(peaks.frequency_hz, float)
+    snr = np.asarray(peaks.snr, float)
+    lf = lines["frequency_hz"].to_numpy(float)
+    kinds = lines["kind"].to_numpy()
+    harm = lines["harmonic"].to_numpy()
+    names = lines["name"].to_numpy()
+    carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(lines), None)
+    rel = np.full(len(lf), float(speed_tolerance))
+    if locked_tolerance is not None:
+        locked = np.isin(kinds, _LOCKED)
+        if "carrier" in lines:  # sidebands of locked carriers by locked modulations
+            kind_of = dict(zip(names, kinds))
+            mods = lines["modulation"].to_numpy() if "modulation" in lines else carriers
+            locked |= np.array([k == "sideband" and kind_of.get(c) in _LOCKED and kind_of.get(m) in _LOCKED
+                                for k, c, m in zip(kinds, carriers, mods)])
+        rel[locked] = locked_tolerance
+    tol = np.hypot(resolution_tolerance_bins * resolution_hz, rel * lf)
+    prior = np.array([_prior(k, h) for k, h in zip(kinds, harm)])
+    err = fpk[:, None] - lf[None, :]
+    fits = np.abs(err) <= tol[None, :]
+    close = np.where(fits, np.exp(-2.0 * (err / tol[None, :]) ** 2), 0.0)
+    score = close * prior[None, :]
+    total = score.sum(axis=1)
+    # greedy one-to-one assignment by score
+    choice = np.full(len(fpk), -1)
+    taken = set()
+    order = np.dstack(np.unravel_index(np.argsort(-score, axis=None), score.shape))[0]
+    for i, j in order:
+        if score[i, j] <= 0:
+            break
+        if choice[i] >= 0 or j in taken:
+            continue
+        choice[i] = j
+        taken.add(j)
+    rows = []
+    for i in range(len(fpk)):
+        j = choice[i]
+        base = {"frequency_hz": fpk[i], "amplitude": float(peaks.amplitude[i]), "snr": snr[i],
+                "damping_ratio": float(peaks.damping_ratio[i]), "tone_like": bool(peaks.tone_like[i])}
+        if j < 0:
+            rows.append({**base, "match": None, "kind": None, "harmonic": None,
+                         "line_frequency_hz": np.nan, "error_hz": np.nan, "tolerance_hz": np.nan,
+                         "confidence": 0.0, "family": None})
+            continue
+        strength = max(0.0, 1.0 - 0.5 * min_snr / snr[i])
+        conf = close[i, j] * strength * score[i, j] / total[i]
+        rows.append({**base, "match": names[j], "kind": kinds[j], "harmonic": int(harm[j]),
+                     "line_frequency_hz": lf[j], "error_hz": fpk[i] - lf[j], "tolerance_hz": tol[j],
+                     "confidence": conf, "family": _family(names[j], kinds[j], carriers[j])})
+    df = pd.DataFrame(rows)
+    if len(df):
+        fam_counts = df["family"].value_counts()
+        boost = df["family"].map(fam_counts).fillna(0) >= 2
+        df.loc[boost, "confidence"] = 1.0 - (1.0 - df.loc[boost, "confidence"]) / 2.0
+        df["explained"] = df["confidence"] >= reporting_threshold
+    else:
+        df = pd.DataFrame(columns=PEAK_COLUMNS)
+        df["explained"] = df["explained"].astype(bool)
+    return df[PEAK_COLUMNS]
+
+
+def _families(df: pd.DataFrame, lines: pd.DataFrame):
+    ex = df[df["explained"]]
+    harm_rows = []
+    for fam, g in ex[ex["kind"] != "sideband"].groupby("family"):
+        if len(g) >= 2:
+            g = g.sort_values("harmonic")
+            harm_rows.append({"family": fam, "kind": g["kind"].iloc[0], "harmonics": g["harmonic"].tolist(),
+                              "frequency_hz": g["frequency_hz"].round(6).tolist(),
+                              "amplitude": g["amplitude"].tolist()})
+    side_rows = []
+    sb = ex[ex["kind"] == "sideband"]
+    if len(sb):
+        info = lines.drop_duplicates("name").set_index("name")
+        sb = sb.assign(carrier=sb["match"].map(info["carrier"]), modulation=sb["match"].map(info["modulation"]),
+                       order=sb["match"].map(info["order"]))
+        for (car, mod), g in sb.groupby(["carrier", "modulation"]):
+            carrier_found = bool((ex["match"] == car).any())
+            if carrier_found or len(g) >= 2:
+                side_rows.append({"carrier": car, "modulation": mod, "carrier_found": carrier_found,
+                                  "orders": sorted(int(o) for o in g["order"]),
+                                  "frequency_hz": g.sort_values("order")["frequency_hz"].round(6).tolist()})
+    return (pd.DataFrame(harm_rows, columns=["family", "kind", "harmonics", "frequency_hz", "amplitude"]),
+            pd.DataFrame(side_rows, columns=["carrier", "modulation", "carrier_found", "orders", "frequency_hz"]))
+
+
+def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float):
+    """Relative speed correction that best aligns the peaks with the speed-locked lines.
+
+    Every (peak, shaft/rotor/mesh line) pair within ``speed_tolerance`` proposes a factor
+    ``f_peak / f_line``; the factor supported by the most peaks (Gaussian weights of width
+    one resolution bin, weighted by log SNR) wins. Returns ``(factor, support)``; factor 1.0
+    and support 0 when fewer than two peaks agree.
+    """
+    fl = lines[lines["kind"].isin(("shaft", "rotor", "mesh"))]["frequency_hz"].to_numpy(float)
+    fp = np.asarray(peaks.frequency_hz, float)
+    if len(fl) == 0 or len(fp) < 2:
+        return 1.0, 0
+    w = np.log(np.maximum(np.asarray(peaks.snr, float), 1.0 + 1e-9))
+    ratio = fp[:, None] / fl[None, :]
+    ip, il = np.nonzero(np.abs(ratio - 1.0) <= speed_tolerance)
+    if len(ip) < 2:
+        return 1.0, 0
+    cand = ratio[ip, il]
+    sig = resolution_hz / fl[il]                       # width in factor units per pair
+    d = (cand[:, None] - cand[None, :]) / sig[None, :]
+    g = np.exp(-0.5 * d ** 2) * w[ip][None, :]
+    # one vote per peak: the best-fitting line of each peak
+    votes = np.zeros((len(cand), len(fp)))
+    np.maximum.at(votes.T, ip, g.T)
+    score = votes.sum(axis=1)
+    best = int(np.argmax(score))
+    support = int(np.count_nonzero(votes[best] > np.exp(-0.5) * w.min()))
+    if support < 2:
+        return 1.0, 0
+    near = np.abs(d[best]) <= 1.0
+    factor = float(np.average(cand[near], weights=w[ip][near] / sig[near] ** 2))
+    return factor, support
+
+
+def _pick_channel(record, channel):
+    if channel is not None:
+        return record.channel(channel)
+    chans = [record.channel(n) for n in record.names]
+    if len(chans) == 1:
+        return chans[0]
+    for q in ("acceleration", "angular_acceleration", "internal_torque", "torque", "velocity"):
+        for c in chans:
+            if c.quantity == q:
+                return c
+    raise field_error("channel", f"must be given for a record with several channels "
+                      f"({', '.join(record.names)})", None)
+
+
+def _speed_channel(record):
+    for n in record.names:
+        c = record.channel(n)
+        if c.quantity == "speed":
+            return "speed", c
+        if c.quantity == "pulse":
+            return "tacho", c
+    return None, None
+
+
+def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float | None = None,
+             method: str = "fft", speed_tolerance: float = 0.02, min_snr: float = DEFAULT_MIN_SNR,
+             max_peaks: int = 100, band_hz: tuple[float, float] | None = None,
+             reporting_threshold: float = REPORTING_THRESHOLD, window: str = "hann",
+             level: int | None = None, wavelet: str = "sym8", envelope_band_hz="kurtogram",
+             max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
+             resolution_tolerance_bins: float = 1.0, refine: bool = True) -> Identification:
+    """Identify the frequencies in one channel of a record.
+
+    Parameters
+    ----------
+    record : cmtools.records.Record or path
+        The record (a path is read with :func:`cmtools.records.read_record`).
+    drivetrain : Drivetrain, str or path
+        The machine (preset name or TOML file, see :func:`cmtools.drivetrain.load_drivetrain`).
+    channel : str, optional
+        Channel name; default the only channel, else the first acceleration channel.
+    speed_rpm : float, optional
+        Speed of the drivetrain's reference shaft, rpm; default ``record.metadata["speed_rpm"]``.
+    method : {"fft", "wavelet", "envelope", "order"}
+        Spectrum searched: plain amplitude spectrum; wavelet-packet node spectra (``level``,
+        ``wavelet``); envelope spectrum (band ``envelope_band_hz`` or by kurtogram, up to
+        ``max_envelope_hz``, default 3.5 x the highest bearing line); order spectrum (speed
+        from a ``speed`` or ``pulse`` channel of the record, else tracked on the strongest
+        shaft or mesh line), converted to Hz at the mean speed.
+    speed_tolerance : float
+        Relative speed uncertainty of the match (default 0.02).
+    min_snr : float
+        Peak detection threshold over the local floor (linear).
+    max_peaks : int
+        Strongest peaks kept.
+    band_hz : (float, float), optional
+        Search band, Hz.
+    reporting_threshold : float
+        Confidence from which a match counts as an explanation.
+    window : str
+        Window for the fft and wavelet spectra.
+    shaft_harmonics : int, optional
+        Shaft harmonics in the line table; default enough to cover the searched band
+        (at most 50).
+    refine : bool
+        Refine the speed from the peaks (:func:`refine_speed`); when at least two peaks
+        agree, the lines are recomputed at the refined speed and speed-locked lines are
+        matched within :data:`REFINED_SPEED_TOLERANCE` (bearing lines keep
+        ``speed_tolerance`` for rolling slip). ``details["speed_rpm_estimated"]`` holds it.
+
+    Returns
+    -------
+    Identification
+    """
+    from cmtools.drivetrain import load_drivetrain
+    from cmtools.kinematics import frequency_table
+
+    if not hasattr(record, "channel"):
+        from cmtools.records import read_record
+
+        record = read_record(record)
+    dt = drivetrain if hasattr(drivetrain, "stages") else load_drivetrain(drivetrain)
+    if method not in METHODS:
+        raise field_error("method", f"must be one of {', '.join(METHODS)}", method)
+    speed_tolerance = as_positive(speed_tolerance, "speed_tolerance")
+    ch = _pick_channel(record, channel)
+    if speed_rpm is None:
+        speed_rpm = record.metadata.get("speed_rpm") if record.metadata else None
+        if speed_rpm is None:
+            raise field_error("speed_rpm", "must be given (the record's metadata has no speed_rpm)", None)
+    speed_rpm = as_positive(speed_rpm, "speed_rpm")
+    fs = float(record.fs_hz)
+    x = as_signal(ch.data, f"channel {ch.name!r}")
+    details: dict = {}
+    base_lines = frequency_table(dt, speed_rpm, bearing_harmonics=3)
+    if method == "fft":
+        spec = amplitude_spectrum(x, fs, window=window, unit=ch.unit, quantity=ch.quantity)
+    elif method == "wavelet":
+        spec = node_spectra(x, fs, level=level, wavelet=wavelet, window=window, unit=ch.unit,
+                            quantity=ch.quantity).as_spectrum()
+    elif method == "envelope":
+        if max_envelope_hz is None:
+            bl = base_lines[base_lines["kind"] == "bearing"]["frequency_hz"]
+            max_envelope_hz = min(fs / 4, 3.5 * float(bl.max()) if len(bl) else 1000.0)
+        es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, max_frequency_hz=max_envelope_hz,
+                               unit=ch.unit, quantity=ch.quantity)
+        spec = es.spectrum
+        details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis)
+    else:
+        spec, speed_rpm = _order_method(record, x, fs, dt, base_lines, speed_rpm, speed_tolerance, details)
+        base_lines = frequency_table(dt, speed_rpm, bearing_harmonics=3)
+    f_hi = float(spec.frequency_hz[-1]) if band_hz is None else float(band_hz[1])
+    if shaft_harmonics is None:
+        sh = base_lines[(base_lines["kind"].isin(["shaft", "rotor"])) & (base_lines["harmonic"] == 1)]
+        f1 = float(sh["frequency_hz"].min()) if len(sh) else f_hi
+        shaft_harmonics = int(np.clip(np.ceil(f_hi / max(f1, 1e-9)), 3, 50))
+    lines = frequency_table(dt, speed_rpm, shaft_harmonics=shaft_harmonics, bearing_harmonics=3)
+    lines = lines[(lines["frequency_hz"] > 0) & (lines["frequency_hz"] <= f_hi * 1.05)].reset_index(drop=True)
+    search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
+    pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
+    locked = None
+    if refine:
+        factor, support = refine_speed(pk, lines, resolution_hz=spec.resolution_hz,
+                                       speed_tolerance=speed_tolerance)
+        details.update(nominal_speed_rpm=speed_rpm, speed_support=support)
+        if support >= 2:
+            speed_rpm = speed_rpm * factor
+            lines = frequency_table(dt, speed_rpm, shaft_harmonics=shaft_harmonics, bearing_harmonics=3)
+            lines = lines[(lines["frequency_hz"] > 0)
+                          & (lines["frequency_hz"] <= f_hi * 1.05)].reset_index(drop=True)
+            locked = REFINED_SPEED_TOLERANCE
+        details["speed_rpm_estimated"] = speed_rpm
+    table = match_peaks(pk, lines, resolution_hz=spec.resolution_hz, speed_tolerance=speed_tolerance,
+                        resolution_tolerance_bins=resolution_tolerance_bins, min_snr=min_snr,
+                        reporting_threshold=reporting_threshold, locked_tolerance=locked)
+    hf, sf = _families(table, lines)
+    nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
+                                       band_hz=search if method in ("fft", "wavelet") else None)
+    return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
+                          details, nat)
+
+
+def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.DataFrame | None = None, *,
+                                 speed_tolerance: float = 0.02, resolution_hz: float | None = None,
+                                 min_snr: float = 3.0, band_hz=None) -> pd.DataFrame:
+    """Broad peaks of the smoothed spectrum that no kinematic line explains.
+
+    The square root of a Welch PSD (``resolution_hz``; default: the resolution that gives
+    about 64 averages) is searched against a wide running-median floor (``fs / 20``); peaks shaped
+    like the window kernel of a pure tone are dropped (they are lines, listed by the main
+    peak table), so are narrow peaks within the tolerance of a kinematic line and humps
+    holding an explained peak of ``peaks_table`` within their half-power band. Each remaining peak
+    has its half-power damping ratio where resolvable.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``frequency_hz`` (Hz), ``psd_peak`` (unit^2/Hz), ``half_power_bandwidth_hz`` (Hz),
+        ``damping_ratio`` (-), ``snr`` (amplitude ratio to the floor).
+    """
+    from .spectrum import psd
+
+    n = len(x)
+    if resolution_hz is None:  # about 64 averages (50 % overlap): ~12 % ripple on the hump
+        nper = 1 << int(np.floor(np.log2(max(n / 32, 256))))
+    else:
+        nper = 1 << int(np.round(np.log2(fs / resolution_hz)))
+    nper = int(min(nper, n))
+    p = psd(x, fs, nperseg=nper, window="hann")
+    amp = Spectrum(p.frequency_hz, np.sqrt(p.values), "amplitude", p.unit, p.quantity, "hann", fs, nper, nper,
+                   p.resolution_hz, p.bin_width_hz, p.enbw_hz)
+    lo = 5 * p.resolution_hz if band_hz is None else max(band_hz[0], 5 * p.resolution_hz)
+    hi = fs / 2 * 0.95 if band_hz is None else band_hz[1]
+    pk = find_peaks(amp, min_snr=min_snr, floor_width_hz=fs / 20, band_hz=(lo, hi), max_peaks=50)
+    cols = ["frequency_hz", "psd_peak", "half_power_bandwidth_hz", "damping_ratio", "snr"]
+    lf = lines["frequency_hz"].to_numpy(float)
+    explained_hz = (peaks_table.loc[peaks_table["explained"], "frequency_hz"].to_numpy(float)
+                    if peaks_table is not None and len(peaks_table) else np.zeros(0))
+    rows = []
+    for i in range(len(pk)):
+        f = pk.frequency_hz[i]
+        if pk.tone_like[i] and not np.isfinite(pk.damping_ratio[i]):
+            continue
+        tol = np.hypot(2 * p.resolution_hz, speed_tolerance * lf)
+        if np.any(np.abs(f - lf) <= tol) and not np.isfinite(pk.damping_ratio[i]):
+            continue
+        bw = pk.half_power_bandwidth_hz[i]
+        if explained_hz.size and np.isfinite(bw) and np.any(np.abs(explained_hz - f) <= max(bw, 2 * p.resolution_hz)):
+            continue  # a hump made of explained lines (e.g. a mesh with its sidebands)
+        # ripples of a stronger hump are the same resonance (peaks are strongest first)
+        if any(abs(f - r["frequency_hz"]) <= max(r["half_power_bandwidth_hz"], 3 * p.resolution_hz)
+               for r in rows if np.isfinite(r["half_power_bandwidth_hz"])):
+            continue
+        rows.append({"frequency_hz": f, "psd_peak": pk.amplitude[i] ** 2, "half_power_bandwidth_hz": bw,
+                     "damping_ratio": pk.damping_ratio[i], "snr": pk.snr[i]})
+    return pd.DataFrame(rows, columns=cols)
+
+
+def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details):
+    kind, ch = _speed_channel(record)
+    if kind == "speed":
+        o = order_spectrum(x, fs, speed_rpm=np.asarray(ch.data, float))
+        details["speed_source"] = f"channel {ch.name}"
+    elif kind == "tacho":
+        o = order_spectrum(x, fs, tacho=np.asarray(ch.data, float))
+        details["speed_source"] = f"tacho channel {ch.name}"
+    else:
+        cand = lines[lines["kind"].isin(["mesh", "shaft", "rotor"]) & (lines["harmonic"] == 1)
+                     & (lines["frequency_hz"] < fs / 2.5)]
+        if not len(cand):
+            raise field_error("method", "'order' needs a speed or pulse channel, or a shaft/mesh line "
+                              "to track", "order")
+        s = amplitude_spectrum(x, fs, window="hann")
+        best, best_amp = None, -1.0
+        for _, ln in cand.iterrows():
+            m = np.abs(s.frequency_hz - ln["frequency_hz"]) <= 3 * tol * ln["frequency_hz"] + 2 * s.resolution_hz
+            a = float(np.max(s.values[m])) if np.any(m) else 0.0
+            if a > best_amp:
+                best, best_amp = ln, a
+        order = best["frequency_hz"] / (speed_rpm / 60.0)
+        o = order_spectrum(x, fs, track={"order": order, "speed_range_rpm":
+                                         (speed_rpm * (1 - 3 * tol), speed_rpm * (1 + 3 * tol))})
+        details["speed_source"] = f"tracked line {best['name']} (order {order:.6g})"
+    mean_rpm = float(o.angle_signal.n_revolutions * 60.0 / (o.angle_signal.time_s[-1] - o.angle_signal.time_s[0]))
+    details["mean_speed_rpm"] = mean_rpm
+    s = o.spectrum
+    hz = Spectrum(s.frequency_hz * mean_rpm / 60.0, s.values, "amplitude", s.unit, s.quantity, s.window,
+                  s.fs_hz * mean_rpm / 60.0, s.n_samples, s.nfft, s.resolution_hz * mean_rpm / 60.0,
+                  s.bin_width_hz * mean_rpm / 60.0, s.enbw_hz * mean_rpm / 60.0,
+                  metadata={"from_orders": True})
+    return hz, mean_rpm

@@ -1,0 +1,69 @@
+"""``cmtools identify``: which kinematic lines are in a record, and which peaks are unexplained."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    from cmtools.cli._common import add_drivetrain_argument
+
+    p = sub.add_parser(
+        "identify", help="match the peaks of a record's spectrum to the drivetrain's lines",
+        description="Peaks of one channel's spectrum (fft, wavelet-packet node spectra, envelope "
+                    "or order spectrum) matched to the kinematic frequency table of the drivetrain "
+                    "at the record's speed; unexplained peaks and natural-frequency candidates.")
+    p.add_argument("record", metavar="RECORD", help="record file (HDF5, CSV, WAV, MAT, TDMS, UFF)")
+    add_drivetrain_argument(p)
+    p.add_argument("--channel", help="channel name (default: the only / first acceleration channel)")
+    p.add_argument("--speed", type=float, metavar="RPM",
+                   help="speed of the reference shaft in rpm (default: the record's metadata)")
+    p.add_argument("--method", choices=("fft", "wavelet", "envelope", "order"), default="fft")
+    p.add_argument("--fs", type=float, metavar="HZ",
+                   help="sample rate in Hz for files that do not store it (CSV without a time "
+                        "column, CWRU .mat)")
+    p.add_argument("--speed-tolerance", type=float, default=0.02, metavar="FRACTION",
+                   help="relative speed uncertainty of a match (default 0.02)")
+    p.add_argument("--min-snr", type=float, default=6.0, help="peak / local floor threshold (default 6)")
+    p.add_argument("--threshold", type=float, default=0.5,
+                   help="confidence from which a match is reported as explained (default 0.5)")
+    p.add_argument("--max-peaks", type=int, default=100)
+    p.add_argument("--all", action="store_true", help="table: list every peak, not only explained "
+                                                     "and the 20 strongest unexplained")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import json
+    import sys
+
+    from cmtools.analysis.identify import identify
+    from cmtools.cli._common import print_frame
+    from cmtools.records import read_record
+
+    options = {} if args.fs is None else {"fs_hz": args.fs}
+    record = read_record(args.record, **options)
+    res = identify(record, args.drivetrain, channel=args.channel, speed_rpm=args.speed,
+                   method=args.method, speed_tolerance=args.speed_tolerance, min_snr=args.min_snr,
+                   reporting_threshold=args.threshold, max_peaks=args.max_peaks)
+    if args.format == "json":
+        json.dump(res.to_dict(), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
+    cols = ["frequency_hz", "amplitude", "snr", "match", "kind", "error_hz", "confidence"]
+    est = res.details.get("speed_rpm_estimated", res.speed_rpm)
+    print(f"# {args.record}: channel {res.channel}, method {res.method}, "
+          f"resolution {res.spectrum.resolution_hz:.4g} Hz, speed {res.speed_rpm:.6g} rpm "
+          f"(given {res.details.get('nominal_speed_rpm', est):.6g})")
+    print(f"# explained peaks (confidence >= {res.reporting_threshold:g}): {len(res.matched)}")
+    if len(res.matched):
+        print_frame(res.matched[cols].sort_values("frequency_hz"), "table")
+    un = res.unexplained if args.all else res.unexplained.head(20)
+    print(f"# unexplained peaks: {len(res.unexplained)}" + ("" if args.all or len(un) == len(res.unexplained)
+                                                           else f" (20 strongest shown)"))
+    if len(un):
+        print_frame(un[["frequency_hz", "amplitude", "snr", "damping_ratio"]].sort_values("frequency_hz"), "table")
+    nf = res.natural_frequency_candidates
+    if len(nf):
+        print(f"# natural-frequency candidates: {len(nf)}")
+        print_frame(nf, "table")
+    return 0

@@ -169,7 +169,7 @@ def test_decimated_outputs_are_zero_phase_and_block_invariant():
     kw = dict(dt_s=h, n_steps=N, load_vectors=[[1.0]], load_samples=g, load_fs_hz=1 / h,
               outputs=[Output.of("g", "load", 0)], decimate=20)
     r1 = integrate(M, C, K, block_steps=1000, **kw)
-    r2 = integrate(M, C, K, block_steps=777, threads=1, **kw)
+    r2 = integrate(M, C, K, block_steps=777, fuse_first_stage=False, **kw)
     assert r1.fs_hz == pytest.approx(500.0)
     assert r1.data.shape == (1000, 1)
     np.testing.assert_allclose(r1.data, r2.data, rtol=0, atol=1e-12)
@@ -232,3 +232,17 @@ def test_works_without_numba():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True).stdout.split()
     assert out == ["False", "numpy", "(100,", "1)", "True"]
+
+
+def test_fused_decimation_equals_numpy_path():
+    # numba with the first FIR stage inside the loop == numpy path + streaming decimator
+    M, C, K, meshes, B, L = _random_problem()
+    n, m = M.shape[0], len(meshes)
+    kw = dict(dt_s=1 / 80000, n_steps=8000, meshes=meshes, load_vectors=B, load_samples=L,
+              load_fs_hz=100.0, outputs=_all_outputs(n, m), decimate=80, block_steps=3000)
+    results = [integrate(M, C, K, engine=e, **kw).data for e in ENGINES]
+    ref = results[0]
+    assert ref.shape == (100, 3 * n + 2 * m)
+    for r in results[1:]:
+        err = np.abs(r - ref).max(axis=0) / np.maximum(np.abs(ref).max(axis=0), 1e-300)
+        assert err.max() < 1e-9

@@ -161,21 +161,21 @@ class StreamingDecimator:
         """Number of taps of each stage."""
         return [len(s.h) for s in self.stages]
 
-    def process(self, block: np.ndarray) -> np.ndarray:
-        """Feed ``block`` (n_samples x n_channels); return the outputs now complete."""
+    def process(self, block: np.ndarray, start: int = 0) -> np.ndarray:
+        """Feed ``block`` (n_samples x n_channels) to stage ``start`` onwards; return the
+        outputs now complete (``start=1`` when the first stage runs elsewhere)."""
         y = np.asarray(block, dtype=float)
-        for st in self.stages:
+        for st in self.stages[start:]:
             y = st.process(y)
         return y
 
-    def finish(self) -> np.ndarray:
-        """Flush the look-ahead at the end of the record; return the last outputs."""
-        carry = None
-        for st in self.stages:
-            if carry is not None and carry.shape[0]:
-                head = st.process(carry)
-            else:
-                head = None
+    def finish(self, start: int = 0, carry=None) -> np.ndarray:
+        """Flush the look-ahead at the end of the record; return the last outputs.
+
+        ``carry``: the final outputs of stage ``start - 1`` when it ran elsewhere.
+        """
+        for st in self.stages[start:]:
+            head = st.process(carry) if carry is not None and carry.shape[0] else None
             tail = st.finish()
             parts = [p for p in (head, tail) if p is not None and p.shape[0]]
             carry = np.concatenate(parts) if parts else None

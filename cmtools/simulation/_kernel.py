@@ -11,7 +11,10 @@ with precomputed ``W = [-S0^-1 K0, -S0^-1 C, -Z, S0^-1 B]``, ``Z = S0^-1 U``,
 4. ``x = xt + h^2/4 a``, ``v = vt + h/2 a``.
 
 Per step the kernel first writes the requested outputs of the current state (time
-``k h``) into row ``s`` of the block buffer, then advances to ``(k+1) h``.
+``k h``) into row ``s`` of the block buffer, then advances to ``(k+1) h``. With ``r1 > 0``
+the first (centred, linear-phase) decimation stage is fused into the loop: each output
+sample is scattered into the few open stage-1 outputs it contributes to, and only the
+decimated rows reach memory (``out1``); ``buf`` is then a one-row scratch.
 
 Output terms index the flat vector ``[a, v, x, k_j u_j.x, k_j, u_j.x, g]`` (state, mesh
 force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offsets`.
@@ -31,15 +34,49 @@ try:  # numba is a core dependency, but the package must work without it
 except Exception:  # pragma: no cover - exercised by forcing engine="numpy"
     _numba = None
 
-__all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "mesh_dk_numpy",
-           "load_numpy", "flat_offsets"]
+__all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba",
+           "mesh_dk_numpy", "load_numpy", "flat_offsets"]
 
 HAVE_NUMBA = _numba is not None
 
 
+def _fir_scatter(t, vals, h1, r1, ring, out1, fstate):
+    """Add input sample ``t`` (value ``vals``) to the centred FIR outputs it feeds.
+
+    Output ``m`` is ``sum_i h1[i] x[m r1 + i - K]``; it is complete (and moved to
+    ``out1[fstate[0]]``) when ``t == m r1 + K``. ``ring`` holds the open outputs.
+    """
+    kh = (h1.shape[0] - 1) // 2
+    nr = ring.shape[0]
+    nc = vals.shape[0]
+    m_lo = -((kh - t) // r1)
+    if m_lo < 0:
+        m_lo = 0
+    m_hi = (t + kh) // r1
+    for mm in range(m_lo, m_hi + 1):
+        cf = h1[t - mm * r1 + kh]
+        slot = mm % nr
+        for o in range(nc):
+            ring[slot, o] += cf * vals[o]
+    q = t - kh
+    if q >= 0 and q % r1 == 0:
+        slot = (q // r1) % nr
+        row = fstate[0]
+        for o in range(nc):
+            out1[row, o] = ring[slot, o]
+            ring[slot, o] = 0.0
+        fstate[0] = row + 1
+
+
+def _fir_tail(t0, t1, vals, h1, r1, ring, out1, fstate):
+    """Feed the edge value ``vals`` as samples ``t0 .. t1 - 1`` (end-of-record padding)."""
+    for t in range(t0, t1):
+        _fir_scatter(t, vals, h1, r1, ring, out1, fstate)
+
+
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                 mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
-                buf):
+                buf, h1, r1, ring, out1, fstate):
     n = x.shape[0]
     m = UT.shape[0]
     nw = W.shape[1]
@@ -195,10 +232,19 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                 st[n3 + 2 * m + j] = acc
         for i in range(p):
             st[n3 + 3 * m + i] = g[i]
+        row = s if r1 == 0 else 0
         for o in range(nout):
-            buf[s, o] = 0.0
+            buf[row, o] = 0.0
         for t in range(nterm):
-            buf[s, t_row[t]] += t_coef[t] * st[t_off[t]]
+            buf[row, t_row[t]] += t_coef[t] * st[t_off[t]]
+        if r1 > 0:
+            # first decimation stage fused: scatter this sample into the open FIR outputs
+            vals = buf[0]
+            if k == 0:
+                kh = (h1.shape[0] - 1) // 2
+                for tv in range(-kh, 0):          # start padding with the first value
+                    _fir_scatter(tv, vals, h1, r1, ring, out1, fstate)
+            _fir_scatter(k, vals, h1, r1, ring, out1, fstate)
     for i in range(n):
         a[i] = st[i]
         v[i] = st[n + i]
@@ -206,9 +252,12 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
 
 
 if HAVE_NUMBA:
+    _fir_scatter = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_scatter)
+    fir_tail_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_tail)
     step_block_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_step_block)
 else:  # pragma: no cover
     step_block_numba = None
+    fir_tail_numba = None
 
 
 def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo):
@@ -258,7 +307,7 @@ def load_numpy(k, loads, lstep, p):
 
 def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                      mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
-                     buf):
+                     buf, *unused):
     """Same contract and arithmetic as the numba kernel, in numpy.
 
     Mesh stiffness and loads of the whole block are evaluated at once; the step loop keeps

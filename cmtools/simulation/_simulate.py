@@ -182,7 +182,13 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     if generator not in ("proportional", "slip"):
         raise field_error("generator", "must be proportional or slip", generator)
     if speed_rpm is None:
+        if getattr(dt, "operating", None) is None:
+            raise field_error("speed_rpm", "is required (the drivetrain has no operating range)",
+                              None)
         speed_rpm = dt.operating.rated_rpm
+    for name, v in (("kept_harmonics", kept_harmonics), ("fourier_harmonics", fourier_harmonics)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise field_error(name, "must be a positive integer", v)
     if not (isinstance(speed_rpm, (int, float)) and speed_rpm > 0):
         raise field_error("speed_rpm", "must be a positive number (rpm)", speed_rpm)
     missing = []

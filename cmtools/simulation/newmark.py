@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -275,7 +274,7 @@ def kernel_compile_seconds() -> float | None:
 
 def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samples=None,
               load_fs_hz=None, outputs=(), x0=None, v0=None, decimate=1, engine="auto",
-              block_steps=32768, attenuation_db=100.0, threads=2,
+              block_steps=32768, attenuation_db=100.0, fuse_first_stage=True,
               progress=None) -> NewmarkResult:
     """Integrate ``M a + C v + K(t) x = B g(t)`` with Newmark average acceleration.
 
@@ -308,9 +307,10 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         Steps per kernel call (output buffer rows).
     attenuation_db : float
         Stop-band attenuation of the decimation filter, dB.
-    threads : int
-        2 (default) overlaps the decimation of one block with the integration of the next
-        (numba engine; both release the GIL); 1 runs them in turn.
+    fuse_first_stage : bool
+        numba engine: run the first decimation stage inside the integration loop, so only
+        decimated rows reach memory (default); False writes every step to the block buffer
+        and filters it afterwards (same result to rounding).
     progress : callable, optional
         ``progress(steps_done, n_steps)`` after every block.
 
@@ -383,16 +383,29 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     step = _kernel.step_block_numba if engine == "numba" else _kernel.step_block_numpy
     dec = StreamingDecimator(1.0 / h, decimate, attenuation_db=attenuation_db,
                              engine=engine) if decimate > 1 else None
+    fused = dec is not None and engine == "numba" and fuse_first_stage
     block_steps = max(1, int(block_steps))
-    buf = np.empty((min(block_steps, n_steps), nout))
     W = np.ascontiguousarray(np.hstack([-AK, -AC, -Z, BF]))
     t_off = _kernel.flat_offsets(t_src, t_idx, n, m)
     need_mesh = bool(np.any(t_off >= 3 * n) and m > 0)
     args = (W, Z, UT, G, L, lstep, kmean, mode, fh, delay, tables, duty, dhi, dlo,
             t_row, t_off, t_coef, need_mesh)
+    if fused:
+        st1 = dec.stages[0]
+        h1, r1 = st1.h, st1.r
+        ring = np.zeros(((len(h1) - 1) // r1 + 2, nout))
+        out1 = np.empty((block_steps // r1 + len(h1) // r1 + 4, nout))
+        fstate = np.zeros(1, np.int64)
+        buf = np.zeros((1, nout))
+    else:
+        h1, r1 = np.zeros(1), 0
+        ring, out1, fstate = np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(1, np.int64)
+        buf = np.empty((min(block_steps, n_steps), nout))
+    fir = (h1, r1, ring, out1, fstate)
     if engine == "numba" and _COMPILE_S["value"] is None:
         t0 = time.perf_counter()
-        step(0, 1, h, x.copy(), v.copy(), a.copy(), *args, np.empty((1, nout)))
+        step(0, 1, h, x.copy(), v.copy(), a.copy(), *args, np.empty((1, nout)),
+             np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(1, np.int64))
         _COMPILE_S["value"] = time.perf_counter() - t0
     n_out_samples = -(-n_steps // decimate)
     data = np.empty((n_out_samples, nout))
@@ -404,41 +417,31 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
 
     t0 = time.perf_counter()
     done = 0
-    # double buffering: with numba (GIL released) the decimation of one block runs in a
-    # second thread while the kernel fills the other buffer
-    pool = ThreadPoolExecutor(1) if (dec is not None and engine == "numba" and threads > 1) else None
-    bufs = [buf, np.empty_like(buf)] if pool is not None else [buf]
-    pending = [None] * len(bufs)
-    try:
-        i = 0
-        while done < n_steps:
-            nb = min(block_steps, n_steps - done)
-            slot = i % len(bufs)
-            if pending[slot] is not None:
-                put(pending[slot].result())
-                pending[slot] = None
-            bb = bufs[slot][:nb]
-            if engine == "numba":
-                step(done, nb, h, x, v, a, *args, bb)
-            else:
-                a, v, x = step(done, nb, h, x, v, a, *args, bb)
-            if pool is not None:
-                pending[slot] = pool.submit(dec.process, bb)
-            else:
-                put(dec.process(bb) if dec is not None else bb)
-            done += nb
-            i += 1
-            if progress is not None:
-                progress(done, n_steps)
-        order = sorted((j for j in range(len(bufs)) if pending[j] is not None),
-                       key=lambda j: (j - i) % len(bufs))
-        for j in order:
-            put(pending[j].result())
-            pending[j] = None
-    finally:
-        if pool is not None:
-            pool.shutdown(wait=True)
-    if dec is not None:
+    while done < n_steps:
+        nb = min(block_steps, n_steps - done)
+        if fused:
+            fstate[0] = 0
+            step(done, nb, h, x, v, a, *args, buf, *fir)
+            put(dec.process(out1[:fstate[0]], start=1))
+        elif engine == "numba":
+            step(done, nb, h, x, v, a, *args, buf[:nb], *fir)
+            put(dec.process(buf[:nb]) if dec is not None else buf[:nb])
+        else:
+            a, v, x = step(done, nb, h, x, v, a, *args, buf[:nb])
+            put(dec.process(buf[:nb]) if dec is not None else buf[:nb])
+        done += nb
+        if progress is not None:
+            progress(done, n_steps)
+    if fused:
+        # end padding of stage 1 with the last value, then flush the later stages
+        fstate[0] = 0
+        m_final = -(-n_steps // r1) - 1
+        _kernel.fir_tail_numba(n_steps, m_final * r1 + (len(h1) - 1) // 2 + 1, buf[0].copy(),
+                               h1, r1, ring, out1, fstate)
+        tail = dec.finish(start=1, carry=out1[:fstate[0]].copy())
+        if tail.size:
+            put(tail)
+    elif dec is not None:
         tail = dec.finish()
         if tail.size:
             put(tail)

@@ -239,3 +239,35 @@ def test_cli_identify_table_and_json(synth, tmp_path, capsys):
     assert main(["identify", str(path), "-d", "zhang2017-2mw", "--channel", "nope"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "hss/acceleration/y" in err
+
+
+# -- simulated seed-003 record (Srikanth & Sekhar 2016 setting) --------------------------
+
+@pytest.fixture(scope="module")
+def seed003_record():
+    import warnings
+
+    from cmtools.simulation import simulate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # mesh harmonics above Nyquist: expected at 1 kHz
+        return simulate("srikanth2016", 10.0, 1000.0, 1)
+
+
+@pytest.mark.parametrize("channel,method", [("stage2.mesh/internal_torque", "fft"),
+                                            ("gear3/acceleration/y", "wavelet")])
+def test_seed003_mesh_frequencies_found(seed003_record, channel, method):
+    """The printed GMFs 25.2 / 83.8 / 326.5 Hz: via FFT on the internal torque and via
+    level-6 sym8 wavelet packets on gear3 vibration (seed 003's two routes)."""
+    rec = seed003_record
+    truth = rec.ground_truth.set_index("name")["frequency_hz"]
+    res = identify(rec, "srikanth2016", channel=channel, method=method, level=6)
+    m = res.matched.set_index("match")
+    for name in ("stage1.mesh.1x", "stage2.mesh.1x", "stage3.mesh.1x"):
+        assert name in m.index, f"{name} not found by {method} on {channel}"
+        assert abs(m.loc[name, "frequency_hz"] - truth[name]) < res.spectrum.resolution_hz
+        assert m.loc[name, "confidence"] > 0.8
+    assert res.details["speed_rpm_estimated"] == pytest.approx(18.0, rel=1e-3)
+    if method == "wavelet":
+        assert res.details["packet_images_dropped"] > 0
+        assert "stage1.mesh.10x" in m.index        # 252.0 Hz: not mistaken for stage2.mesh.3x

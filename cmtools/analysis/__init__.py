@@ -5,6 +5,8 @@ dataclass with ``.to_frame()`` and ``.plot(ax=None)``.
 """
 
 from .envelope import EnvelopeSpectrum, envelope_spectrum
+from .identify import (REPORTING_THRESHOLD, Identification, identify, match_peaks,
+                       natural_frequency_candidates, refine_speed)
 from .kurtogram import Kurtogram, fast_kurtogram
 from .orders import (AngleSignal, OrderSpectrum, SpeedProfile, order_spectrum, resample_to_angle,
                      speed_from_signal, speed_from_tacho)
@@ -27,4 +29,6 @@ __all__ = [
     "Kurtogram", "fast_kurtogram", "EnvelopeSpectrum", "envelope_spectrum",
     "SpeedProfile", "AngleSignal", "OrderSpectrum", "speed_from_tacho", "speed_from_signal",
     "resample_to_angle", "order_spectrum",
+    "Identification", "identify", "match_peaks", "refine_speed", "natural_frequency_candidates",
+    "REPORTING_THRESHOLD",
 ]

@@ -190,6 +190,8 @@ def _prior(kind: str, harmonic) -> float:
     h = int(harmonic) if harmonic is not None and not pd.isna(harmonic) else 1
     if kind in ("shaft", "rotor") and h > 3:
         p *= max(0.85 ** (h - 3), 0.01)
+    elif kind == "mesh" and h > 3:
+        p *= 0.9 ** (h - 3)
     elif kind == "bearing" and h > 1:
         p *= 0.9
     return p
@@ -315,15 +317,43 @@ def _families(df: pd.DataFrame, lines: pd.DataFrame):
             pd.DataFrame(side_rows, columns=["carrier", "modulation", "carrier_found", "orders", "frequency_hz"]))
 
 
+def _drop_packet_images(pk, spec, fs, level, ratio: float = 1.2, keep: int | None = None):
+    """Remove mirror images that the decimated packets make of strong lines in a neighbouring
+    node: a peak at ``f`` whose mirror ``2 e - f`` about its node's edge ``e`` holds at least
+    ``ratio`` times its amplitude in the node spectra is an image, not a line."""
+    import dataclasses
+
+    limit = keep
+    width = fs / 2 / (1 << level)
+    f = np.asarray(pk.frequency_hz, float)
+    keep = np.ones(len(f), dtype=bool)
+    for i, fi in enumerate(f):
+        b = np.floor(fi / width)
+        for edge in (b * width, (b + 1) * width):
+            fm = 2 * edge - fi
+            if 0 < fm < fs / 2:
+                m = np.abs(spec.frequency_hz - fm) <= 2 * spec.resolution_hz
+                if np.any(m) and np.max(spec.values[m]) >= ratio * pk.amplitude[i]:
+                    keep[i] = False
+    n_images = int(np.count_nonzero(~keep))
+    if limit is not None:
+        keep &= np.cumsum(keep) <= limit
+    fields = {k: (v[keep] if isinstance(v, np.ndarray) and v.shape == keep.shape else v)
+              for k, v in vars(pk).items()}
+    return dataclasses.replace(pk, **fields), n_images
+
+
 def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float):
     """Relative speed correction that best aligns the peaks with the speed-locked lines.
 
-    Every (peak, shaft/rotor/mesh line) pair within ``speed_tolerance`` proposes a factor
+    Every (peak, line) pair within ``speed_tolerance`` (lines: shaft and rotor 1-3X, mesh
+    1-3X; never the dense comb of high shaft harmonics) proposes a factor
     ``f_peak / f_line``; the factor supported by the most peaks (Gaussian weights of width
     one resolution bin, weighted by log SNR) wins. Returns ``(factor, support)``; factor 1.0
     and support 0 when fewer than two peaks agree.
     """
-    fl = lines[lines["kind"].isin(("shaft", "rotor", "mesh"))]["frequency_hz"].to_numpy(float)
+    use = lines[lines["kind"].isin(("shaft", "rotor", "mesh")) & (lines["harmonic"] <= 3)]
+    fl = use["frequency_hz"].to_numpy(float)
     fp = np.asarray(peaks.frequency_hz, float)
     if len(fl) == 0 or len(fp) < 2:
         return 1.0, 0
@@ -412,7 +442,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         Window for the fft and wavelet spectra.
     shaft_harmonics : int, optional
         Shaft harmonics in the line table; default enough to cover the searched band
-        (at most 50).
+        (at most 50). Mesh harmonics: enough for the lowest first-harmonic mesh to cover the
+        band (3 to 10). High harmonics get lower priors (see ``_prior``).
     refine : bool
         Refine the speed from the peaks (:func:`refine_speed`); when at least two peaks
         agree, the lines are recomputed at the refined speed and speed-locked lines are
@@ -447,8 +478,10 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     if method == "fft":
         spec = amplitude_spectrum(x, fs, window=window, unit=ch.unit, quantity=ch.quantity)
     elif method == "wavelet":
-        spec = node_spectra(x, fs, level=level, wavelet=wavelet, window=window, unit=ch.unit,
-                            quantity=ch.quantity).as_spectrum()
+        ns = node_spectra(x, fs, level=level, wavelet=wavelet, window=window, unit=ch.unit,
+                          quantity=ch.quantity)
+        spec = ns.as_spectrum()
+        details["wavelet_level"] = ns.level
     elif method == "envelope":
         if max_envelope_hz is None:
             bl = base_lines[base_lines["kind"] == "bearing"]["frequency_hz"]
@@ -465,10 +498,18 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         sh = base_lines[(base_lines["kind"].isin(["shaft", "rotor"])) & (base_lines["harmonic"] == 1)]
         f1 = float(sh["frequency_hz"].min()) if len(sh) else f_hi
         shaft_harmonics = int(np.clip(np.ceil(f_hi / max(f1, 1e-9)), 3, 50))
-    lines = frequency_table(dt, speed_rpm, shaft_harmonics=shaft_harmonics, bearing_harmonics=3)
+    mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)]["frequency_hz"]
+    mesh_harmonics = int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, 10)) if len(mesh1) else 3
+    table_options = dict(shaft_harmonics=shaft_harmonics, mesh_harmonics=mesh_harmonics, bearing_harmonics=3)
+    lines = frequency_table(dt, speed_rpm, **table_options)
     lines = lines[(lines["frequency_hz"] > 0) & (lines["frequency_hz"] <= f_hi * 1.05)].reset_index(drop=True)
     search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
-    pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
+    if method == "wavelet":  # images removed before keeping the strongest max_peaks
+        pk = find_peaks(spec, min_snr=min_snr, max_peaks=4 * max_peaks, band_hz=search)
+        pk, n_images = _drop_packet_images(pk, spec, fs, details["wavelet_level"], keep=max_peaks)
+        details["packet_images_dropped"] = n_images
+    else:
+        pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
     locked = None
     if refine:
         factor, support = refine_speed(pk, lines, resolution_hz=spec.resolution_hz,
@@ -476,7 +517,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         details.update(nominal_speed_rpm=speed_rpm, speed_support=support)
         if support >= 2:
             speed_rpm = speed_rpm * factor
-            lines = frequency_table(dt, speed_rpm, shaft_harmonics=shaft_harmonics, bearing_harmonics=3)
+            lines = frequency_table(dt, speed_rpm, **table_options)
             lines = lines[(lines["frequency_hz"] > 0)
                           & (lines["frequency_hz"] <= f_hi * 1.05)].reset_index(drop=True)
             locked = REFINED_SPEED_TOLERANCE

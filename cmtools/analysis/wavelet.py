@@ -248,9 +248,11 @@ class WaveletPacket:
         (all Hz) and the share of the response energy inside the nominal band.
 
         The effective band is the hull of the highest-gain frequencies holding ``fraction``
-        of the node's response energy; ``edge_gain`` is the power gain at its edges: a tone
-        inside the effective band puts at least ``edge_gain`` of its power into the node
-        (see :meth:`tone_split`). Returns a ``pandas.DataFrame`` in frequency order.
+        of the node's response energy; ``edge_gain`` is the power gain at its edges: every
+        tone that puts more than ``edge_gain`` of its power into the node lies inside the
+        effective band (see :meth:`tone_split`). Where a response has separate lobes, the
+        hull also spans the low-gain gap between them. Returns a ``pandas.DataFrame`` in
+        frequency order.
         """
         import pandas as pd
 
@@ -346,6 +348,10 @@ class NodeSpectra:
     ``amplitude[k]`` at ``frequency_hz[k]`` is the spectrum of the node whose nominal band
     holds bin ``k`` (nodes in frequency order, contiguous): the record's spectrum seen
     through that node's filter path (out-of-band content suppressed by the node filter).
+    A tone of amplitude ``A`` at ``f`` reads ``A * g(f)``, with ``g`` the node's power gain
+    (:meth:`WaveletPacket.tone_split`; analysis then synthesis through the path), about 0.5
+    at a nominal band edge. The decimated packets also leave mirror images of strong lines
+    about the node edges (aliasing cancelled only when all nodes are summed).
 
     Attributes
     ----------

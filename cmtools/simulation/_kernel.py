@@ -40,38 +40,55 @@ __all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba
 HAVE_NUMBA = _numba is not None
 
 
-def _fir_scatter(t, vals, h1, r1, ring, out1, fstate):
-    """Add input sample ``t`` (value ``vals``) to the centred FIR outputs it feeds.
+def _fir_push(vals, h1, r1, ring, out1, fstate):
+    """Push the next input sample ``vals`` into the centred FIR decimator (stage 1).
 
-    Output ``m`` is ``sum_i h1[i] x[m r1 + i - K]``; it is complete (and moved to
-    ``out1[fstate[0]]``) when ``t == m r1 + K``. ``ring`` holds the open outputs.
+    Output ``m`` is ``sum_i h1[i] x[m r1 + i - K]`` (``N = 2K + 1`` taps); the sample
+    ``x[t]`` adds ``h1[t - m r1 + K] x[t]`` to every open output ``m``; output ``m`` is
+    complete when it receives tap ``N - 1`` and moves to ``out1[fstate[0]]``. State
+    ``fstate = [rows written, rho, m_hi, slot of m_hi]`` with ``t + K = m_hi r1 + rho``,
+    kept incrementally (no integer division per sample). The first push is ``t = -K``.
     """
-    kh = (h1.shape[0] - 1) // 2
+    nt = h1.shape[0]
     nr = ring.shape[0]
     nc = vals.shape[0]
-    m_lo = -((kh - t) // r1)
-    if m_lo < 0:
-        m_lo = 0
-    m_hi = (t + kh) // r1
-    for mm in range(m_lo, m_hi + 1):
-        cf = h1[t - mm * r1 + kh]
-        slot = mm % nr
+    rho = fstate[1]
+    m_hi = fstate[2]
+    slot = fstate[3]
+    i = rho
+    mm = m_hi
+    sl = slot
+    while i < nt and mm >= 0:
+        cf = h1[i]
         for o in range(nc):
-            ring[slot, o] += cf * vals[o]
-    q = t - kh
-    if q >= 0 and q % r1 == 0:
-        slot = (q // r1) % nr
-        row = fstate[0]
-        for o in range(nc):
-            out1[row, o] = ring[slot, o]
-            ring[slot, o] = 0.0
-        fstate[0] = row + 1
+            ring[sl, o] += cf * vals[o]
+        if i == nt - 1:
+            row = fstate[0]
+            for o in range(nc):
+                out1[row, o] = ring[sl, o]
+                ring[sl, o] = 0.0
+            fstate[0] = row + 1
+        i += r1
+        mm -= 1
+        sl -= 1
+        if sl < 0:
+            sl += nr
+    rho += 1
+    if rho == r1:
+        rho = 0
+        m_hi += 1
+        slot += 1
+        if slot == nr:
+            slot = 0
+    fstate[1] = rho
+    fstate[2] = m_hi
+    fstate[3] = slot
 
 
-def _fir_tail(t0, t1, vals, h1, r1, ring, out1, fstate):
-    """Feed the edge value ``vals`` as samples ``t0 .. t1 - 1`` (end-of-record padding)."""
-    for t in range(t0, t1):
-        _fir_scatter(t, vals, h1, r1, ring, out1, fstate)
+def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
+    """Push the edge value ``vals`` ``count`` times (end-of-record padding)."""
+    for _ in range(count):
+        _fir_push(vals, h1, r1, ring, out1, fstate)
 
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
@@ -130,13 +147,18 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                     p0 = ph - hw
                     p1 = ph + hw
                     d = duty[j]
-                    ov = 0.0
-                    for sh in range(-1, 2):
-                        lo = p0 if p0 > sh else sh
-                        hi = p1 if p1 < sh + d else sh + d
-                        if hi > lo:
-                            ov += hi - lo
-                    dk[j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
+                    if p0 >= 0.0 and p1 <= d:
+                        dk[j] = dhi[j]
+                    elif p0 >= d and p1 <= 1.0:
+                        dk[j] = dlo[j]
+                    else:                          # the window holds a switching instant
+                        ov = 0.0
+                        for sh in range(-1, 2):
+                            lo = p0 if p0 > sh else sh
+                            hi = p1 if p1 < sh + d else sh + d
+                            if hi > lo:
+                                ov += hi - lo
+                        dk[j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
         if nl > 0:
             q = k * lstep
             i0 = int(q)
@@ -241,10 +263,9 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
             # first decimation stage fused: scatter this sample into the open FIR outputs
             vals = buf[0]
             if k == 0:
-                kh = (h1.shape[0] - 1) // 2
-                for tv in range(-kh, 0):          # start padding with the first value
-                    _fir_scatter(tv, vals, h1, r1, ring, out1, fstate)
-            _fir_scatter(k, vals, h1, r1, ring, out1, fstate)
+                for _ in range((h1.shape[0] - 1) // 2):   # start padding: first value
+                    _fir_push(vals, h1, r1, ring, out1, fstate)
+            _fir_push(vals, h1, r1, ring, out1, fstate)
     for i in range(n):
         a[i] = st[i]
         v[i] = st[n + i]
@@ -252,7 +273,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
 
 
 if HAVE_NUMBA:
-    _fir_scatter = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_scatter)
+    _fir_push = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_push)
     fir_tail_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_tail)
     step_block_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_step_block)
 else:  # pragma: no cover

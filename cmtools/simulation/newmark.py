@@ -393,19 +393,19 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     if fused:
         st1 = dec.stages[0]
         h1, r1 = st1.h, st1.r
-        ring = np.zeros(((len(h1) - 1) // r1 + 2, nout))
+        ring = np.zeros((len(h1) // r1 + 2, nout))
         out1 = np.empty((block_steps // r1 + len(h1) // r1 + 4, nout))
-        fstate = np.zeros(1, np.int64)
+        fstate = np.zeros(4, np.int64)
         buf = np.zeros((1, nout))
     else:
         h1, r1 = np.zeros(1), 0
-        ring, out1, fstate = np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(1, np.int64)
+        ring, out1, fstate = np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64)
         buf = np.empty((min(block_steps, n_steps), nout))
     fir = (h1, r1, ring, out1, fstate)
     if engine == "numba" and _COMPILE_S["value"] is None:
         t0 = time.perf_counter()
         step(0, 1, h, x.copy(), v.copy(), a.copy(), *args, np.empty((1, nout)),
-             np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(1, np.int64))
+             np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64))
         _COMPILE_S["value"] = time.perf_counter() - t0
     n_out_samples = -(-n_steps // decimate)
     data = np.empty((n_out_samples, nout))
@@ -436,8 +436,8 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         # end padding of stage 1 with the last value, then flush the later stages
         fstate[0] = 0
         m_final = -(-n_steps // r1) - 1
-        _kernel.fir_tail_numba(n_steps, m_final * r1 + (len(h1) - 1) // 2 + 1, buf[0].copy(),
-                               h1, r1, ring, out1, fstate)
+        count = m_final * r1 + (len(h1) - 1) // 2 + 1 - n_steps
+        _kernel.fir_tail_numba(max(count, 0), buf[0].copy(), h1, r1, ring, out1, fstate)
         tail = dec.finish(start=1, carry=out1[:fstate[0]].copy())
         if tail.size:
             put(tail)

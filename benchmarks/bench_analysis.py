@@ -6,6 +6,9 @@ cases; numba kernels are compiled on a small record first):
 - yardstick: one plain ``scipy.fft.rfft`` of the channel;
 - the analysis chain: flat-top amplitude spectrum + peaks, and sym8 level-8 wavelet-packet
   node spectra (256 nodes, from the coefficients) + peaks;
+- ``identify`` with ``method="fft"`` and then ``method="wavelet"`` (level 8) on a Record of
+  that channel with the 2 MW preset (peaks, speed refinement, matching, natural-frequency
+  search), both results kept;
 - the parts alone, and the chain on float32.
 
 Each row gives the time, its ratio to the yardstick measured in the same run (goal: the
@@ -28,7 +31,7 @@ import numpy as np
 
 FS = 25_600.0
 SECONDS = 600.0
-CASES = ("rfft", "chain", "spectrum+peaks", "wavelet8+peaks", "chain_float32")
+CASES = ("rfft", "chain", "identify_fft+wavelet8", "spectrum+peaks", "wavelet8+peaks", "chain_float32")
 
 
 def _channel(n: int, dtype=np.float64) -> np.ndarray:
@@ -72,6 +75,14 @@ def _chain(x):
     return len(p1) + len(p2)
 
 
+def _identify_both(rec):
+    from cmtools.analysis import identify
+
+    a = identify(rec, "zhang2017-2mw", method="fft")
+    b = identify(rec, "zhang2017-2mw", method="wavelet", level=8)
+    return len(a.matched) + len(b.matched)
+
+
 def _measure(case: str, seconds: float) -> dict:
     import scipy.fft
 
@@ -81,12 +92,22 @@ def _measure(case: str, seconds: float) -> dict:
     warm = _channel(1 << 16, dtype)
     _chain(warm)  # imports, numba compilation
     x = _channel(int(FS * seconds), dtype)
+    rec = None
+    if case.startswith("identify"):
+        from cmtools.records import Channel, Record
+
+        _identify_both(Record([Channel("hss/acceleration/y", warm, "acceleration", "m/s^2")], fs_hz=FS,
+                              metadata={"speed_rpm": 1790.0}))
+        rec = Record([Channel("hss/acceleration/y", x, "acceleration", "m/s^2")], fs_hz=FS,
+                     metadata={"speed_rpm": 1790.0})
+        x = rec.channel("hss/acceleration/y").data
     funcs = {
         "rfft": lambda: scipy.fft.rfft(x),
         "chain": lambda: _chain(x),
         "chain_float32": lambda: _chain(x),
         "spectrum+peaks": lambda: len(find_peaks(amplitude_spectrum(x, FS, window="flattop"))),
         "wavelet8+peaks": lambda: len(find_peaks(node_spectra(x, FS, level=8).as_spectrum())),
+        "identify_fft+wavelet8": lambda: _identify_both(rec),
     }
     hwm = _reset_peak()
     base = _rss_kb("VmRSS:")

@@ -99,8 +99,13 @@ def _apply_cosine_sum(x, a, subtract, out):  # pragma: no cover - compiled
     n = x.shape[0]
     na = a.shape[0]
     step = 2.0 * np.pi / n
+    cs, sn = np.cos(step), np.sin(step)
+    c1 = 1.0
+    s1 = 0.0
     for i in range(n):
-        c1 = np.cos(step * i)
+        if i % 256 == 0:  # rotation recurrence for cos(step i), re-seeded (error ~1e-15)
+            c1 = np.cos(step * i)
+            s1 = np.sin(step * i)
         # w = sum_k (-1)^k a_k T_k(c1)  (Clenshaw on the Chebyshev series)
         b1 = 0.0
         b2 = 0.0
@@ -111,6 +116,7 @@ def _apply_cosine_sum(x, a, subtract, out):  # pragma: no cover - compiled
             b1 = b0
         w = a[0] + c1 * b1 - b2
         out[i] = (x[i] - subtract) * w
+        c1, s1 = c1 * cs - s1 * sn, s1 * cs + c1 * sn
 
 
 def apply_window(x: np.ndarray, info: WindowInfo, out: np.ndarray, *, subtract: float = 0.0) -> None:

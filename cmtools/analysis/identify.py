@@ -331,9 +331,10 @@ def _drop_packet_images(pk, spec, fs, level, ratio: float = 1.2, keep: int | Non
         b = np.floor(fi / width)
         for edge in (b * width, (b + 1) * width):
             fm = 2 * edge - fi
-            if 0 < fm < fs / 2:
-                m = np.abs(spec.frequency_hz - fm) <= 2 * spec.resolution_hz
-                if np.any(m) and np.max(spec.values[m]) >= ratio * pk.amplitude[i]:
+            if 0 < fm < fs / 2:  # uniform grid: index directly
+                j0 = max(0, int(np.floor((fm - 2 * spec.resolution_hz) / spec.bin_width_hz)))
+                j1 = min(len(spec.values), int(np.ceil((fm + 2 * spec.resolution_hz) / spec.bin_width_hz)) + 1)
+                if j1 > j0 and np.max(spec.values[j0:j1]) >= ratio * pk.amplitude[i]:
                     keep[i] = False
     n_images = int(np.count_nonzero(~keep))
     if limit is not None:
@@ -553,12 +554,12 @@ def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.Dat
     from .spectrum import psd
 
     n = len(x)
-    if resolution_hz is None:  # about 64 averages (50 % overlap): ~12 % ripple on the hump
+    if resolution_hz is None:  # about 64 averages: ~12 % ripple on the hump
         nper = 1 << int(np.floor(np.log2(max(n / 32, 256))))
     else:
         nper = 1 << int(np.round(np.log2(fs / resolution_hz)))
-    nper = int(min(nper, n))
-    p = psd(x, fs, nperseg=nper, window="hann")
+    nper = int(min(nper, n, 1 << int(np.ceil(np.log2(fs / 0.5)))))  # resolution >= ~0.5 Hz
+    p = psd(x, fs, nperseg=nper, window="hann", overlap=0.0)
     amp = Spectrum(p.frequency_hz, np.sqrt(p.values), "amplitude", p.unit, p.quantity, "hann", fs, nper, nper,
                    p.resolution_hz, p.bin_width_hz, p.enbw_hz)
     lo = 5 * p.resolution_hz if band_hz is None else max(band_hz[0], 5 * p.resolution_hz)

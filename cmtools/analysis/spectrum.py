@@ -240,7 +240,7 @@ def psd(x, fs, *, nperseg: int | None = None, overlap: float = 0.5, window: str 
     """Power spectral density by Welch's method (mean of modified periodograms).
 
     Equals ``scipy.signal.welch(..., detrend="constant", scaling="density")`` but works in
-    batches of ``batch`` segments, so the memory rise stays a few segment batches.
+    batches of ``batch`` segments (at most about 4 M samples), so the memory rise stays small.
 
     Parameters
     ----------
@@ -283,6 +283,7 @@ def psd(x, fs, *, nperseg: int | None = None, overlap: float = 0.5, window: str 
     segs = _segments(x, nperseg, step)
     nseg = segs.shape[0]
     acc = np.zeros(nperseg // 2 + 1)
+    batch = max(1, min(batch, (1 << 22) // nperseg))  # at most ~4 M samples per batch
     for b in range(0, nseg, batch):
         s = segs[b:b + batch]
         s = s - s.mean(axis=1, keepdims=True) if detrend == "mean" else s.copy()

@@ -12,10 +12,11 @@ import pandas as pd
 
 from cmtools import __version__
 from cmtools.errors import InputError, field_error
-from cmtools.report._identify import PEAK_COLUMNS, compare_ground_truth, match_peaks
+from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, from_identification,
+                                     match_peaks)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
-from cmtools.report._sections import campbell_section, external_identify, wavelet_section
+from cmtools.report._sections import campbell_section, identify_function, wavelet_section
 
 __all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
 
@@ -27,7 +28,8 @@ ANALYSED_QUANTITIES = ("acceleration", "angular_acceleration", "velocity", "angu
 DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 60, "confidence_threshold": 0.5,
             "tolerance_bins": 2.0, "tolerance_rel": 0.005, "natural_tolerance_rel": 0.03,
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
-            "max_channels": 12, "sidebands": 2, "identify": "builtin", "margin": 0.05}
+            "max_channels": 12, "sidebands": 2, "identify": "auto", "speed_tolerance": 0.02,
+            "margin": 0.05}
 
 
 def _is_internal(ch) -> bool:
@@ -129,6 +131,52 @@ def _floor_width_hz(spec) -> float:
     return w0 * spec.bin_width_hz
 
 
+def _identify_builtin(rec, ch, table, opts, nat):
+    from cmtools.analysis import amplitude_spectrum, find_peaks
+
+    spec = amplitude_spectrum(ch.data, rec.fs_hz, window=opts["window"], unit=ch.unit,
+                              quantity=ch.quantity)
+    pk = find_peaks(spec, min_snr=float(opts["min_snr"]), max_peaks=int(opts["max_peaks"]),
+                    floor_width_hz=_floor_width_hz(spec))
+    ident = match_peaks(pk.to_frame(), table, channel=ch.name, unit=ch.unit,
+                        resolution_hz=spec.resolution_hz,
+                        tolerance_bins=float(opts["tolerance_bins"]),
+                        tolerance_rel=float(opts["tolerance_rel"]),
+                        natural_frequencies_hz=nat or (),
+                        natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+    return spec, ident
+
+
+def _search_band(n_samples: int, fs_hz: float):
+    """Search band for identify that leaves out a tiny last running-median block near fs/2
+    (see :func:`_floor_width_hz`): None when the spectrum length has no such block."""
+    import scipy.fft
+
+    nfft = scipy.fft.next_fast_len(n_samples, real=True)
+    nbins = nfft // 2 + 1
+    p = nfft / n_samples
+    w = max(16, int(round(64 * p)))
+    r = nbins % w
+    if r == 0 or r >= w // 4:
+        return None
+    return (0.0, (nbins - r - w) * fs_hz / nfft)
+
+
+def _identify_analysis(rec, dt, ch, speed, opts, nat):
+    func = identify_function()
+    res = func(rec, dt, channel=ch.name, speed_rpm=speed, method="fft",
+               speed_tolerance=float(opts["speed_tolerance"]), min_snr=float(opts["min_snr"]),
+               max_peaks=int(opts["max_peaks"]), window=opts["window"],
+               reporting_threshold=float(opts["confidence_threshold"]),
+               band_hz=_search_band(rec.n_samples, rec.fs_hz))
+    ident = from_identification(res, channel=ch.name, unit=ch.unit,
+                                natural_frequencies_hz=nat or (),
+                                natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+    det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
+    det["speed_rpm_used"] = float(res.speed_rpm)
+    return res.spectrum, ident, det
+
+
 def _versions() -> dict:
     import matplotlib
     import scipy
@@ -183,7 +231,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         ``natural_tolerance_rel`` (0.03), ``wavelet`` ("sym8"), ``wavelet_level`` (default
         min(6, allowed)), ``wavelet_bands_shown`` (4), ``max_channels`` (12), ``sidebands`` (2),
         ``margin`` (Campbell separation margin, fraction or preset name, 0.05), ``identify``
-        ("builtin", or "analysis" to use :func:`cmtools.analysis.identify`).
+        ("auto": :func:`cmtools.analysis.identify` when installed, else "builtin", the
+        report's own peak matching; or force either), ``speed_tolerance`` (relative speed
+        uncertainty given to ``identify``, 0.02; it refines the speed from the peaks).
 
     Returns
     -------
@@ -194,15 +244,14 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     InputError
         Unknown setting, bad speed, unknown channel, unreadable record.
     """
-    from cmtools.analysis import amplitude_spectrum, find_peaks
     from cmtools.kinematics import frequency_table
 
     unknown = set(settings) - set(DEFAULTS)
     if unknown:
         raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
     opts = {**DEFAULTS, **settings}
-    if opts["identify"] not in ("builtin", "analysis"):
-        raise field_error("identify", "must be 'builtin' or 'analysis'", opts["identify"])
+    if opts["identify"] not in ("auto", "builtin", "analysis"):
+        raise field_error("identify", "must be 'auto', 'builtin' or 'analysis'", opts["identify"])
     rec, path = _load_record(record)
     path = path or (Path(source_path) if source_path is not None else None)
     dt, dt_label = _load_drivetrain(drivetrain)
@@ -214,28 +263,20 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     table = frequency_table(dt, speed, sidebands=int(opts["sidebands"]))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
-    spectra, frames = [], []
+    method = opts["identify"]
+    if method == "auto":
+        method = "analysis" if identify_function() is not None else "builtin"
+    elif method == "analysis" and identify_function() is None:
+        notes.append("identify='analysis' asked but cmtools.analysis.identify is absent: the "
+                     "report's own matching was used")
+        method = "builtin"
+    spectra, frames, details = [], [], {}
     for ch in chans:
-        spec = amplitude_spectrum(ch.data, rec.fs_hz, window=opts["window"], unit=ch.unit,
-                                  quantity=ch.quantity)
-        ext = None
-        if opts["identify"] == "analysis":
-            ext = external_identify(rec, dt, ch.name, speed)
-            if ext is None:
-                notes.append("identify='analysis' asked but cmtools.analysis.identify is "
-                             "absent: the report's own matching was used")
-        pk = find_peaks(spec, min_snr=float(opts["min_snr"]), max_peaks=int(opts["max_peaks"]),
-                        floor_width_hz=_floor_width_hz(spec))
-        base = ext if ext is not None else pk.to_frame()
-        for col, val in (("snr", np.inf), ("damping_ratio", np.nan)):
-            if col not in base.columns:
-                base = base.assign(**{col: val})
-        ident = match_peaks(base, table, channel=ch.name, unit=ch.unit,
-                            resolution_hz=spec.resolution_hz,
-                            tolerance_bins=float(opts["tolerance_bins"]),
-                            tolerance_rel=float(opts["tolerance_rel"]),
-                            natural_frequencies_hz=nat or (),
-                            natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+        if method == "analysis":
+            spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
+            details[ch.name] = det
+        else:
+            spec, ident = _identify_builtin(rec, ch, table, opts, nat)
         frames.append(ident)
         spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,
                                        _is_internal(ch)))
@@ -301,9 +342,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     provenance = {"versions": _versions(), "input_sha256": record_info["sha256"],
                   "input_file": record_info["file"],
                   "identification": ("cmtools.analysis.identify"
-                                     if opts["identify"] == "analysis" else
+                                     if method == "analysis" else
                                      "cmtools.report builtin: cmtools.analysis.find_peaks + "
                                      "kinematic matching"),
+                  "identification_details": details,
                   "campbell": camp.method if camp is not None else None}
     return Report(title=title, record=clean(record_info), channels=summary_rows,
                   drivetrain=clean(dt_info), speed_rpm=speed, speed_source=speed_source,

@@ -50,7 +50,12 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
                                                 f"df = {s.resolution_hz:.3g} Hz)")
     ax.set_yscale("log")
     _no_minor(ax)
-    pk = cs.peaks[(cs.peaks["frequency_hz"] >= fmin) & (cs.peaks["frequency_hz"] <= fmax)]
+    pk = cs.peaks[(cs.peaks["frequency_hz"] >= fmin) & (cs.peaks["frequency_hz"] <= fmax)].copy()
+    # broad-peak rows carry no line amplitude: mark them on the spectrum curve
+    missing = pk["amplitude"].isna()
+    if missing.any():
+        pk.loc[missing, "amplitude"] = [s.value_at(f) for f in pk.loc[missing, "frequency_hz"]]
+    pk["amplitude"] = pk["amplitude"].astype(float)
     pos = a[a > 0]
     floor = float(np.median(pos)) if pos.size else 1e-12
     top = max(float(pos.max()) if pos.size else 1.0, floor * 10)

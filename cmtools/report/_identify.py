@@ -22,13 +22,15 @@ import pandas as pd
 
 from cmtools.kinematics import KIND_ORDER
 
-__all__ = ["confidence_from_snr", "match_peaks", "compare_ground_truth", "PEAK_COLUMNS"]
+__all__ = ["confidence_from_snr", "match_peaks", "from_identification", "compare_ground_truth",
+           "PEAK_COLUMNS"]
 
 #: columns of the identified-frequency table
 PEAK_COLUMNS = ["channel", "frequency_hz", "amplitude", "unit", "snr_db", "confidence",
-                "category", "match_name", "match_kind", "match_harmonic",
-                "match_frequency_hz", "error_hz", "tolerance_hz", "also_matches",
-                "natural_frequency_hz", "damping_ratio"]
+                "detection_confidence", "match_confidence", "category", "match_name",
+                "match_kind", "match_harmonic", "match_frequency_hz", "error_hz",
+                "tolerance_hz", "also_matches", "natural_frequency_hz", "damping_ratio",
+                "source"]
 
 CATEGORIES = ("matched", "natural_candidate", "unexplained")
 
@@ -77,9 +79,11 @@ def match_peaks(peaks_frame: pd.DataFrame, table: pd.DataFrame, *, channel: str,
         tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
         err = np.abs(lf - f)
         near = np.flatnonzero(err <= tol)
+        det = float(confidence_from_snr(p.snr))
         row = {"channel": channel, "frequency_hz": f, "amplitude": float(p.amplitude),
                "unit": unit, "snr_db": float(20 * np.log10(max(float(p.snr), 1e-12))),
-               "confidence": float(confidence_from_snr(p.snr)), "category": "unexplained",
+               "confidence": det, "detection_confidence": det, "match_confidence": None,
+               "source": "peak", "category": "unexplained",
                "match_name": None, "match_kind": None, "match_harmonic": None,
                "match_frequency_hz": None, "error_hz": None, "tolerance_hz": tol,
                "also_matches": None, "natural_frequency_hz": None,
@@ -103,6 +107,75 @@ def match_peaks(peaks_frame: pd.DataFrame, table: pd.DataFrame, *, channel: str,
             if row["category"] == "unexplained" and row["damping_ratio"] is not None:
                 row["category"] = "natural_candidate"
         rows.append(row)
+    out = pd.DataFrame(rows, columns=PEAK_COLUMNS)
+    return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
+
+
+def _near_natural(f, nat, rel):
+    if not nat.size:
+        return None
+    j = int(np.argmin(np.abs(nat - f)))
+    return float(nat[j]) if abs(nat[j] - f) <= rel * nat[j] else None
+
+
+def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=(),
+                        natural_tolerance_rel: float = 0.03) -> pd.DataFrame:
+    """The identified-frequency table from a :class:`cmtools.analysis.identify` result.
+
+    A peak the identification explains (its match confidence at or above the reporting
+    threshold) is ``matched`` with ``confidence`` = the match confidence. Any other peak
+    is ``natural_candidate`` when it lies within ``natural_tolerance_rel`` of a given natural
+    frequency or is a broad (not tone-like) peak, else ``unexplained``; its ``confidence``
+    is the detection confidence (:func:`confidence_from_snr`), and a weak match is kept in
+    ``also_matches`` as tentative. The identification's broad-peak natural-frequency
+    candidates (smoothed Welch spectrum) are added as rows with ``source="broad_peak"``.
+    """
+    nat = np.asarray(list(natural_frequencies_hz), dtype=float)
+    rows = []
+    for p in res.peaks.itertuples(index=False):
+        f = float(p.frequency_hz)
+        det = float(confidence_from_snr(p.snr))
+        mc = None if p.confidence is None or not np.isfinite(p.confidence) else float(p.confidence)
+        damping = None if p.damping_ratio is None or not np.isfinite(p.damping_ratio) \
+            else float(p.damping_ratio)
+        row = {"channel": channel, "frequency_hz": f, "amplitude": float(p.amplitude),
+               "unit": unit, "snr_db": float(20 * np.log10(max(float(p.snr), 1e-12))),
+               "confidence": det, "detection_confidence": det, "match_confidence": mc,
+               "category": "unexplained", "match_name": None, "match_kind": None,
+               "match_harmonic": None, "match_frequency_hz": None, "error_hz": None,
+               "tolerance_hz": float(p.tolerance_hz), "also_matches": None,
+               "natural_frequency_hz": None, "damping_ratio": damping, "source": "peak"}
+        has_match = isinstance(p.match, str) and p.match
+        if has_match and bool(p.explained):
+            row.update(category="matched", confidence=mc, match_name=str(p.match),
+                       match_kind=str(p.kind), match_harmonic=float(p.harmonic),
+                       match_frequency_hz=float(p.line_frequency_hz), error_hz=float(p.error_hz))
+        else:
+            if has_match:
+                row["also_matches"] = f"tentative: {p.match} (match confidence {mc:.2f})"
+            fn = _near_natural(f, nat, natural_tolerance_rel)
+            if fn is not None:
+                row.update(category="natural_candidate", natural_frequency_hz=fn, error_hz=f - fn)
+            elif not bool(getattr(p, "tone_like", True)) and damping is not None:
+                row["category"] = "natural_candidate"
+        rows.append(row)
+    nfc = getattr(res, "natural_frequency_candidates", None)
+    if nfc is not None and len(nfc):
+        for c in nfc.itertuples(index=False):
+            f = float(c.frequency_hz)
+            det = float(confidence_from_snr(c.snr))
+            fn = _near_natural(f, nat, natural_tolerance_rel)
+            bw = float(c.half_power_bandwidth_hz) if np.isfinite(c.half_power_bandwidth_hz) \
+                else res.spectrum.resolution_hz
+            rows.append({"channel": channel, "frequency_hz": f, "amplitude": None, "unit": unit,
+                         "snr_db": float(20 * np.log10(max(float(c.snr), 1e-12))),
+                         "confidence": det, "detection_confidence": det, "match_confidence": None,
+                         "category": "natural_candidate", "match_name": None, "match_kind": None,
+                         "match_harmonic": None, "match_frequency_hz": None,
+                         "error_hz": None if fn is None else f - fn, "tolerance_hz": bw,
+                         "also_matches": None, "natural_frequency_hz": fn,
+                         "damping_ratio": float(c.damping_ratio)
+                         if np.isfinite(c.damping_ratio) else None, "source": "broad_peak"})
     out = pd.DataFrame(rows, columns=PEAK_COLUMNS)
     return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
 
@@ -156,10 +229,11 @@ def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *
             near = np.flatnonzero(ok)
             if near.size:
                 sub = identified.iloc[near]
-                best = sub.loc[sub["amplitude"].idxmax()]
+                best = sub.loc[sub["amplitude"].astype(float).fillna(-np.inf).idxmax()]
                 row.update(found=True, detected_frequency_hz=float(best["frequency_hz"]),
                            error_hz=float(best["frequency_hz"]) - f,
-                           amplitude=float(best["amplitude"]), channel=str(best["channel"]))
+                           amplitude=None if pd.isna(best["amplitude"]) else float(best["amplitude"]),
+                           channel=str(best["channel"]))
         rows.append(row)
     return pd.DataFrame(rows, columns=["name", "kind", "frequency_hz", "below_nyquist",
                                        "excited", "found", "detected_frequency_hz", "error_hz",

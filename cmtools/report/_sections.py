@@ -11,7 +11,7 @@ import pandas as pd
 from cmtools.errors import InputError, field_error
 from cmtools.report._model import CampbellSection, WaveletSection
 
-__all__ = ["wavelet_section", "campbell_section", "external_identify"]
+__all__ = ["wavelet_section", "campbell_section", "identify_function"]
 
 #: time bins of the band-energy map
 MAP_TIME_BINS = 160
@@ -142,18 +142,11 @@ def campbell_section(spec, default_drivetrain, default_frequencies, margin) -> C
         risks=risks, result=result, notes=list(getattr(result, "notes", ())))
 
 
-def external_identify(record, drivetrain, channel: str, speed_rpm: float):
-    """Call :func:`cmtools.analysis.identify` when it exists; return its peaks table
-    (DataFrame) or None when the function is absent."""
+def identify_function():
+    """:func:`cmtools.analysis.identify` when this installation has it, else None."""
     try:
-        analysis = importlib.import_module("cmtools.analysis")
-    except ImportError:  # pragma: no cover
+        mod = importlib.import_module("cmtools.analysis.identify")
+    except ImportError:
         return None
-    func = getattr(analysis, "identify", None)
-    if func is None:
-        return None
-    res = func(record, drivetrain, channel=channel, speed_rpm=speed_rpm)
-    peaks = getattr(res, "peaks", res)
-    if not isinstance(peaks, pd.DataFrame):
-        peaks = peaks.to_frame()
-    return peaks
+    func = getattr(mod, "identify", None)
+    return func if callable(func) else None

@@ -13,8 +13,9 @@ with precomputed ``W = [-S0^-1 K0, -S0^-1 C, -Z, S0^-1 B]``, ``Z = S0^-1 U``,
 Per step the kernel first writes the requested outputs of the current state (time
 ``k h``) into row ``s`` of the block buffer, then advances to ``(k+1) h``. With ``r1 > 0``
 the first (centred, linear-phase) decimation stage is fused into the loop: each output
-sample is scattered into the few open stage-1 outputs it contributes to, and only the
-decimated rows reach memory (``out1``); ``buf`` is then a one-row scratch.
+sample goes into a short ring of the last N samples and every ``r1``-th step one stage-1
+output is formed from it; only the decimated rows reach memory (``out1``); ``buf`` is
+then a one-row scratch.
 
 Output terms index the flat vector ``[a, v, x, k_j u_j.x, k_j, u_j.x, g]`` (state, mesh
 force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offsets`.
@@ -40,49 +41,48 @@ __all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba
 HAVE_NUMBA = _numba is not None
 
 
-def _fir_push(vals, h1, r1, ring, out1, fstate):
+def _fir_push(vals, h1, r1, hist, out1, fstate):
     """Push the next input sample ``vals`` into the centred FIR decimator (stage 1).
 
-    Output ``m`` is ``sum_i h1[i] x[m r1 + i - K]`` (``N = 2K + 1`` taps); the sample
-    ``x[t]`` adds ``h1[t - m r1 + K] x[t]`` to every open output ``m``; output ``m`` is
-    complete when it receives tap ``N - 1`` and moves to ``out1[fstate[0]]``. State
-    ``fstate = [rows written, rho, m_hi, slot of m_hi]`` with ``t + K = m_hi r1 + rho``,
-    kept incrementally (no integer division per sample). The first push is ``t = -K``.
+    Output ``m`` is ``sum_i h1[i] x[m r1 + i - K]`` (``N = 2K + 1`` symmetric taps); it is
+    computed when its last input ``x[m r1 + K]`` arrives, from the ring ``hist`` of the
+    last ``N`` inputs, with the symmetric pairs ``h1[i] (x[t - 2K + i] + x[t - i])``, and
+    written to ``out1[fstate[0]]``. State ``fstate = [rows written, ring position,
+    pushes so far, push count of the next output]`` (initially ``[0, 0, 0, 2K]``); the
+    first push is the sample ``t = -K``.
     """
     nt = h1.shape[0]
-    nr = ring.shape[0]
+    kh = (nt - 1) // 2
     nc = vals.shape[0]
-    rho = fstate[1]
-    m_hi = fstate[2]
-    slot = fstate[3]
-    i = rho
-    mm = m_hi
-    sl = slot
-    while i < nt and mm >= 0:
-        cf = h1[i]
+    pos = fstate[1]
+    cnt = fstate[2]
+    for o in range(nc):
+        hist[pos, o] = vals[o]
+    if cnt == fstate[3]:
+        row = fstate[0]
+        im = pos - kh
+        if im < 0:
+            im += nt
+        hc = h1[kh]
         for o in range(nc):
-            ring[sl, o] += cf * vals[o]
-        if i == nt - 1:
-            row = fstate[0]
+            out1[row, o] = hc * hist[im, o]
+        for i in range(kh):
+            i_old = pos - 2 * kh + i
+            if i_old < 0:
+                i_old += nt
+            i_new = pos - i
+            if i_new < 0:
+                i_new += nt
+            hi = h1[i]
             for o in range(nc):
-                out1[row, o] = ring[sl, o]
-                ring[sl, o] = 0.0
-            fstate[0] = row + 1
-        i += r1
-        mm -= 1
-        sl -= 1
-        if sl < 0:
-            sl += nr
-    rho += 1
-    if rho == r1:
-        rho = 0
-        m_hi += 1
-        slot += 1
-        if slot == nr:
-            slot = 0
-    fstate[1] = rho
-    fstate[2] = m_hi
-    fstate[3] = slot
+                out1[row, o] += hi * (hist[i_old, o] + hist[i_new, o])
+        fstate[0] = row + 1
+        fstate[3] += r1
+    pos += 1
+    if pos == nt:
+        pos = 0
+    fstate[1] = pos
+    fstate[2] = cnt + 1
 
 
 def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
@@ -111,6 +111,12 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
     c = np.empty(m)
     w = np.empty(m)
     A = np.empty((m, m))
+    nt1 = h1.shape[0]
+    kh1 = (nt1 - 1) // 2
+    f_row = fstate[0]
+    f_pos = fstate[1]
+    f_cnt = fstate[2]
+    f_due = fstate[3]
     # flat state [a, v, x, k u.x, k, u.x, g]: outputs index it without branches
     st = np.zeros(3 * n + 3 * m + p)
     for i in range(n):
@@ -255,21 +261,56 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
         for i in range(p):
             st[n3 + 3 * m + i] = g[i]
         row = s if r1 == 0 else 0
-        for o in range(nout):
-            buf[row, o] = 0.0
+        # terms are sorted by output row; t_coef < 0 is allowed, t_row[t] < 0 marks
+        # "first term of its row" as -(row + 1): assign, then accumulate
         for t in range(nterm):
-            buf[row, t_row[t]] += t_coef[t] * st[t_off[t]]
+            r = t_row[t]
+            if r < 0:
+                buf[row, -r - 1] = t_coef[t] * st[t_off[t]]
+            else:
+                buf[row, r] += t_coef[t] * st[t_off[t]]
         if r1 > 0:
-            # first decimation stage fused: scatter this sample into the open FIR outputs
-            vals = buf[0]
+            # first decimation stage fused (same arithmetic as _fir_push, inlined with
+            # the state in locals): ring of the last N samples, one output every r1 steps
             if k == 0:
-                for _ in range((h1.shape[0] - 1) // 2):   # start padding: first value
+                vals = buf[0]
+                for _ in range(kh1):                      # start padding: first value
                     _fir_push(vals, h1, r1, ring, out1, fstate)
-            _fir_push(vals, h1, r1, ring, out1, fstate)
+                f_pos, f_cnt, f_due, f_row = fstate[1], fstate[2], fstate[3], fstate[0]
+            for o in range(nout):
+                ring[f_pos, o] = buf[0, o]
+            if f_cnt == f_due:
+                im = f_pos - kh1
+                if im < 0:
+                    im += nt1
+                hc = h1[kh1]
+                for o in range(nout):
+                    out1[f_row, o] = hc * ring[im, o]
+                for i in range(kh1):
+                    i_old = f_pos - 2 * kh1 + i
+                    if i_old < 0:
+                        i_old += nt1
+                    i_new = f_pos - i
+                    if i_new < 0:
+                        i_new += nt1
+                    hi = h1[i]
+                    for o in range(nout):
+                        out1[f_row, o] += hi * (ring[i_old, o] + ring[i_new, o])
+                f_row += 1
+                f_due += r1
+            f_pos += 1
+            if f_pos == nt1:
+                f_pos = 0
+            f_cnt += 1
     for i in range(n):
         a[i] = st[i]
         v[i] = st[n + i]
         x[i] = st[n2 + i]
+    if r1 > 0:
+        fstate[0] = f_row
+        fstate[1] = f_pos
+        fstate[2] = f_cnt
+        fstate[3] = f_due
 
 
 if HAVE_NUMBA:
@@ -367,7 +408,7 @@ def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
     vals = np.hstack([states, kt * ux, kt, ux, g[:nsteps]])
     out = np.zeros((nsteps, buf.shape[1]))
     for row, off, c in zip(t_row, t_off, t_coef):
-        out[:, row] += c * vals[:, off]
+        out[:, row if row >= 0 else -row - 1] += c * vals[:, off]
     buf[:] = out
     return a, v, x
 

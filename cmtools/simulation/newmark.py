@@ -354,6 +354,18 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         lstep = h * float(load_fs_hz)
     p = B.shape[1]
     t_row, t_src, t_idx, t_coef = _output_arrays(list(outputs), n, m, p)
+    # every row gets a term (a zero one if empty); terms sorted by row; the first term of
+    # each row is marked -(row + 1) so the kernel assigns it instead of zeroing + adding
+    empty = np.setdiff1d(np.arange(len(outputs)), t_row)
+    if empty.size:
+        t_row = np.concatenate([t_row, empty])
+        t_src = np.concatenate([t_src, np.zeros(empty.size, np.int64)])
+        t_idx = np.concatenate([t_idx, np.zeros(empty.size, np.int64)])
+        t_coef = np.concatenate([t_coef, np.zeros(empty.size)])
+    order = np.argsort(t_row, kind="stable")
+    t_row, t_src, t_idx, t_coef = t_row[order], t_src[order], t_idx[order], t_coef[order]
+    first = np.r_[True, t_row[1:] != t_row[:-1]] if t_row.size else np.zeros(0, bool)
+    t_row = np.where(first, -t_row - 1, t_row).astype(np.int64)
     names = [o.name for o in outputs]
     nout = len(names)
 
@@ -393,9 +405,9 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     if fused:
         st1 = dec.stages[0]
         h1, r1 = st1.h, st1.r
-        ring = np.zeros((len(h1) // r1 + 2, nout))
+        ring = np.zeros((len(h1), nout))                  # history of the last N samples
         out1 = np.empty((block_steps // r1 + len(h1) // r1 + 4, nout))
-        fstate = np.zeros(4, np.int64)
+        fstate = np.array([0, 0, 0, len(h1) - 1], np.int64)
         buf = np.zeros((1, nout))
     else:
         h1, r1 = np.zeros(1), 0

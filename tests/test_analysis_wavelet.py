@@ -126,7 +126,7 @@ def test_node_spectra_from_coefficients_equal_reconstruct_plus_fft(n, level):
         ref = ref[k0:k0 + len(a)]
         inner = slice(1 if k0 == 0 else 0, len(a) - (1 if b == wp.n_nodes - 1 else 0))  # DC/Nyquist halved
         worst = max(worst, np.max(np.abs(ref[inner] - a[inner])) / np.max(ref))
-    assert worst < 1e-12
+    assert worst < 1e-14   # measured 7e-16 (sym8, levels 6 and 8)
 
 
 def test_windowed_node_spectra_read_tone_amplitudes():

@@ -43,10 +43,13 @@ def rfft_abs(buf: np.ndarray) -> np.ndarray:
         return np.abs(scipy.fft.rfft(buf))
     ctype = np.complex64 if buf.dtype == np.float32 else np.complex128
     z = buf.view(ctype)
-    try:  # numpy >= 2: in place, and no plan cache keeping ~N complex twiddles alive
-        zf = np.fft.fft(z, out=z)
-    except TypeError:  # pragma: no cover - older numpy
+    if ctype == np.complex64:  # numpy works on complex64 through a much larger buffer
         zf = scipy.fft.fft(z, overwrite_x=True)
+    else:
+        try:  # numpy >= 2: in place, and no plan cache keeping ~N complex twiddles alive
+            zf = np.fft.fft(z, out=z)
+        except TypeError:  # pragma: no cover - older numpy
+            zf = scipy.fft.fft(z, overwrite_x=True)
     m = n // 2
     out = np.empty(m + 1, dtype=buf.dtype)
     try:

@@ -105,7 +105,7 @@ def run(quick: bool = False) -> list[dict]:
     tracemalloc.stop()
     rows.append(dict(case="memory beyond the decimated outputs (30 s run, tracemalloc)",
                      memory_mb=(peak - r.data.nbytes) / 1e6, outputs_mb=r.data.nbytes / 1e6,
-                     goal="small constant (two 32768-step blocks + filter state)"))
+                     goal="small constant (stage-1 rows of one block + filter state)"))
     # the real seed 003 model: 18 DOF, 8 meshes (3 lumped planets x 2 + 2), 45 channels
     try:
         import warnings

@@ -221,3 +221,32 @@ def test_slip_generator_speed_follows_torque():
     tg = rec.channel("generator/torque").data
     assert tg[-200:].mean() == pytest.approx(t1 / abs(rec.metadata["simulator"]["gear_ratio_signed"]),
                                              rel=0.02)
+
+
+def test_seed003_model_engines_equal_dense_reference():
+    # the lumped-planet model has three identical ring-planet mesh vectors (rank-deficient
+    # Woodbury basis): the pivoted small solve must still match a full solve every step
+    from cmtools.drivetrain import load_drivetrain
+    from cmtools.dynamics import torsional_lateral_model
+    from cmtools.simulation import (Output, TimeVaryingMesh, integrate, newmark_dense,
+                                    rectangular_mesh_stiffness)
+    from cmtools.simulation._kernel import HAVE_NUMBA
+
+    model = torsional_lateral_model(load_drivetrain("srikanth2016"))
+    V, _ = model.mesh_vectors()
+    assert np.linalg.matrix_rank(V) < V.shape[1]
+    f = {1: 25.2, 2: 83.836, 3: 326.52}
+    meshes = [TimeVaryingMesh(s.line_of_action, rectangular_mesh_stiffness(
+        s.stiffness, s.contact_ratio, 1.5), f[s.stage], 0.1 * j)
+        for j, s in enumerate(model.meshes)]
+    n, N, h = model.n_dof, 2000, 1 / 80000
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    kw = dict(dt_s=h, n_steps=N, meshes=meshes, load_vectors=B,
+              load_samples=np.array([[1e5], [3e5]]), load_fs_hz=20.0)
+    X, V_, A = newmark_dense(model.M, model.C, model.K, **kw)
+    outs = [Output.of(f"a{i}", "acceleration", i) for i in range(n)]
+    for engine in ["numpy"] + (["numba"] if HAVE_NUMBA else []):
+        r = integrate(model.M, model.C, model.K, outputs=outs, engine=engine, **kw)
+        err = np.abs(r.data - A).max(axis=0) / np.abs(A).max(axis=0)
+        assert err.max() < 1e-9, engine

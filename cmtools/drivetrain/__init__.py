@@ -10,12 +10,12 @@ True
 from cmtools.drivetrain._load import list_presets, load_drivetrain, preset_path
 from cmtools.drivetrain._parse import parse_drivetrain
 from cmtools.drivetrain.model import (
-    Bearing, Damping, Drivetrain, Generator, Operating, ParallelStage, PlanetaryStage,
-    RatioStage, Rotor, Shaft, Stage,
+    Bearing, Damping, Drivetrain, Generator, NaturalFrequencySet, Operating, ParallelStage,
+    PlanetaryStage, RatioStage, Rotor, Shaft, Stage,
 )
 
 __all__ = [
     "load_drivetrain", "parse_drivetrain", "list_presets", "preset_path", "Drivetrain",
     "Rotor", "PlanetaryStage", "ParallelStage", "RatioStage", "Stage", "Shaft", "Generator",
-    "Bearing", "Damping", "Operating",
+    "Bearing", "Damping", "Operating", "NaturalFrequencySet",
 ]

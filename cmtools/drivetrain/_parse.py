@@ -12,14 +12,15 @@ from typing import Any
 
 from cmtools.errors import InputError, field_error
 from cmtools.drivetrain.model import (
-    Bearing, Damping, Drivetrain, Generator, Operating, ParallelStage, PlanetaryStage,
-    RatioStage, Rotor, Shaft, PLANETARY_MEMBERS,
+    Bearing, Damping, Drivetrain, Generator, NaturalFrequencySet, Operating, ParallelStage,
+    PlanetaryStage, RatioStage, Rotor, Shaft, PLANETARY_MEMBERS,
 )
 
 __all__ = ["parse_drivetrain"]
 
 _TOP_KEYS = {"name", "reference", "blades", "operating", "rotor", "stages", "shafts",
-             "generator", "bearings", "damping", "aliases", "source", "assumed", "notes"}
+             "generator", "bearings", "damping", "aliases", "natural_frequencies", "source",
+             "assumed", "notes"}
 _ROTOR_KEYS = {"inertia_kg_m2", "radius_m", "hub_inertia_kg_m2", "blade_inertia_kg_m2",
                "blade_stiffness_nm_per_rad", "blade_damping_nms_per_rad"}
 _GEOMETRY_KEYS = {"module_mm", "pressure_angle_deg", "helix_angle_deg"}
@@ -305,6 +306,28 @@ def _bearing(d: Any, field: str, shaft_names: set, n_stages: int, planetary: set
                    pitch_diameter_mm=dp, contact_angle_deg=angle, rotating_race=race)
 
 
+def _natural_frequencies(raw: Any) -> tuple:
+    if not isinstance(raw, list):
+        raise field_error("natural_frequencies", "must be an array of tables "
+                          "([[natural_frequencies]])", raw)
+    sets, names = [], set()
+    for i, d in enumerate(raw):
+        field = f"natural_frequencies[{i}]"
+        d = _table(d, field)
+        _check_keys(d, {"name", "source", "frequencies_hz"}, field)
+        name = _string(_required(d, "name", field, "name and frequencies_hz"), f"{field}.name")
+        if name in names:
+            raise field_error(f"{field}.name", "must be unique", name)
+        names.add(name)
+        freqs = _required(d, "frequencies_hz", field, "name and frequencies_hz")
+        if not isinstance(freqs, list) or not freqs:
+            raise field_error(f"{field}.frequencies_hz", "must be a non-empty list of numbers", freqs)
+        values = tuple(_number(f, f"{field}.frequencies_hz[{j}]") for j, f in enumerate(freqs))
+        sets.append(NaturalFrequencySet(name=name, frequencies_hz=values,
+                                        source=str(d.get("source", ""))))
+    return tuple(sets)
+
+
 def _operating(d: Any) -> Operating:
     d = _table(d, "operating")
     _check_keys(d, {"speed_rpm"}, "operating")
@@ -404,6 +427,7 @@ def parse_drivetrain(data: dict, *, default_name: str = "drivetrain") -> Drivetr
         name=name, reference=reference, rotor=rotor, stages=stages, shafts=shafts,
         generator=generator, bearings=bearings, operating=operating,
         damping=Damping(ratio=ratio, frequencies_hz=freqs), aliases=aliases,
+        natural_frequencies=_natural_frequencies(data.get("natural_frequencies", [])),
         source=str(data.get("source", "")),
         assumed=_strings(data.get("assumed", []), "assumed"),
         notes=tuple(notes) + _strings(data.get("notes", []), "notes"),

@@ -19,7 +19,7 @@ from typing import Literal, Union
 
 __all__ = [
     "Operating", "Rotor", "PlanetaryStage", "ParallelStage", "RatioStage", "Stage", "Shaft",
-    "Generator", "Bearing", "Damping", "Drivetrain", "PLANETARY_MEMBERS",
+    "Generator", "Bearing", "Damping", "NaturalFrequencySet", "Drivetrain", "PLANETARY_MEMBERS",
 ]
 
 PLANETARY_MEMBERS = ("sun", "carrier", "ring")
@@ -315,6 +315,25 @@ class Damping:
 
 
 @dataclass(frozen=True)
+class NaturalFrequencySet:
+    """Natural frequencies published for a drivetrain (e.g. from a model we cannot rebuild).
+
+    Attributes
+    ----------
+    name : str
+        Identifier, e.g. ``zhang2017-table7``.
+    frequencies_hz : tuple of float
+        Units: Hz.
+    source : str
+        Where they come from.
+    """
+
+    name: str
+    frequencies_hz: tuple
+    source: str = ""
+
+
+@dataclass(frozen=True)
 class Drivetrain:
     """A drivetrain description (data only).
 
@@ -333,6 +352,9 @@ class Drivetrain:
     damping : Damping
     aliases : dict
         Line name -> tuple of paper names (e.g. ``stage2.mesh.1x`` -> ``("mesh2_1p",)``).
+    natural_frequencies : tuple of NaturalFrequencySet
+        Published natural frequencies (the first set is the default for screening when the
+        description has no dynamic parameters).
     source : str
         Citation of where the numbers come from.
     assumed : tuple of str
@@ -351,6 +373,7 @@ class Drivetrain:
     operating: Operating | None = None
     damping: Damping = Damping()
     aliases: dict = field(default_factory=dict)
+    natural_frequencies: tuple = ()
     source: str = ""
     assumed: tuple = ()
     notes: tuple = ()
@@ -358,6 +381,21 @@ class Drivetrain:
     @property
     def blades(self) -> int:
         return self.rotor.blades
+
+    def natural_frequency_set(self, name: str | None = None) -> NaturalFrequencySet:
+        """A published natural-frequency set by name (default: the first)."""
+        from cmtools.errors import InputError
+
+        if not self.natural_frequencies:
+            raise InputError(f"natural_frequencies: drivetrain {self.name!r} has no published "
+                             "natural frequencies")
+        if name is None:
+            return self.natural_frequencies[0]
+        for s in self.natural_frequencies:
+            if s.name == name:
+                return s
+        raise InputError(f"natural_frequencies: unknown set {name!r}; sets are "
+                         f"{', '.join(s.name for s in self.natural_frequencies)}")
 
     @property
     def shaft_keys(self) -> tuple[str, ...]:

@@ -18,11 +18,12 @@ def model_modes(drivetrain, model: str | None = None):
     drivetrain : Drivetrain
     model : {"torsional-lateral", "torsional"}, optional
         Default: the torsional-lateral model (seed 003 style, planets lumped in phase) when
-        the description has what it needs, else the torsional model.
+        the description has what it needs, else the torsional model, else the first
+        published natural-frequency set of the description (no mode shapes).
 
     Returns
     -------
-    cmtools.dynamics.ModalResult
+    cmtools.dynamics.ModalResult or NaturalFrequencySet
 
     Raises
     ------
@@ -45,5 +46,7 @@ def model_modes(drivetrain, model: str | None = None):
             return modes(builders[name](drivetrain))
         except InputError as exc:
             errors.append(str(exc))
+    if drivetrain.natural_frequencies and model is None:
+        return drivetrain.natural_frequency_set()
     raise InputError(f"natural_frequencies: must be given, the drivetrain has no buildable "
                      f"dynamic model ({errors[-1]})")

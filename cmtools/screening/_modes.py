@@ -205,6 +205,14 @@ def as_mode_set(natural_frequencies_or_modes: Any) -> ModeSet:
     obj = natural_frequencies_or_modes
     if isinstance(obj, ModeSet):
         return obj
+    from cmtools.drivetrain.model import NaturalFrequencySet
+
+    if isinstance(obj, NaturalFrequencySet):       # published set of the description
+        import dataclasses
+
+        ms = _from_list(obj.frequencies_hz)
+        return dataclasses.replace(ms, notes=ms.notes + (
+            f"natural frequencies: published set {obj.name!r} ({obj.source}); no mode shapes",))
     if isinstance(obj, pd.DataFrame):
         if "frequency_hz" not in obj.columns:
             raise field_error("natural_frequencies", "must have a 'frequency_hz' column",

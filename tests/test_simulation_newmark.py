@@ -246,3 +246,23 @@ def test_fused_decimation_equals_numpy_path():
     for r in results[1:]:
         err = np.abs(r - ref).max(axis=0) / np.maximum(np.abs(ref).max(axis=0), 1e-300)
         assert err.max() < 1e-9
+
+
+def test_meshes_sharing_a_vector_are_merged_exactly():
+    # two stiff meshes on the same line of action (one rank-1 term, summed variation) plus
+    # the others: equal to the dense solve, and per-mesh forces use each mesh's own k(t)
+    M, C, K, meshes, B, L = _random_problem()
+    extra = TimeVaryingMesh(meshes[3].vector, meshes[3].stiffness, 151.0, 0.37, "twin")
+    K2 = K + extra.stiffness.mean_n_m * np.outer(extra.vector, extra.vector)
+    meshes = [meshes[3], meshes[0], extra, meshes[1]]
+    n, m, N, h = M.shape[0], len(meshes), 3000, 1 / 80000
+    kw = dict(dt_s=h, n_steps=N, meshes=meshes, load_vectors=B, load_samples=L,
+              load_fs_hz=100.0)
+    X, V, A = newmark_dense(M, C, K2, **kw)
+    U = np.array([ms.vector for ms in meshes]).T
+    kt = np.array([ms.stiffness_at_steps(N, h) for ms in meshes]).T
+    ref = np.hstack([A, V, X, kt * (X @ U), kt])
+    scale = np.abs(ref).max(axis=0)
+    for engine in ENGINES:
+        r = integrate(M, C, K2, outputs=_all_outputs(n, m), engine=engine, **kw)
+        assert (np.abs(r.data - ref).max(axis=0) / scale).max() < 1e-9, engine

@@ -91,11 +91,12 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
         _fir_push(vals, h1, r1, ring, out1, fstate)
 
 
-def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
+def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
                 buf, h1, r1, ring, out1, fstate):
     n = x.shape[0]
-    m = UT.shape[0]
+    m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
+    mm = mode.shape[0]       # meshes
     nw = W.shape[1]
     p = nw - 2 * n - m
     nl = loads.shape[0]
@@ -108,6 +109,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
     y = np.empty(n)
     g = np.empty(p)
     dk = np.empty(m)
+    dkm = np.empty(mm)
+    uxt = np.empty(m)
     c = np.empty(m)
     w = np.empty(m)
     A = np.empty((m, m))
@@ -118,7 +121,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
     f_cnt = fstate[2]
     f_due = fstate[3]
     # flat state [a, v, x, k u.x, k, u.x, g]: outputs index it without branches
-    st = np.zeros(3 * n + 3 * m + p)
+    st = np.zeros(3 * n + 3 * mm + p)
     for i in range(n):
         st[i] = a[i]
         st[n + i] = v[i]
@@ -128,10 +131,10 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
     for s in range(nsteps + 1):
         k = k0 + s
         # mesh stiffness variation and loads at time k h
-        for j in range(m):
+        for j in range(mm):
             md = mode[j]
             if md == 0:
-                dk[j] = 0.0
+                dkm[j] = 0.0
             else:
                 ph = k * fh[j] - delay[j]
                 ph -= math.floor(ph)
@@ -144,7 +147,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                     i1 = i0 + 1
                     if i1 == ntab:
                         i1 = 0
-                    dk[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
+                    dkm[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
                 else:
                     # rectangle averaged over the step window [ph - fh/2, ph + fh/2):
                     # switching instants enter to second order instead of being
@@ -154,9 +157,9 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                     p1 = ph + hw
                     d = duty[j]
                     if p0 >= 0.0 and p1 <= d:
-                        dk[j] = dhi[j]
+                        dkm[j] = dhi[j]
                     elif p0 >= d and p1 <= 1.0:
-                        dk[j] = dlo[j]
+                        dkm[j] = dlo[j]
                     else:                          # the window holds a switching instant
                         ov = 0.0
                         for sh in range(-1, 2):
@@ -164,7 +167,11 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                             hi = p1 if p1 < sh + d else sh + d
                             if hi > lo:
                                 ov += hi - lo
-                        dk[j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
+                        dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
+        for j in range(m):
+            dk[j] = 0.0
+        for j in range(mm):
+            dk[grp[j]] += dkm[j]
         if nl > 0:
             q = k * lstep
             i0 = int(q)
@@ -254,12 +261,15 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
                 acc = 0.0
                 for i in range(n):
                     acc += UT[j, i] * st[n2 + i]
-                kt = kmean[j] + dk[j]
-                st[n3 + j] = kt * acc
-                st[n3 + m + j] = kt
-                st[n3 + 2 * m + j] = acc
+                uxt[j] = acc
+            for j in range(mm):
+                kt = kmean[j] + dkm[j]
+                ux = uxt[grp[j]]
+                st[n3 + j] = kt * ux
+                st[n3 + mm + j] = kt
+                st[n3 + 2 * mm + j] = ux
         for i in range(p):
-            st[n3 + 3 * m + i] = g[i]
+            st[n3 + 3 * mm + i] = g[i]
         row = s if r1 == 0 else 0
         # terms are sorted by output row; t_coef < 0 is allowed, t_row[t] < 0 marks
         # "first term of its row" as -(row + 1): assign, then accumulate
@@ -367,7 +377,7 @@ def load_numpy(k, loads, lstep, p):
     return out[0] if np.ndim(k) == 0 else out
 
 
-def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
+def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean, grp,
                      mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
                      buf, *unused):
     """Same contract and arithmetic as the numba kernel, in numpy.
@@ -380,7 +390,10 @@ def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
     p = W.shape[1] - 2 * n - m
     bh, gh = 0.25 * h * h, 0.5 * h
     ks = np.arange(k0, k0 + nsteps + 1)
-    dk = mesh_dk_numpy(ks, mode, fh, delay, tables, duty, dhi, dlo)      # (nsteps+1, m)
+    dkm = mesh_dk_numpy(ks, mode, fh, delay, tables, duty, dhi, dlo)     # (nsteps+1, meshes)
+    dk = np.zeros((nsteps + 1, m))                                        # per rank-1 term
+    for j, gj in enumerate(grp):
+        dk[:, gj] += dkm[:, j]
     g = load_numpy(ks, loads, lstep, p)                                   # (nsteps+1, p)
     states = np.empty((nsteps, 3 * n))
     states[0] = np.concatenate([a, v, x])
@@ -403,8 +416,8 @@ def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean,
         if s < nsteps:
             states[s, :n], states[s, n:2 * n], states[s, 2 * n:] = a, v, x
     xs = states[:, 2 * n:]
-    ux = xs @ UT.T
-    kt = kmean + dk[:nsteps]
+    ux = (xs @ UT.T)[:, grp]
+    kt = kmean + dkm[:nsteps]
     vals = np.hstack([states, kt * ux, kt, ux, g[:nsteps]])
     out = np.zeros((nsteps, buf.shape[1]))
     for row, off, c in zip(t_row, t_off, t_coef):

@@ -334,6 +334,19 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     h = float(dt_s)
     U, mode, fh, delay, kmean, tables, duty, dhi, dlo = _mesh_arrays(list(meshes), n, h)
     m = U.shape[1]
+    # meshes with identical line-of-action vectors (lumped planets on the ring) share one
+    # rank-1 term whose variation is the sum of theirs: fewer Woodbury columns, full rank
+    grp = np.zeros(m, np.int64)
+    cols: list = []
+    for j in range(m):
+        for t, c in enumerate(cols):
+            if np.array_equal(U[:, j], U[:, c]):
+                grp[j] = t
+                break
+        else:
+            grp[j] = len(cols)
+            cols.append(j)
+    Uterm = U[:, cols] if m else np.zeros((n, 0))
     if load_vectors is None:
         B = np.zeros((n, 0))
         L = np.zeros((0, 0))
@@ -379,9 +392,9 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     AK = np.ascontiguousarray(scipy.linalg.cho_solve(cho, K))
     AC = np.ascontiguousarray(scipy.linalg.cho_solve(cho, C))
     BF = np.ascontiguousarray(scipy.linalg.cho_solve(cho, B)) if p else np.zeros((n, 0))
-    Z = np.ascontiguousarray(scipy.linalg.cho_solve(cho, U)) if m else np.zeros((n, 0))
-    UT = np.ascontiguousarray(U.T)
-    G = np.ascontiguousarray(U.T @ Z)
+    Z = np.ascontiguousarray(scipy.linalg.cho_solve(cho, Uterm)) if m else np.zeros((n, 0))
+    UT = np.ascontiguousarray(Uterm.T)
+    G = np.ascontiguousarray(Uterm.T @ Z)
     x = np.zeros(n) if x0 is None else np.array(x0, float).reshape(-1).copy()
     v = np.zeros(n) if v0 is None else np.array(v0, float).reshape(-1).copy()
     for nm, arr in (("x0", x), ("v0", v)):
@@ -400,7 +413,7 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     W = np.ascontiguousarray(np.hstack([-AK, -AC, -Z, BF]))
     t_off = _kernel.flat_offsets(t_src, t_idx, n, m)
     need_mesh = bool(np.any(t_off >= 3 * n) and m > 0)
-    args = (W, Z, UT, G, L, lstep, kmean, mode, fh, delay, tables, duty, dhi, dlo,
+    args = (W, Z, UT, G, L, lstep, kmean, grp, mode, fh, delay, tables, duty, dhi, dlo,
             t_row, t_off, t_coef, need_mesh)
     if fused:
         st1 = dec.stages[0]

@@ -72,8 +72,16 @@ def test_default_uses_the_model_modes(tmp_path, capsys):
     assert main(["campbell", "-d", "srikanth2016", "-o", str(tmp_path)]) == 0
     risks = json.loads((tmp_path / "risks.json").read_text())
     assert risks and {r["verdict"] for r in risks} <= {"risk", "low", "clear"}
-    # a description without physical parameters: a clear one-line error, exit status 2
-    assert main(["campbell", "-d", "zhang2017-2mw", "-o", str(tmp_path / "z")]) == 2
+    # no physical parameters: the description's published set (seed 002 Table 7), unassessed
+    assert main(["campbell", "-d", "zhang2017-2mw", "-o", str(tmp_path / "z")]) == 0
+    risks = json.loads((tmp_path / "z" / "risks.json").read_text())
+    assert {r["verdict"] for r in risks} <= {"unassessed", "clear"}
+    # neither parameters nor a published set: a clear one-line error, exit status 2
+    bare = tmp_path / "bare.toml"
+    bare.write_text('[operating]\nspeed_rpm = { cut_in = 1000, rated = 1500, cut_out = 1800 }\n'
+                    '[[stages]]\ntype = "parallel"\ngear = 97\npinion = 23\n')
+    capsys.readouterr()
+    assert main(["campbell", "-d", str(bare), "-o", str(tmp_path / "b")]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "natural_frequencies: must be given" in err
 

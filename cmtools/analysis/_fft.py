@@ -23,17 +23,22 @@ _CHUNK = 1 << 19
 def _untangle(zf, n, out):  # pragma: no cover - compiled
     m = n // 2
     step = -2.0 * np.pi / n
-    rot = complex(np.cos(step), np.sin(step))
-    tw = 1.0 + 0.0j
+    cr, ci = np.cos(step), np.sin(step)
+    tr, ti = 1.0, 0.0
     for k in range(m + 1):
-        if k % 256 == 0:  # re-seed the twiddle recurrence (keeps rounding at 1e-16)
-            tw = complex(np.cos(step * k), np.sin(step * k))
-        a = zf[k % m] if k < m else zf[0]
-        b = np.conj(zf[m - k]) if k > 0 else np.conj(zf[0])
-        even = 0.5 * (a + b)
-        odd = -0.5j * (a - b)
-        out[k] = abs(even + tw * odd)
-        tw *= rot
+        if (k & 255) == 0:  # re-seed the twiddle recurrence (keeps rounding at 1e-16)
+            tr, ti = np.cos(step * k), np.sin(step * k)
+        a = zf[k] if k < m else zf[0]
+        b = zf[m - k] if k > 0 else zf[0]
+        ar, ai = a.real, a.imag
+        br, bi = b.real, -b.imag            # conj(z[m - k])
+        er, ei = 0.5 * (ar + br), 0.5 * (ai + bi)
+        # odd = -0.5j (a - b)
+        orr, oi = 0.5 * (ai - bi), -0.5 * (ar - br)
+        xr = er + tr * orr - ti * oi
+        xi = ei + tr * oi + ti * orr
+        out[k] = np.sqrt(xr * xr + xi * xi)
+        tr, ti = tr * cr - ti * ci, tr * ci + ti * cr
 
 
 def rfft_abs(buf: np.ndarray) -> np.ndarray:

@@ -116,8 +116,12 @@ def _cos_poly_table(r, n_grid):  # pragma: no cover - compiled
     nh = n_grid // 2 + 1
     out = np.empty(nh)
     nr = r.shape[0]
+    step = 2.0 * np.pi / n_grid
+    cs, sn = np.cos(step), np.sin(step)
+    c1, s1 = 1.0, 0.0
     for m in range(nh):
-        c1 = np.cos(2.0 * np.pi * m / n_grid)
+        if (m & 255) == 0:  # rotation recurrence for cos(step m), re-seeded
+            c1, s1 = np.cos(step * m), np.sin(step * m)
         # Clenshaw: s = r0 + 2 sum_t r_t T_t(c1)
         b1 = 0.0
         b2 = 0.0
@@ -126,6 +130,7 @@ def _cos_poly_table(r, n_grid):  # pragma: no cover - compiled
             b2 = b1
             b1 = b0
         out[m] = r[0] + c1 * b1 - b2
+        c1, s1 = c1 * cs - s1 * sn, s1 * cs + c1 * sn
     return out
 
 

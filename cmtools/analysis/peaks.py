@@ -120,8 +120,9 @@ class Peaks:
 def noise_floor(values, width_bins: int) -> np.ndarray:
     """Running-median noise floor of a spectrum.
 
-    Medians of consecutive blocks of ``width_bins`` bins, smoothed by a 3-block median and
-    interpolated linearly to every bin: O(n), robust to peaks narrower than half a block.
+    Medians of consecutive blocks of ``width_bins`` bins (a remainder shorter than a quarter
+    block joins the last block), smoothed by a 3-block median and interpolated linearly to
+    every bin: O(n), robust to peaks narrower than half a block.
 
     Parameters
     ----------
@@ -139,9 +140,14 @@ def noise_floor(values, width_bins: int) -> np.ndarray:
     blocks = v[: nb * w].reshape(nb, w)
     step = max(1, (1 << 20) // w)  # a few MB of temporaries at a time
     med = np.concatenate([np.median(blocks[i:i + step], axis=1) for i in range(0, nb, step)])
-    if n > nb * w:
+    rest = n - nb * w
+    if rest >= max(w // 4, 1):   # a partial last block large enough for its own median
         med = np.append(med, np.median(v[nb * w:]))
         centres = np.append(np.arange(nb) * w + (w - 1) / 2, (nb * w + n - 1) / 2)
+    elif rest:                   # a tiny remainder joins the last block
+        med[-1] = np.median(v[(nb - 1) * w:])
+        centres = np.arange(nb) * w + (w - 1) / 2
+        centres[-1] = ((nb - 1) * w + n - 1) / 2
     else:
         centres = np.arange(nb) * w + (w - 1) / 2
     if len(med) >= 3:

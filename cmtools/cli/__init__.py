@@ -18,8 +18,8 @@ from cmtools.errors import InputError
 __all__ = ["main", "build_parser"]
 
 #: subcommand modules, in the order ``cmtools --help`` lists them
-SUBCOMMANDS = ("presets", "frequencies", "demo", "campbell", "modes", "report", "batch", "simulate",
-               "identify")
+SUBCOMMANDS = ("demo", "presets", "frequencies", "modes", "campbell", "simulate", "identify",
+               "report", "batch", "datasets")
 
 
 class _Parser(argparse.ArgumentParser):

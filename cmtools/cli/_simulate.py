@@ -4,6 +4,7 @@ mesh stiffness) and write it, with its ground truth, to an HDF5 file."""
 from __future__ import annotations
 
 import sys
+import time
 
 from cmtools.cli._common import add_drivetrain_argument
 
@@ -92,15 +93,18 @@ def run(args) -> int:
     bar = _Bar(enabled=not args.quiet and long_run and sys.stderr.isatty())
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        t0 = time.perf_counter()
         record = simulate(args.drivetrain, args.duration, args.fs, args.seed, wind=wind,
                           speed_rpm=args.speed, planets=args.planets,
                           mesh_waveform=args.mesh_waveform, engine=args.engine, progress=bar)
     for w in caught:
         print(f"cmtools simulate: warning: {w.message}", file=sys.stderr)
-    path = record.save(args.output)
+    elapsed_s = time.perf_counter() - t0
+    # float64 simulation output does not compress (lzf saves ~0 % and writes 5-8x slower)
+    path = record.save(args.output, compression=None)
     md = record.metadata["simulator"]
     print(f"wrote {path}: {len(record.names)} channels, {record.n_samples} samples at "
           f"{record.fs_hz:g} Hz ({record.duration_s:g} s); internal step "
-          f"{md['dt_s'] * 1e6:.4g} us, {md['steps']} steps in {md['elapsed_s']:.2f} s; "
+          f"{md['dt_s'] * 1e6:.4g} us, {md['steps']} steps, {elapsed_s:.2f} s; "
           f"ground truth {len(record.ground_truth)} lines")
     return 0

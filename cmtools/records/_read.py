@@ -26,7 +26,7 @@ def read_record(path, **options):
     Parameters
     ----------
     path : path-like
-        The record file.
+        The record file, or the name of a shipped dataset (``cmtools datasets``).
     **options
         Importer options, e.g. ``fs_hz=12000`` (Hz) for a CWRU ``.mat`` file.
     """
@@ -34,7 +34,9 @@ def read_record(path, **options):
 
     from cmtools.records import _csv, _hdf5, _mat, _tdms, _uff, _wav
 
-    p = check_path(path)
+    from cmtools.datasets import resolve_record_path
+
+    p = check_path(resolve_record_path(path))
     kind = SUFFIXES.get(p.suffix.lower())
     if kind is None:
         raise field_error("path", f"must end in one of {', '.join(SUFFIXES)}", str(path))

@@ -424,7 +424,6 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             governing_frequency_hz=choice.governing_frequency_hz,
             period_error=period_error, kept_harmonics=kept_harmonics,
             anti_alias="zero-phase multi-stage Kaiser FIR, 100 dB",
-            passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps,
-            elapsed_s=res.elapsed_s),
+            passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps),
         kinematics=kinematics_for_metadata(table))
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)

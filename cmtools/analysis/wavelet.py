@@ -30,6 +30,7 @@ from cmtools.errors import field_error
 
 from . import _wpfilters as wf
 from ._checks import as_fs, as_positive, as_signal
+from ._dwt import dwt_periodized
 from ._plot import axes, unit_label
 from ._windows import apply_window, window_info
 from .spectrum import Spectrum
@@ -102,19 +103,19 @@ def _padded_length(n: int, level: int) -> tuple[int, int]:
 
 
 def _decompose(xp: list, level: int, w: pywt.Wavelet, dtype) -> np.ndarray:
-    """Level-by-level periodized DWT of ``xp[0]`` (consumed) -> ``(2^L, M)`` natural order."""
+    """Level-by-level periodized DWT of ``xp[0]`` (consumed) -> ``(2^L, M)`` natural order
+    (PyWavelets' periodization convention, :func:`._dwt.dwt_periodized`)."""
     rows = xp
     for j in range(1, level + 1):
         last = j == level
         m = len(rows[0]) // 2
         out = np.empty((1 << j, m), dtype=dtype) if last else []
         for r in range(len(rows)):
-            a, d = pywt.dwt(rows[r], w, mode="periodization")
-            rows[r] = None
             if last:
-                out[2 * r], out[2 * r + 1] = a, d
+                dwt_periodized(rows[r], w, out[2 * r], out[2 * r + 1])
             else:
-                out += [a, d]
+                out += list(dwt_periodized(rows[r], w))
+            rows[r] = None
         rows = out
     return rows
 

@@ -13,7 +13,7 @@ import pandas as pd
 from cmtools import __version__
 from cmtools.errors import InputError, field_error
 from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, from_identification,
-                                     match_peaks)
+                                     match_peaks, rematch)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
 from cmtools.report._sections import campbell_section, identify_function, wavelet_section
@@ -25,10 +25,12 @@ ANALYSED_QUANTITIES = ("acceleration", "angular_acceleration", "velocity", "angu
                        "displacement", "torque", "internal_torque", "force",
                        "transmission_error", "strain", "pressure", "voltage", "current")
 #: default settings (documented in build_report)
-DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 60, "confidence_threshold": 0.5,
+DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_threshold": 0.5,
             "tolerance_bins": 2.0, "tolerance_rel": 0.005, "natural_tolerance_rel": 0.03,
+            "ground_truth_tolerance_rel": 0.001,
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
-            "max_channels": 12, "sidebands": 2, "identify": "auto", "speed_tolerance": 0.02,
+            "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
+            "identify": "auto", "speed_tolerance": 0.02,
             "margin": 0.05}
 
 
@@ -115,6 +117,20 @@ def _natural(natural_frequencies_hz):
         raise field_error("natural_frequencies_hz", "must be positive finite numbers (Hz)",
                           arr.tolist()[:8])
     return [float(v) for v in arr]
+
+
+def _mesh_harmonics(value, dt, speed, nyq) -> int:
+    if value != "auto":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise field_error("mesh_harmonics", "must be 'auto' or a positive integer", value)
+        return value
+    from cmtools.kinematics import frequency_table
+
+    t = frequency_table(dt, speed, kinds=["mesh"], mesh_harmonics=1, sidebands=0)
+    first = t[t["name"].str.endswith(".mesh.1x") & (t["frequency_hz"] > 0)]["frequency_hz"]
+    if not len(first):
+        return 3
+    return int(min(60, max(3, math.ceil(nyq / float(first.min())))))
 
 
 def _floor_width_hz(spec) -> float:
@@ -225,11 +241,15 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         The file the record was read from, when ``record`` is a Record (for the hash).
     **settings
         Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
-        detection threshold over the local median floor, 6), ``max_peaks`` per channel (60),
+        detection threshold over the local median floor, 6), ``max_peaks`` per channel (200),
         ``confidence_threshold`` (0.5), ``tolerance_bins`` (2 resolution bins) and
         ``tolerance_rel`` (0.005 = speed uncertainty) of the line match,
-        ``natural_tolerance_rel`` (0.03), ``wavelet`` ("sym8"), ``wavelet_level`` (default
+        ``natural_tolerance_rel`` (0.03), ``ground_truth_tolerance_rel`` (0.001: a simulated
+        record's lines are where the ground truth says, so the comparison is tight),
+        ``wavelet`` ("sym8"), ``wavelet_level`` (default
         min(6, allowed)), ``wavelet_bands_shown`` (4), ``max_channels`` (12), ``sidebands`` (2),
+        ``mesh_harmonics`` of the kinematic table ("auto": enough for the lowest mesh to
+        reach Nyquist, 3 to 60; gear meshes with rectangular stiffness excite them all),
         ``margin`` (Campbell separation margin, fraction or preset name, 0.05), ``identify``
         ("auto": :func:`cmtools.analysis.identify` when installed, else "builtin", the
         report's own peak matching; or force either), ``speed_tolerance`` (relative speed
@@ -260,7 +280,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     notes: list[str] = []
     chans = _select_channels(rec, channels, int(opts["max_channels"]), notes)
     nyq = rec.fs_hz / 2
-    table = frequency_table(dt, speed, sidebands=int(opts["sidebands"]))
+    table = frequency_table(dt, speed, sidebands=int(opts["sidebands"]),
+                            mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
     method = opts["identify"]
@@ -274,6 +295,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     for ch in chans:
         if method == "analysis":
             spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
+            ident = rematch(ident, table, resolution_hz=spec.resolution_hz,
+                            tolerance_bins=float(opts["tolerance_bins"]),
+                            tolerance_rel=float(opts["tolerance_rel"]))
             details[ch.name] = det
         else:
             spec, ident = _identify_builtin(rec, ch, table, opts, nat)
@@ -289,7 +313,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     if rec.ground_truth is not None:
         gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
                                   tolerance_bins=float(opts["tolerance_bins"]),
-                                  tolerance_rel=float(opts["tolerance_rel"]))
+                                  tolerance_rel=float(opts["ground_truth_tolerance_rel"]))
         gf = gt["frequency_hz"].to_numpy(float)
         names = []
         for row in identified.itertuples(index=False):

@@ -22,7 +22,8 @@ import pandas as pd
 
 from cmtools.kinematics import KIND_ORDER
 
-__all__ = ["confidence_from_snr", "match_peaks", "from_identification", "compare_ground_truth",
+__all__ = ["confidence_from_snr", "match_peaks", "from_identification", "rematch",
+           "compare_ground_truth",
            "PEAK_COLUMNS"]
 
 #: columns of the identified-frequency table
@@ -143,7 +144,8 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
                "confidence": det, "detection_confidence": det, "match_confidence": mc,
                "category": "unexplained", "match_name": None, "match_kind": None,
                "match_harmonic": None, "match_frequency_hz": None, "error_hz": None,
-               "tolerance_hz": float(p.tolerance_hz), "also_matches": None,
+               "tolerance_hz": float(p.tolerance_hz) if np.isfinite(p.tolerance_hz)
+               else 2.0 * float(res.spectrum.resolution_hz), "also_matches": None,
                "natural_frequency_hz": None, "damping_ratio": damping, "source": "peak"}
         has_match = isinstance(p.match, str) and p.match
         if has_match and bool(p.explained):
@@ -178,6 +180,41 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
                          if np.isfinite(c.damping_ratio) else None, "source": "broad_peak"})
     out = pd.DataFrame(rows, columns=PEAK_COLUMNS)
     return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
+
+
+def rematch(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
+            tolerance_bins: float, tolerance_rel: float) -> pd.DataFrame:
+    """Give unexplained peaks a second chance against the report's own kinematic table.
+
+    The report's table may hold lines the identification did not search (mesh harmonics up
+    to Nyquist, sidebands of every harmonic). A peak within
+    ``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` of such a line becomes
+    ``matched``, with ``match_confidence = exp(-2 (error / tolerance)^2)`` and
+    ``confidence = detection_confidence * match_confidence``; ``also_matches`` says so.
+    """
+    out = ident.copy()
+    lines = table[table["frequency_hz"] > 0]
+    lf = lines["frequency_hz"].to_numpy(float)
+    kind_rank = {k: i for i, k in enumerate(KIND_ORDER)}
+    for i, row in out.iterrows():
+        if row["category"] != "unexplained" or row["source"] != "peak" or not lf.size:
+            continue
+        f = float(row["frequency_hz"])
+        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
+        err = np.abs(lf - f)
+        near = np.flatnonzero(err <= tol)
+        if not near.size:
+            continue
+        order = sorted(near, key=lambda j: (err[j], kind_rank.get(lines["kind"].iloc[j], 9)))
+        best = lines.iloc[order[0]]
+        mc = float(np.exp(-2.0 * (err[order[0]] / tol) ** 2))
+        out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
+                    "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
+                    "confidence", "also_matches"]] = [
+            "matched", str(best["name"]), str(best["kind"]), float(best["harmonic"]),
+            float(best["frequency_hz"]), f - float(best["frequency_hz"]), tol, mc,
+            float(row["detection_confidence"]) * mc, "matched in the report's kinematic table"]
+    return out
 
 
 def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *,

@@ -7,7 +7,8 @@ with precomputed ``W = [-S0^-1 K0, -S0^-1 C, -Z, S0^-1 B]``, ``Z = S0^-1 U``,
 
 1. predictors ``xt = x + h v + h^2/4 a``, ``vt = v + h/2 a``;
 2. ``y = W [xt, vt, dk * U^T xt, g(t)]`` (one matrix-vector product);
-3. Woodbury correction (an m x m solve with partial pivoting);
+3. Woodbury correction (an m x m solve; no pivoting while ``||D G|| < 1/2``, which makes
+   the matrix diagonally dominant, partial pivoting otherwise);
 4. ``x = xt + h^2/4 a``, ``v = vt + h/2 a``.
 
 Per step the kernel first writes the requested outputs of the current state (time
@@ -91,7 +92,7 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
         _fir_push(vals, h1, r1, ring, out1, fstate)
 
 
-def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean, grp,
+def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
                 buf, h1, r1, ring, out1, fstate):
     n = x.shape[0]
@@ -216,26 +217,41 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean, grp,
                     for l in range(m):
                         A[j, l] = dj * G[j, l]
                     A[j, j] += 1.0
-                # Gaussian elimination with partial pivoting, m x m
-                for col in range(m):
-                    piv = col
-                    best = abs(A[col, col])
-                    for r in range(col + 1, m):
-                        if abs(A[r, col]) > best:
-                            best = abs(A[r, col])
-                            piv = r
-                    if piv != col:
-                        for l in range(m):
-                            tmp = A[col, l]
-                            A[col, l] = A[piv, l]
-                            A[piv, l] = tmp
-                        tmp = c[col]
-                        c[col] = c[piv]
-                        c[piv] = tmp
-                    inv = 1.0 / A[col, col]
-                    for r in range(col + 1, m):
-                        f = A[r, col] * inv
-                        if f != 0.0:
+                # ||D G||_inf < 1/2 makes I + D G strictly diagonally dominant: Gaussian
+                # elimination without pivoting is then stable (the usual case: h^2/4 dk
+                # is small against the effective mass); otherwise partial pivoting
+                nrm = 0.0
+                for j in range(m):
+                    e = abs(bh * dk[j]) * gabs[j]
+                    if e > nrm:
+                        nrm = e
+                if nrm < 0.5:
+                    for col in range(m):
+                        inv = 1.0 / A[col, col]
+                        for r in range(col + 1, m):
+                            f = A[r, col] * inv
+                            for l in range(col, m):
+                                A[r, l] -= f * A[col, l]
+                            c[r] -= f * c[col]
+                else:
+                    for col in range(m):
+                        piv = col
+                        best = abs(A[col, col])
+                        for r in range(col + 1, m):
+                            if abs(A[r, col]) > best:
+                                best = abs(A[r, col])
+                                piv = r
+                        if piv != col:
+                            for l in range(m):
+                                tmp = A[col, l]
+                                A[col, l] = A[piv, l]
+                                A[piv, l] = tmp
+                            tmp = c[col]
+                            c[col] = c[piv]
+                            c[piv] = tmp
+                        inv = 1.0 / A[col, col]
+                        for r in range(col + 1, m):
+                            f = A[r, col] * inv
                             for l in range(col, m):
                                 A[r, l] -= f * A[col, l]
                             c[r] -= f * c[col]
@@ -377,7 +393,7 @@ def load_numpy(k, loads, lstep, p):
     return out[0] if np.ndim(k) == 0 else out
 
 
-def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, loads, lstep, kmean, grp,
+def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                      mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
                      buf, *unused):
     """Same contract and arithmetic as the numba kernel, in numpy.

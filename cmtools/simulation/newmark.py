@@ -413,7 +413,8 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     W = np.ascontiguousarray(np.hstack([-AK, -AC, -Z, BF]))
     t_off = _kernel.flat_offsets(t_src, t_idx, n, m)
     need_mesh = bool(np.any(t_off >= 3 * n) and m > 0)
-    args = (W, Z, UT, G, L, lstep, kmean, grp, mode, fh, delay, tables, duty, dhi, dlo,
+    gabs = np.ascontiguousarray(np.abs(G).sum(axis=1)) if m else np.zeros(0)
+    args = (W, Z, UT, G, gabs, L, lstep, kmean, grp, mode, fh, delay, tables, duty, dhi, dlo,
             t_row, t_off, t_coef, need_mesh)
     if fused:
         st1 = dec.stages[0]

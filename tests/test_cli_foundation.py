@@ -44,11 +44,19 @@ def test_presets_lists_all(capsys):
     assert all(r["source"] for r in rows)
 
 
-def test_demo_prints_the_2mw_table_at_rated_speed():
-    res = run_cli("demo")
+def test_demo_prints_the_2mw_table_and_writes_the_report(tmp_path):
+    res = run_cli("demo", "-o", str(tmp_path / "demo"))
     assert res.returncode == 0, res.stderr
     assert "1790 rpm" in res.stdout and "stage2.mesh.1x" in res.stdout
-    assert "139.8981" in res.stdout
+    assert "139.8981" in res.stdout                                  # seed 002 Table 8
+    for name in ("srikanth2016.h5", "report/report.html", "report/report.md",
+                 "report/report.json"):
+        assert (tmp_path / "demo" / name).is_file(), name
+    report = json.loads((tmp_path / "demo" / "report" / "report.json").read_text())
+    from cmtools.report import validate_report_json
+
+    validate_report_json(report)
+    assert "report: " in res.stdout
 
 
 @pytest.mark.parametrize("args, start", [
@@ -57,6 +65,7 @@ def test_demo_prints_the_2mw_table_at_rated_speed():
     (["frequencies", "-d", "zhang2017-2mw", "--speed", "fast"], "cmtools frequencies: error: --speed"),
     (["frequencies", "-d", "missing.toml"], "cmtools frequencies: error: drivetrain: file"),
     (["frequencies"], "cmtools frequencies: error: the following arguments are required"),
+    (["demo", "--duration", "0"], "cmtools demo: error: --duration: must be positive"),
 ])
 def test_bad_input_exit_2_one_line(args, start):
     res = run_cli(*args)

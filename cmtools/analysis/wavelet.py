@@ -1,8 +1,9 @@
 """Wavelet packets with frequency bands in Hz: nominal and effective (measured from the
 actual filter cascade), band energies, node signals and node spectra.
 
-Built on PyWavelets' ``dwt``/``idwt`` in ``"periodization"`` mode (an orthogonal transform:
-energy is conserved and reconstruction is perfect). Nodes are listed in **frequency
+Built on PyWavelets' ``"periodization"`` mode (an orthogonal transform: energy is conserved
+and reconstruction is perfect): its filters and ``idwt``; the forward levels use an
+equivalent vectorised kernel (:mod:`._dwt`, same convention, equal to rounding). Nodes are listed in **frequency
 order** (Gray code, PyWavelets' ``order="freq"``): node ``b`` at level ``L`` has the nominal
 band ``[b, b + 1] * fs / 2^(L + 1)`` Hz.
 

@@ -89,17 +89,31 @@ def _speed(record, drivetrain, speed_rpm):
 
 
 def _select_channels(record, channels, max_channels, notes):
+    """Default: vibration-like channels (at most ``max_channels``) plus the internal-torque
+    channels, one per stage (the first of each ``stageN`` component), at most 4."""
     if channels is None:
-        chosen = [ch for ch in record.channels if ch.quantity in ANALYSED_QUANTITIES]
-        if not chosen:
+        vib = [ch for ch in record.channels
+               if ch.quantity in ANALYSED_QUANTITIES and not _is_internal(ch)]
+        internal, stages = [], set()
+        for ch in record.channels:
+            if _is_internal(ch):
+                stage = ch.component.split(".")[0]
+                if stage not in stages and len(internal) < 4:
+                    stages.add(stage)
+                    internal.append(ch)
+        if not vib and not internal:
             raise field_error("channels", "must name channels to analyse (the record has none "
                               f"of the quantities {', '.join(ANALYSED_QUANTITIES)})",
                               list(record.names))
-        if len(chosen) > max_channels:
-            notes.append(f"{len(chosen)} channels could be analysed; the first {max_channels} "
-                         "were (pass channels= to choose)")
-            chosen = chosen[:max_channels]
-        return chosen
+        if len(vib) > max_channels:
+            notes.append(f"{len(vib)} vibration channels could be analysed; the first "
+                         f"{max_channels} were (pass channels= to choose)")
+            vib = vib[:max_channels]
+        n_int = sum(_is_internal(ch) for ch in record.channels)
+        if n_int > len(internal):
+            notes.append(f"{n_int} internal-torque channels; one per stage analysed: "
+                         + ", ".join(ch.name for ch in internal))
+        return vib + internal
     if isinstance(channels, str):
         channels = [channels]
     return [record.channel(n) for n in channels]

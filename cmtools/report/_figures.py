@@ -11,6 +11,8 @@ from cmtools.report._labels import place_labels
 __all__ = ["render_figures", "DPI"]
 
 DPI = 100
+#: peaks marked per category and panel (all are in the tables)
+MAX_MARKERS = 40
 _COLORS = {"matched": "#1a7f37", "natural_candidate": "#d9822b", "unexplained": "#cf222e"}
 _MARKERS = {"matched": "v", "natural_candidate": "D", "unexplained": "x"}
 _LABELS = {"matched": "matched to a kinematic line", "natural_candidate":
@@ -62,10 +64,12 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     ax.set_ylim(floor / 5, top * 400)
     ax.set_xlim(fmin, fmax)
     for cat in ("matched", "natural_candidate", "unexplained"):
-        sub = pk[pk["category"] == cat]
+        allc = pk[pk["category"] == cat]
+        sub = allc.nlargest(MAX_MARKERS, "amplitude")          # the strongest, not a carpet
         if len(sub):
+            shown = "" if len(sub) == len(allc) else f", {len(sub)} strongest marked"
             ax.plot(sub["frequency_hz"], sub["amplitude"] * 1.25, _MARKERS[cat], ms=5,
-                    color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(sub)})", mfc="none"
+                    color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(allc)}{shown})", mfc="none"
                     if cat != "unexplained" else None)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(f"{(s.quantity or '').replace('_', ' ')} amplitude (peak){_unit(s.unit)}".strip())

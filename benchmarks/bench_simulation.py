@@ -119,7 +119,7 @@ def run(quick: bool = False) -> list[dict]:
             rec = simulate("srikanth2016", dur, 1000.0, 1)
             wall = time.perf_counter() - t0
         md = rec.metadata["simulator"]
-        sps = md["steps"] / md["elapsed_s"]
+        sps = md["steps"] / wall                       # wall time including set-up
         rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s): 18 DOF, 8 meshes, "
                               f"{len(rec.names)} channels", steps_per_s=sps, ratio=sps / ref_sps,
                          rt_factor_80kHz=dur / wall, wall_s=wall,

@@ -334,13 +334,15 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     h = float(dt_s)
     U, mode, fh, delay, kmean, tables, duty, dhi, dlo = _mesh_arrays(list(meshes), n, h)
     m = U.shape[1]
-    # meshes with identical line-of-action vectors (lumped planets on the ring) share one
-    # rank-1 term whose variation is the sum of theirs: fewer Woodbury columns, full rank
+    # meshes with the same line-of-action vector (lumped planets on the ring; equal to
+    # 1e-12 of the vector's size, i.e. up to the rounding of the geometry) share one rank-1
+    # term whose variation is the sum of theirs: fewer Woodbury columns, full rank
     grp = np.zeros(m, np.int64)
     cols: list = []
     for j in range(m):
+        tol = 1e-12 * max(np.abs(U[:, j]).max(), 1e-300)
         for t, c in enumerate(cols):
-            if np.array_equal(U[:, j], U[:, c]):
+            if np.max(np.abs(U[:, j] - U[:, c])) <= tol:
                 grp[j] = t
                 break
         else:

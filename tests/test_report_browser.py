@@ -60,7 +60,7 @@ def test_report_renders_in_chromium(tmp_path, reference):
     n_img, n_ok, tables = int(m.group(1)), int(m.group(2)), m.group(3).split(",")
     assert n_img == 5                       # 2 spectra, energy map, band spectra, Campbell
     assert n_ok == n_img
-    for t in ("record", "channels", "kinematics", "bands", "matched", "natural_candidates",
+    for t in ("record", "channels", "kinematics", "bands", "lines", "matched", "natural_candidates",
               "unexplained", "ground_truth", "risks"):
         assert t in tables
 

@@ -89,6 +89,21 @@ def section_tables(report) -> dict:
     }
     ident = report.identified
     out["weak"] = ident[ident["confidence"] < thr]
+    m = report.matched
+    if len(m):
+        rows = []
+        for name, g in m.groupby("match_name", sort=False):
+            best = g.loc[g["amplitude"].astype(float).idxmax()]
+            rows.append({"line": name, "kind": best["match_kind"],
+                         "line_frequency_hz": best["match_frequency_hz"],
+                         "channels": int(g["channel"].nunique()),
+                         "strongest_channel": best["channel"],
+                         "amplitude": best["amplitude"], "unit": best["unit"],
+                         "frequency_hz": best["frequency_hz"],
+                         "best_confidence": float(g["confidence"].max())})
+        out["lines"] = pd.DataFrame(rows).sort_values("line_frequency_hz").reset_index(drop=True)
+    else:
+        out["lines"] = pd.DataFrame()
     if report.wavelet is not None:
         b = report.wavelet.bands.sort_values("energy", ascending=False).head(12)
         out["bands"] = _cols(b, _BAND_COLS)
@@ -132,7 +147,7 @@ def _html_figure(fig: dict, folder: Path) -> str:
 def _cards(summary: dict) -> str:
     gt = summary.get("ground_truth")
     items = [("speed [rpm]", f"{summary['speed_rpm']:.6g}", ""),
-             ("matched lines", str(summary["n_matched"]), "ok"),
+             ("matched peaks", str(summary["n_matched"]), "ok"),
              ("natural-frequency candidates", str(summary["n_natural_candidates"]), "warn"),
              ("unexplained peaks", str(summary["n_unexplained"]),
               "bad" if summary["n_unexplained"] else "ok"),
@@ -193,7 +208,9 @@ def render_html(report, figures: list[dict], folder: Path) -> str:
               f'<p class="note">Peaks with confidence &ge; {thr:g} (see SCHEMA.md for the '
               f"confidence and the matching tolerance); {len(t['weak'])} weaker peaks are in "
               "report.json.</p>",
-              "<h3>Matched to kinematic lines</h3>", _html_table(t["matched"], "matched"),
+              "<h3>Kinematic lines found (one row per line, strongest channel)</h3>",
+              _html_table(t["lines"], "lines"),
+              "<h3>Matched peaks (every channel)</h3>", _html_table(t["matched"], "matched"),
               "<h3>Natural-frequency candidates</h3>",
               _html_table(t["natural_candidates"], "natural_candidates"),
               "<h3>Unexplained</h3>", _html_table(t["unexplained"], "unexplained")]
@@ -262,7 +279,8 @@ def render_markdown(report, figures: list[dict]) -> str:
     out.append("\n## 5. Internal torque\n")
     out.append(img("internal_torque") or "The record has no internal-torque channel.\n")
     out += [f"\n## 6. Identified frequencies (confidence >= {report.confidence_threshold:g})\n",
-            "### Matched\n", _md_table(t["matched"]), "\n### Natural-frequency candidates\n",
+            "### Kinematic lines found\n", _md_table(t["lines"]),
+            "\n### Matched peaks\n", _md_table(t["matched"]), "\n### Natural-frequency candidates\n",
             _md_table(t["natural_candidates"]), "\n### Unexplained\n", _md_table(t["unexplained"])]
     if "ground_truth" in t:
         g = s["ground_truth"]

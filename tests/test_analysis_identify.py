@@ -271,3 +271,21 @@ def test_seed003_mesh_frequencies_found(seed003_record, channel, method):
     if method == "wavelet":
         assert res.details["packet_images_dropped"] > 0
         assert "stage1.mesh.10x" in m.index        # 252.0 Hz: not mistaken for stage2.mesh.3x
+
+
+def test_intermodulation_products_are_named_as_combinations():
+    dt = load_drivetrain("zhang2017-2mw")
+    table = frequency_table(dt, RPM).set_index("name")["frequency_hz"]
+    f2, f3 = table["stage1.mesh.1x"], table["stage3.mesh.1x"]
+    n = int(FS * 20)
+    t = np.arange(n) / FS
+    x = np.sin(2 * np.pi * f2 * t) + np.sin(2 * np.pi * f3 * t) + 0.2 * np.sin(2 * np.pi * (f3 - f2) * t + 1)
+    x += 0.2 * np.sin(2 * np.pi * (f3 + f2) * t) + 0.001 * np.random.default_rng(5).standard_normal(n)
+    rec = Record([Channel("hss/acceleration/y", x, "acceleration", "m/s^2")], fs_hz=FS,
+                 metadata={"speed_rpm": RPM})
+    res = identify(rec, dt)
+    c = res.combinations.set_index("operation")
+    assert c.loc["+", "combination_hz"] == pytest.approx(f2 + f3)
+    assert {c.loc["+", "a"], c.loc["+", "b"]} == {"stage1.mesh.1x", "stage3.mesh.1x"}
+    assert c.loc["-", "a"] == "stage3.mesh.1x" and c.loc["-", "b"] == "stage1.mesh.1x"
+    assert abs(c.loc["-", "error_hz"]) < 0.5 * res.spectrum.resolution_hz

@@ -5,8 +5,8 @@ dataclass with ``.to_frame()`` and ``.plot(ax=None)``.
 """
 
 from .envelope import EnvelopeSpectrum, envelope_spectrum
-from .identify import (REPORTING_THRESHOLD, Identification, identify, match_peaks,
-                       natural_frequency_candidates, refine_speed)
+from .identify import (REPORTING_THRESHOLD, Identification, combination_products, identify,
+                       match_peaks, natural_frequency_candidates, refine_speed)
 from .kurtogram import Kurtogram, fast_kurtogram
 from .orders import (AngleSignal, OrderSpectrum, SpeedProfile, order_spectrum, resample_to_angle,
                      speed_from_signal, speed_from_tacho)
@@ -30,5 +30,6 @@ __all__ = [
     "SpeedProfile", "AngleSignal", "OrderSpectrum", "speed_from_tacho", "speed_from_signal",
     "resample_to_angle", "order_spectrum",
     "Identification", "identify", "match_peaks", "refine_speed", "natural_frequency_candidates",
+    "combination_products",
     "REPORTING_THRESHOLD",
 ]

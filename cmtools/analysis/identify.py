@@ -51,7 +51,8 @@ from .peaks import DEFAULT_MIN_SNR, find_peaks
 from .spectrum import Spectrum, amplitude_spectrum
 from .wavelet import node_spectra
 
-__all__ = ["Identification", "identify", "match_peaks", "refine_speed", "REPORTING_THRESHOLD",
+__all__ = ["Identification", "identify", "match_peaks", "refine_speed", "combination_products",
+           "natural_frequency_candidates", "REPORTING_THRESHOLD",
            "REFINED_SPEED_TOLERANCE", "METHODS"]
 
 #: default confidence from which a match is reported as an explanation of the peak
@@ -97,6 +98,11 @@ class Identification:
     natural_frequency_candidates : pandas.DataFrame
         Broad peaks of the smoothed spectrum no line explains, with half-power damping
         (:func:`natural_frequency_candidates`).
+    combinations : pandas.DataFrame
+        Unexplained peaks that lie at a sum or difference of two explained lines (or of an
+        explained line and a slow modulator: rotor, planet or shaft 1X lines), e.g. the
+        intermodulation of two meshes: ``frequency_hz, a, b, operation, combination_hz,
+        error_hz`` (:func:`combination_products`). Tentative: the peaks stay unexplained.
     """
 
     peaks: pd.DataFrame
@@ -121,6 +127,7 @@ class Identification:
         return self.peaks[~self.peaks["explained"]].reset_index(drop=True)
 
     natural_frequency_candidates: pd.DataFrame = field(default_factory=pd.DataFrame)
+    combinations: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def lines_found(self, name_pattern: str) -> pd.DataFrame:
         """Explained peaks whose line name matches a regular expression."""
@@ -152,6 +159,7 @@ class Identification:
                 "reporting_threshold": self.reporting_threshold,
                 "peaks": rows(self.peaks), "harmonic_families": rows(self.harmonic_families),
                 "natural_frequency_candidates": rows(self.natural_frequency_candidates),
+                "combinations": rows(self.combinations),
                 "sideband_families": rows(self.sideband_families), **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
@@ -500,10 +508,9 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         f1 = float(sh["frequency_hz"].min()) if len(sh) else f_hi
         shaft_harmonics = int(np.clip(np.ceil(f_hi / max(f1, 1e-9)), 3, 50))
     mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)]["frequency_hz"]
-    mesh_harmonics = int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, 10)) if len(mesh1) else 3
+    mesh_harmonics = int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, 20)) if len(mesh1) else 3
     table_options = dict(shaft_harmonics=shaft_harmonics, mesh_harmonics=mesh_harmonics, bearing_harmonics=3)
-    lines = frequency_table(dt, speed_rpm, **table_options)
-    lines = lines[(lines["frequency_hz"] > 0) & (lines["frequency_hz"] <= f_hi * 1.05)].reset_index(drop=True)
+    lines = _line_table(dt, speed_rpm, table_options, f_hi)
     search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
     if method == "wavelet":  # images removed before keeping the strongest max_peaks
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=4 * max_peaks, band_hz=search)
@@ -518,9 +525,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         details.update(nominal_speed_rpm=speed_rpm, speed_support=support)
         if support >= 2:
             speed_rpm = speed_rpm * factor
-            lines = frequency_table(dt, speed_rpm, **table_options)
-            lines = lines[(lines["frequency_hz"] > 0)
-                          & (lines["frequency_hz"] <= f_hi * 1.05)].reset_index(drop=True)
+            lines = _line_table(dt, speed_rpm, table_options, f_hi)
             locked = REFINED_SPEED_TOLERANCE
         details["speed_rpm_estimated"] = speed_rpm
     table = match_peaks(pk, lines, resolution_hz=spec.resolution_hz, speed_tolerance=speed_tolerance,
@@ -529,8 +534,69 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     hf, sf = _families(table, lines)
     nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
                                        band_hz=search if method in ("fft", "wavelet") else None)
+    combos = combination_products(table, lines, resolution_hz=spec.resolution_hz)
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
-                          details, nat)
+                          details, nat, combos)
+
+
+def combination_products(peaks_table: pd.DataFrame, lines: pd.DataFrame, *, resolution_hz: float,
+                         tolerance_bins: float = 0.5) -> pd.DataFrame:
+    """Unexplained peaks at ``a + b`` or ``|a - b|`` of two explained lines.
+
+    The basis is every explained non-sideband match (its line frequency) plus the slow
+    modulators of the table (rotor and planet lines, shaft 1X), which may modulate a mesh
+    without a peak of their own. A peak is a combination when it is within
+    ``tolerance_bins`` resolution bins of one; the closest combination is reported.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``frequency_hz, a, b, operation ("+" or "-"), combination_hz, error_hz`` (Hz).
+    """
+    cols = ["frequency_hz", "a", "b", "operation", "combination_hz", "error_hz"]
+    if not len(peaks_table):
+        return pd.DataFrame(columns=cols)
+    ex = peaks_table[peaks_table["explained"] & (peaks_table["kind"] != "sideband")]
+    slow = lines[lines["kind"].isin(["rotor", "planet"])
+                 | ((lines["kind"] == "shaft") & (lines["harmonic"] == 1))]
+    names = list(ex["match"]) + list(slow["name"])
+    freqs = np.concatenate([ex["line_frequency_hz"].to_numpy(float), slow["frequency_hz"].to_numpy(float)])
+    names, idx = np.unique(np.asarray(names, dtype=object), return_index=True)
+    freqs = freqs[idx]
+    un = peaks_table[~peaks_table["explained"]]
+    if len(freqs) < 2 or not len(un):
+        return pd.DataFrame(columns=cols)
+    i, j = np.triu_indices(len(freqs), k=0)
+    plus = freqs[i] + freqs[j]
+    ii, jj = np.triu_indices(len(freqs), k=1)
+    minus = np.abs(freqs[ii] - freqs[jj])
+    combo = np.concatenate([plus, minus])
+    ia = np.concatenate([i, ii])
+    ib = np.concatenate([j, jj])
+    op = np.array(["+"] * len(plus) + ["-"] * len(minus))
+    tol = tolerance_bins * resolution_hz
+    rows = []
+    for f in un["frequency_hz"].to_numpy(float):
+        d = np.abs(combo - f)
+        k = int(np.argmin(d))
+        if d[k] <= tol:
+            a, b = (ia[k], ib[k]) if op[k] == "+" or freqs[ia[k]] >= freqs[ib[k]] else (ib[k], ia[k])
+            rows.append({"frequency_hz": f, "a": names[a], "b": names[b], "operation": op[k],
+                         "combination_hz": combo[k], "error_hz": f - combo[k]})
+    return pd.DataFrame(rows, columns=cols)
+
+
+def _line_table(dt, speed_rpm, options, f_hi):
+    """Kinematic lines up to ``f_hi`` (Hz); sidebands only around mesh harmonics 1-3 (those of
+    high harmonics would crowd the table with near-coincident candidates)."""
+    from cmtools.kinematics import frequency_table
+
+    t = frequency_table(dt, speed_rpm, **options)
+    t = t[(t["frequency_hz"] > 0) & (t["frequency_hz"] <= f_hi * 1.05)]
+    side = t["kind"] == "sideband"
+    carrier_h = t["carrier"].astype(str).str.extract(r"\.(\d+)x$")[0].astype(float)
+    t = t[~side | ~(carrier_h > 3)]
+    return t.reset_index(drop=True)
 
 
 def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.DataFrame | None = None, *,

@@ -62,6 +62,9 @@ def run(args) -> int:
                                                            else f" (20 strongest shown)"))
     if len(un):
         print_frame(un[["frequency_hz", "amplitude", "snr", "damping_ratio"]].sort_values("frequency_hz"), "table")
+    if len(res.combinations):
+        print(f"# unexplained peaks at sums/differences of explained lines: {len(res.combinations)}")
+        print_frame(res.combinations, "table")
     nf = res.natural_frequency_candidates
     if len(nf):
         print(f"# natural-frequency candidates: {len(nf)}")

@@ -286,15 +286,21 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 st[n3 + 2 * mm + j] = ux
         for i in range(p):
             st[n3 + 3 * mm + i] = g[i]
-        row = s if r1 == 0 else 0
-        # terms are sorted by output row; t_coef < 0 is allowed, t_row[t] < 0 marks
-        # "first term of its row" as -(row + 1): assign, then accumulate
+        # the output row: the fused FIR's ring slot, else the block buffer
+        if r1 > 0 and k > 0:
+            tgt = ring[f_pos]
+        elif r1 > 0:
+            tgt = buf[0]
+        else:
+            tgt = buf[s]
+        # terms are sorted by output row; t_row[t] < 0 marks the first term of its row as
+        # -(row + 1): assign, then accumulate
         for t in range(nterm):
             r = t_row[t]
             if r < 0:
-                buf[row, -r - 1] = t_coef[t] * st[t_off[t]]
+                tgt[-r - 1] = t_coef[t] * st[t_off[t]]
             else:
-                buf[row, r] += t_coef[t] * st[t_off[t]]
+                tgt[r] += t_coef[t] * st[t_off[t]]
         if r1 > 0:
             # first decimation stage fused (same arithmetic as _fir_push, inlined with
             # the state in locals): ring of the last N samples, one output every r1 steps
@@ -303,8 +309,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 for _ in range(kh1):                      # start padding: first value
                     _fir_push(vals, h1, r1, ring, out1, fstate)
                 f_pos, f_cnt, f_due, f_row = fstate[1], fstate[2], fstate[3], fstate[0]
-            for o in range(nout):
-                ring[f_pos, o] = buf[0, o]
+                for o in range(nout):
+                    ring[f_pos, o] = buf[0, o]
             if f_cnt == f_due:
                 im = f_pos - kh1
                 if im < 0:
@@ -337,6 +343,11 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
         fstate[1] = f_pos
         fstate[2] = f_cnt
         fstate[3] = f_due
+        lp = f_pos - 1                      # last sample, for the end-of-record padding
+        if lp < 0:
+            lp += nt1
+        for o in range(nout):
+            buf[0, o] = ring[lp, o]
 
 
 if HAVE_NUMBA:

@@ -250,3 +250,22 @@ def test_seed003_model_engines_equal_dense_reference():
         r = integrate(model.M, model.C, model.K, outputs=outs, engine=engine, **kw)
         err = np.abs(r.data - A).max(axis=0) / np.abs(A).max(axis=0)
         assert err.max() < 1e-9, engine
+
+
+def test_individual_planets_carry_parker_lin_phases():
+    from cmtools.drivetrain import load_drivetrain
+
+    dt = load_drivetrain("srikanth2016")
+    st = dt.stages[0]
+    theta = np.radians(st.planet_angles_deg)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SimulationWarning)
+        rec = simulate(dt, 0.2, FS, 1, planets="individual")
+    assert rec.metadata["simulator"]["n_dof"] > 18            # each planet its own DOFs
+    delays = {m["name"]: m["delay_cycles"] for m in rec.metadata["simulator"]["meshes"]}
+    for i in range(st.planets):
+        assert delays[f"stage1.sun_planet{i + 1}"] == pytest.approx(
+            np.mod(st.sun * theta[i] / (2 * np.pi), 1.0), abs=1e-9)
+        assert delays[f"stage1.ring_planet{i + 1}"] == pytest.approx(
+            np.mod(st.ring * theta[i] / (2 * np.pi), 1.0), abs=1e-9)
+    assert len(set(round(delays[f"stage1.sun_planet{i + 1}"], 6) for i in range(3))) == 3

@@ -168,7 +168,7 @@ def _dask(tasks, scheduler, notes):
         if not isinstance(scheduler, str) and hasattr(scheduler, "scheduler_address"):
             target = scheduler          # a LocalCluster / deployed cluster object
         try:
-            client = Client(target, timeout="15s")
+            client = Client(target, timeout="20s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"scheduler: must be the address of a running Dask scheduler, got "
                              f"{str(scheduler)!r} ({type(exc).__name__})") from None

@@ -129,3 +129,27 @@ def test_bad_inputs(tmp_path):
         run_batch(tmp_path / "nothing*.h5", "srikanth2016", tmp_path / "o")
     with pytest.raises(InputError, match="^workers: must be a positive integer"):
         run_batch(tmp_path, "srikanth2016", tmp_path / "o", workers=0)
+
+
+def _dies_on_second(task):
+    import os
+
+    from cmtools.batch import _task
+
+    if task["name"].endswith("_001"):
+        os._exit(3)                          # a worker killed mid-record (e.g. out of memory)
+    return _task._original_report_one(task)
+
+
+def test_a_dying_worker_costs_only_its_record(fleet, tmp_path, monkeypatch):
+    from cmtools.batch import _task
+
+    folder, paths = fleet
+    monkeypatch.setattr(_task, "_original_report_one", _task.report_one, raising=False)
+    monkeypatch.setattr(_task, "report_one", _dies_on_second)
+    res = run_batch([str(p) for p in paths[:3]], "srikanth2016", tmp_path / "die", workers=2)
+    status = {r["record"]: r["status"] for r in res.rows}
+    assert status == {paths[0].stem: "ok", paths[1].stem: "error", paths[2].stem: "ok"}
+    bad = next(r for r in res.rows if r["status"] == "error")
+    assert bad["error"].startswith("worker failed: BrokenProcessPool")
+    assert res.exit_status == 1

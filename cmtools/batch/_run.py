@@ -148,8 +148,35 @@ def _local(tasks, workers, notes):
 
     _warm_up()
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    rows, broken = [None] * len(tasks), []
     with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        return list(pool.map(report_one, tasks, chunksize=1))
+        futures = [pool.submit(report_one, t) for t in tasks]
+        for i, (f, t) in enumerate(zip(futures, tasks)):
+            try:
+                rows[i] = f.result()
+            except cf.process.BrokenProcessPool:
+                broken.append(i)       # a worker died: which record killed it is unknown
+            except Exception:  # noqa: BLE001
+                rows[i] = _result(f.result, t)
+    if broken:
+        notes.append(f"a worker process died; {len(broken)} records were re-run one per process")
+    for i in broken:                   # isolate each: only the culprit fails again
+        with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as one:
+            rows[i] = _result(one.submit(report_one, tasks[i]).result, tasks[i])
+    return rows
+
+
+def _result(get, task):
+    """The row of a finished task; a worker that died (killed, out of memory) gives an
+    error row instead of stopping the batch."""
+    try:
+        return get()
+    except Exception as exc:  # noqa: BLE001 - e.g. BrokenProcessPool, a lost Dask worker
+        from cmtools.batch._task import _base_row, _error_line
+
+        row = _base_row(task)
+        row.update(error=f"worker failed: {_error_line(exc)}", elapsed_s=None)
+        return row
 
 
 def _dask(tasks, scheduler, notes):
@@ -174,7 +201,7 @@ def _dask(tasks, scheduler, notes):
                              f"{str(scheduler)!r} ({type(exc).__name__})") from None
     try:
         futures = client.map(report_one, tasks, pure=False)
-        return client.gather(futures)
+        return [_result(f.result, t) for f, t in zip(futures, tasks)]
     finally:
         if own:
             client.close()
@@ -216,6 +243,12 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         drivetrain by preset or file).
     skip_complete : bool
         Skip records whose report is complete for the same input hash and settings.
+
+    Notes
+    -----
+    On a Dask cluster every worker must see the input files and ``out_dir`` under the same
+    paths (a shared file system); tasks carry paths, not data. A worker that dies gives an
+    error row for its record; the others go on.
 
     Returns
     -------

@@ -187,3 +187,28 @@ def test_table_over_many_speeds_scales_linearly():
     one = frequency_table(dt, 1.0).set_index("name")["frequency_hz"]
     for s, grp in t.groupby("speed_rpm"):
         np.testing.assert_allclose(grp.set_index("name")["frequency_hz"], one * s, rtol=1e-12)
+
+
+def test_rig_presets_reproduce_the_documented_lines():
+    cwru = _table(load_drivetrain("cwru-rig"), [1797])
+    for name, f in {"de.bpfo": 107.36, "de.bpfi": 162.18, "de.ftf": 11.93, "de.bsf.2x": 141.17}.items():
+        assert cwru[(name, 1797.0)] == pytest.approx(f, rel=5e-4), name
+    assert cwru[("fe.bpfi", 1797.0)] == pytest.approx(4.9469 * 29.95, rel=5e-4)    # CWRU multiple
+    mfpt = _table(load_drivetrain("mfpt-rig"), [1500])
+    # the values MathWorks stored in the MFPT files at 25 Hz (their FTF is suspect: see README)
+    for name, f in {"test.bpfo": 81.125, "test.bpfi": 118.875}.items():
+        assert mfpt[(name, 1500.0)] == pytest.approx(f, rel=5e-4), name
+    # stored BSF 63.91 Hz; the documented geometry gives 63.864 Hz (0.07 % apart)
+    assert mfpt[("test.bsf", 1500.0)] == pytest.approx(63.91, rel=1e-3)
+    assert mfpt[("test.ftf", 1500.0)] == pytest.approx(10.14, abs=0.005)   # not the stored 14.84
+
+
+def test_identify_with_the_cwru_preset(shared_dir):
+    from cmtools.analysis import identify
+    from cmtools.records import from_mat
+
+    rec = from_mat(shared_dir / "datasets/real/cwru_bearing/12k_Drive_End_IR007_0_105.mat",
+                   fs_hz=12000)
+    res = identify(rec, "cwru-rig", channel="de/acceleration", method="envelope")
+    best = res.matched.sort_values("confidence", ascending=False)
+    assert "de.bpfi" in set(best.match.head(5))

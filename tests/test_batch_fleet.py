@@ -54,6 +54,8 @@ def test_one_corrupt_file_one_error_row(local_run, fleet):
     for name in reports:
         assert (out / name / "report.json").is_file() and (out / name / "manifest.json").is_file()
     assert (out / "trends.png").read_bytes()[:4] == b"\x89PNG"
+    index = (out / "index.html").read_text()
+    assert index.count('/report.html">') == N - 1 and "must be a readable HDF5 file" in index
 
 
 def test_summary_rows_carry_the_lines_put_in(local_run):

@@ -216,8 +216,9 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
     :func:`cmtools.report.write_report`, plus ``manifest.json``). ``out_dir`` receives
     ``summary.csv``, ``summary.json`` (one row per record: speed, matched lines with
     amplitudes, unexplained peaks, risk flags, status ``ok``/``error`` with the error line)
-    and ``trends.png`` (speed, line amplitudes, unexplained peaks and risk flags across
-    records by start time). A record that fails is an error row; the others go on.
+    ``trends.png`` (speed, line amplitudes, unexplained peaks and risk flags across
+    records by start time) and ``index.html`` (the trends and a table linking every
+    report). A record that fails is an error row; the others go on.
 
     A record whose folder holds a complete report for the same input (SHA-256) and the
     same settings is skipped (``skipped`` True, row taken from its manifest).

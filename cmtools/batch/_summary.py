@@ -51,8 +51,9 @@ def _clean(v):
 
 
 def write_summary(rows: list[dict], out_dir, settings: dict) -> dict:
-    """Write ``summary.csv``, ``summary.json`` and ``trends.png`` into ``out_dir``
-    (each atomically); return the paths."""
+    """Write ``summary.csv``, ``summary.json``, ``trends.png`` and ``index.html`` (a
+    self-contained page linking every report) into ``out_dir``, each atomically; return the
+    paths."""
     frame = summary_frame(rows)
     with atomic_path(out_dir / "summary.csv") as tmp:
         frame.to_csv(tmp, index=False)
@@ -65,7 +66,49 @@ def write_summary(rows: list[dict], out_dir, settings: dict) -> dict:
     paths = {"csv": out_dir / "summary.csv", "json": out_dir / "summary.json"}
     if len(rows):
         paths["trends"] = _trend_plot(frame, out_dir / "trends.png")
+    paths["html"] = atomic_write_text(out_dir / "index.html", _index_html(rows, out_dir, paths))
     return paths
+
+
+def _index_html(rows, out_dir, paths) -> str:
+    """A self-contained fleet page: trends embedded, one row per record linking its report."""
+    import base64
+    import html
+
+    e = html.escape
+    img = ""
+    if "trends" in paths:
+        data = base64.b64encode(paths["trends"].read_bytes()).decode("ascii")
+        img = f'<img alt="fleet trends" src="data:image/png;base64,{data}">'
+    head = ("<tr><th>record</th><th>start time</th><th>status</th><th>speed [rpm]</th>"
+            "<th>matched</th><th>unexplained</th><th>risk flags</th><th>ground truth</th>"
+            "<th>error</th></tr>")
+    body = []
+    for r in rows:
+        ok = r["status"] == "ok"
+        name = e(str(r["record"]))
+        link = f'<a href="{e(str(r["report_dir"]))}/report.html">{name}</a>' if ok else name
+        gt = (f"{r['gt_found']} / {r['gt_lines']}" if r.get("gt_lines") is not None else "")
+        cells = [link, e(str(r.get("start_time") or "")),
+                 f'<span class="{"ok" if ok else "bad"}">{e(r["status"])}</span>',
+                 "" if r.get("speed_rpm") is None else f"{r['speed_rpm']:.5g}",
+                 e(str(r.get("n_matched") if r.get("n_matched") is not None else "")),
+                 e(str(r.get("n_unexplained") if r.get("n_unexplained") is not None else "")),
+                 e(str(r.get("n_risk_flags") if r.get("n_risk_flags") is not None else "")),
+                 e(gt), e(r.get("error") or "")]
+        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    n_err = sum(r["status"] == "error" for r in rows)
+    css = ("body{font-family:Helvetica,Arial,sans-serif;margin:24px;color:#1f2328}"
+           "table{border-collapse:collapse;font-size:13px}th,td{border:1px solid #d0d7de;"
+           "padding:3px 8px;text-align:left;white-space:nowrap}th{background:#f6f8fa}"
+           "td:last-child{white-space:normal}.ok{color:#1a7f37}"
+           ".bad{color:#cf222e}img{max-width:100%}")
+    return (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>Fleet summary'
+            f"</title><style>{css}</style></head><body><h1>Fleet summary</h1>"
+            f"<p>{len(rows) - n_err} of {len(rows)} records reported, {n_err} failed. "
+            f'Tables: <a href="summary.csv">summary.csv</a>, '
+            f'<a href="summary.json">summary.json</a>.</p>{img}'
+            f'<table id="records">{head}{"".join(body)}</table></body></html>\n')
 
 
 def _times(frame):

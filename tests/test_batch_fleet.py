@@ -105,7 +105,7 @@ def test_dask_local_cluster_gives_identical_summaries(local_run, fleet, tmp_path
     distributed = pytest.importorskip("distributed")
     _, out_local = local_run
     folder, _ = fleet
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=":0") as cluster:
         res = run_batch(folder, "srikanth2016", tmp_path / "dask",
                         scheduler=cluster.scheduler_address)

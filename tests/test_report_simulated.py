@@ -41,8 +41,9 @@ def test_every_excited_mesh_line_below_nyquist_is_found(report):
 @pytest.mark.xfail(strict=True, reason=(
     "known gap, not a report bug: the simulator's ground truth (mesh harmonics to 10x, no "
     "intermodulation, no planet-spin sidebands) and the kinematic table do not cover every "
-    "line the rectangular mesh stiffness produces; about 120 of 540 confident peaks of "
-    "srikanth2016 seed 1 stay unexplained (issue 6 acceptance, owners: simulation, analysis)"))
+    "line the rectangular mesh stiffness produces; after the report's own harmonic, sideband "
+    "and sum/difference matching about 47 of 550 confident peaks of srikanth2016 seed 1 "
+    "(3 channels) stay unexplained (issue 6 acceptance; owners: simulation, analysis)"))
 def test_confident_unexplained_peaks_are_products_of_explained_lines(report):
     """Every confident peak the kinematic table and the ground truth leave unexplained must
     be a sum or difference of two lines that are explained (intermodulation of meshes,

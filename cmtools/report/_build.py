@@ -13,7 +13,7 @@ import pandas as pd
 from cmtools import __version__
 from cmtools.errors import InputError, field_error
 from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, from_identification,
-                                     match_peaks, rematch)
+                                     match_combinations, match_peaks, rematch)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
 from cmtools.report._sections import campbell_section, identify_function, wavelet_section
@@ -30,7 +30,7 @@ DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_thre
             "ground_truth_tolerance_rel": 0.001,
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
             "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
-            "identify": "auto", "speed_tolerance": 0.02,
+            "identify": "auto", "speed_tolerance": 0.02, "combinations": True,
             "margin": 0.05}
 
 
@@ -267,7 +267,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         ``margin`` (Campbell separation margin, fraction or preset name, 0.05), ``identify``
         ("auto": :func:`cmtools.analysis.identify` when installed, else "builtin", the
         report's own peak matching; or force either), ``speed_tolerance`` (relative speed
-        uncertainty given to ``identify``, 0.02; it refines the speed from the peaks).
+        uncertainty given to ``identify``, 0.02; it refines the speed from the peaks),
+        ``combinations`` (True: explain peaks at sums and differences of explained lines,
+        e.g. mesh intermodulation, see :func:`cmtools.report._identify.match_combinations`).
 
     Returns
     -------
@@ -311,7 +313,11 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
             spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
             ident = rematch(ident, table, resolution_hz=spec.resolution_hz,
                             tolerance_bins=float(opts["tolerance_bins"]),
-                            tolerance_rel=float(opts["tolerance_rel"]))
+                            tolerance_rel=float(opts["tolerance_rel"]),
+                            threshold=float(opts["confidence_threshold"]))
+        if opts["combinations"]:
+            ident = match_combinations(ident, table, resolution_hz=spec.resolution_hz,
+                                       threshold=float(opts["confidence_threshold"]))
             details[ch.name] = det
         else:
             spec, ident = _identify_builtin(rec, ch, table, opts, nat)

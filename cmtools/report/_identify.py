@@ -23,6 +23,7 @@ import pandas as pd
 from cmtools.kinematics import KIND_ORDER
 
 __all__ = ["confidence_from_snr", "match_peaks", "from_identification", "rematch",
+           "match_combinations",
            "compare_ground_truth",
            "PEAK_COLUMNS"]
 
@@ -183,7 +184,7 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
 
 
 def rematch(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
-            tolerance_bins: float, tolerance_rel: float) -> pd.DataFrame:
+            tolerance_bins: float, tolerance_rel: float, threshold: float = 0.0) -> pd.DataFrame:
     """Give unexplained peaks a second chance against the report's own kinematic table.
 
     The report's table may hold lines the identification did not search (mesh harmonics up
@@ -191,6 +192,7 @@ def rematch(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
     ``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` of such a line becomes
     ``matched``, with ``match_confidence = exp(-2 (error / tolerance)^2)`` and
     ``confidence = detection_confidence * match_confidence``; ``also_matches`` says so.
+    A match whose confidence stays below ``threshold`` is only noted as tentative.
     """
     out = ident.copy()
     lines = table[table["frequency_hz"] > 0]
@@ -208,12 +210,81 @@ def rematch(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
         order = sorted(near, key=lambda j: (err[j], kind_rank.get(lines["kind"].iloc[j], 9)))
         best = lines.iloc[order[0]]
         mc = float(np.exp(-2.0 * (err[order[0]] / tol) ** 2))
+        if float(row["detection_confidence"]) * mc < threshold:
+            out.loc[i, "also_matches"] = (f"tentative: {best['name']} (report table, match "
+                                          f"confidence {mc:.2f})")
+            continue
         out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
                     "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
                     "confidence", "also_matches"]] = [
             "matched", str(best["name"]), str(best["kind"]), float(best["harmonic"]),
             float(best["frequency_hz"]), f - float(best["frequency_hz"]), tol, mc,
             float(row["detection_confidence"]) * mc, "matched in the report's kinematic table"]
+    return out
+
+
+#: kinds of line whose peaks may combine (sum and difference frequencies)
+_COMBINING = ("rotor", "shaft", "mesh", "planet")
+
+
+def match_combinations(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
+                       threshold: float, tolerance_bins: float = 0.2,
+                       tolerance_rel: float = 1e-4) -> pd.DataFrame:
+    """Explain unexplained peaks as sum or difference frequencies of explained lines.
+
+    Gear meshes with time-varying stiffness modulate each other: a peak at ``a + b`` or
+    ``|a - b|``, where ``a`` and ``b`` are confidently matched peaks of the same channel
+    (measured frequencies; lines of kind rotor, shaft, mesh, planet, not sidebands) or slow
+    kinematic lines (rotor nP, shaft 1X, planet lines, as modulators ``b`` even without a
+    peak), is ``matched`` with ``match_kind="combination"`` and ``match_name`` such as
+    ``stage1.mesh.4x+stage2.mesh.1x``. The tolerance is tight,
+    ``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` (0.2 bin): peak frequencies
+    are read to a small fraction of a bin. With many lines a chance hit is possible; the
+    row says ``combination`` so the reader can judge.
+    """
+    out = ident.copy()
+    thr = float(threshold)
+    good = out[(out["category"] == "matched") & (out["confidence"] >= thr)
+               & out["match_kind"].isin(_COMBINING)]
+    names = list(good["match_name"])
+    freqs = list(good["frequency_hz"].astype(float))
+    slow = table[(table["frequency_hz"] > 0) & (
+        table["kind"].isin(["rotor", "planet"])
+        | ((table["kind"] == "shaft") & (table["harmonic"] == 1)))]
+    slow = slow[~slow["name"].str.contains("hunting|assembly", regex=True)]
+    mod_names = names + list(slow["name"])
+    mod_freqs = np.asarray(freqs + list(slow["frequency_hz"].astype(float)))
+    if not freqs:
+        return out
+    a = np.asarray(freqs)
+    sums = a[:, None] + mod_freqs[None, :]
+    diffs = np.abs(a[:, None] - mod_freqs[None, :])
+    for i, row in out.iterrows():
+        if row["category"] != "unexplained" or row["source"] != "peak":
+            continue
+        f = float(row["frequency_hz"])
+        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
+        best = None
+        for grid, sign in ((sums, "+"), (diffs, "-")):
+            err = np.abs(grid - f)
+            j = np.unravel_index(int(np.argmin(err)), err.shape)
+            if err[j] <= tol and (best is None or err[j] < best[0]) and mod_freqs[j[1]] > 0 \
+                    and not (sign == "-" and j[0] == j[1]):
+                best = (float(err[j]), j, sign, float(grid[j]))
+        if best is None:
+            continue
+        e, (ia, ib), sign, fc = best
+        mc = float(np.exp(-2.0 * (e / tol) ** 2))
+        conf = float(row["detection_confidence"]) * mc
+        if conf < thr:
+            continue
+        label = (f"{names[ia]}{sign}{mod_names[ib]}" if sign == "+" or a[ia] >= mod_freqs[ib]
+                 else f"{mod_names[ib]}-{names[ia]}")
+        out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
+                    "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
+                    "confidence", "also_matches"]] = [
+            "matched", label, "combination", None, fc, f - fc, tol, mc, conf,
+            "sum/difference of two explained lines"]
     return out
 
 

@@ -13,22 +13,59 @@ spectral resolution plus the speed uncertainty (every line is proportional to sp
 default ``speed_tolerance = 0.02`` accepts a nominal speed 1.5 % off plus rolling slip of
 bearings). Before matching, the speed is refined from the peaks that shaft, rotor and mesh
 lines explain (:func:`refine_speed`); speed-locked lines are then matched within
-``REFINED_SPEED_TOLERANCE`` (0.2 %) while bearing lines keep ``speed_tolerance``. When
-several lines fit, the one with the highest score ``prior(kind) * closeness`` wins (shaft
-and mesh lines before bearing lines, sidebands last); one line explains at most one peak.
+``REFINED_SPEED_TOLERANCE`` (0.2 %) while bearing lines keep ``speed_tolerance``.
+
+Which line names a peak
+-----------------------
+Lines at the very frequency of a line with a higher prior are aliases and no candidates
+(the 32nd order of a 32-tooth gear's shaft *is* its mesh; the planet pass of three planets
+is the rotor's 3P). Every other line ``j`` within tolerance scores
+``prior(kind, order) * closeness * (1 - p_j) * gate_j``, and a greedy one-to-one assignment
+by score decides (one line explains at most one peak). The prior puts mesh and shaft lines
+before bearing lines, sidebands last, and fades high orders (shaft and rotor: ``0.85`` per
+order above 3; mesh: ``0.9``), so a mesh wins over a shaft harmonic at the same place and a
+low order over a high one; ``gate_j`` (below) puts lines that their family supports before
+isolated ones. The gates depend on the assignment: it starts with every gated line
+unsupported and is repeated until the gates settle (at most 6 rounds).
 
 Confidence (0..1)
 -----------------
-``confidence = closeness * strength * uniqueness``, raised to ``1 - (1 - c) / 2`` when the
-line's family is confirmed (another harmonic of the same source, or a sideband of it, is
-matched too), where
+For the peak ``i`` assigned to line ``j``::
+
+    c_ij = closeness * strength * uniqueness * gate_j * (1 - p_eff)
+    confidence = 1 - (1 - c_ij) * 2 ** -(k_j * closeness)
 
 - ``closeness = exp(-2 (error / tol)^2)``: 1 on the line, 0.14 at the tolerance edge;
 - ``strength = 1 - 0.5 * min_snr / snr``: 0.5 at the detection threshold, -> 1 for strong peaks;
-- ``uniqueness = score of the chosen line / sum of the scores of all lines that fit``.
+- ``uniqueness = score of the chosen line / sum of the scores of all lines that fit``;
+- ``p_j``, the chance coincidence: the probability that a peak at a random frequency near
+  ``f_j`` falls within the tolerance of *any* line of the same kind group (rotation lines --
+  shaft and rotor orders, planet lines -- are one group; mesh, bearing and sideband lines
+  one group each), the local line density times the window widths::
 
-Matches with ``confidence >= reporting_threshold`` (default :data:`REPORTING_THRESHOLD`
-= 0.5) are reported as explained; every other peak is listed as unexplained. Natural-
+      p_j = 1 - exp(-sum_{k in group, f_k in window} 2 tol_k / width(window)),
+      window = [max(0, f_j - W), f_j + W],  W = max(0.1 f_j, 20 tol_j)
+
+  e.g. about 0.25 for a shaft1 harmonic near 43 Hz of the 1.45 Hz shaft of
+  ``srikanth2016``, 0.03 for an isolated mesh line;
+- ``gate_j``: 1, or :data:`UNSUPPORTED_FACTOR` (0.2, never reported at the default
+  threshold) for a line its family does not support: a shaft or rotor harmonic of order
+  >= 4 needs its 1x and 2x matched and, above 5x, half of the lower orders too (a comb, not
+  an isolated high order); a mesh harmonic of order >= 4 needs one of the mesh's 1x-3x; a
+  sideband needs its carrier. "Matched" here: assigned with ``c >= reporting_threshold / 2``;
+- ``S_j``, the family support: the other matches of the family (harmonics of the same
+  source; a carrier and its sidebands) with ``c >= reporting_threshold / 2``, only for
+  lines with ``gate_j = 1``; ``k_j = min(|S_j|, 2)``. All of them being chance hits has
+  probability ``p_eff = p_j * prod_{m in S_j} p_m`` (``p_eff = p_j`` without support),
+  and the raise ``2 ** -(k_j * closeness)`` halves the remaining doubt per supporting line,
+  less so for a peak near the edge of the tolerance.
+
+``p_coincidence`` (``p_eff``) and ``family_support`` (``k_j``) are columns of the peaks
+table. Matches with ``confidence >= reporting_threshold`` (default
+:data:`REPORTING_THRESHOLD` = 0.5: an isolated line needs e.g. closeness 0.8 and SNR 5x the
+threshold with ``p <= 0.3``; a line with family support passes with less) are reported as
+explained; every other peak is listed as unexplained (its best line stays in ``match``
+as a tentative name, with its low confidence). Natural-
 frequency candidates are the broad peaks (resonance humps, not lines) of a smoothed Welch
 spectrum that no line explains, with their half-power damping ratio.
 """
@@ -44,6 +81,7 @@ import pandas as pd
 from cmtools.errors import field_error
 
 from ._checks import as_positive, as_signal
+from ._coincidence import UNSUPPORTED_FACTOR, SupportRules, aliases, coincidence_probability
 from ._plot import axes, unit_label
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
@@ -52,7 +90,7 @@ from .spectrum import Spectrum, amplitude_spectrum
 from .wavelet import node_spectra
 
 __all__ = ["Identification", "identify", "match_peaks", "refine_speed", "combination_products",
-           "natural_frequency_candidates", "REPORTING_THRESHOLD",
+           "natural_frequency_candidates", "REPORTING_THRESHOLD", "UNSUPPORTED_FACTOR",
            "REFINED_SPEED_TOLERANCE", "METHODS"]
 
 #: default confidence from which a match is reported as an explanation of the peak
@@ -69,7 +107,7 @@ _HARM = re.compile(r"\.(\d+)[xp]$")
 
 PEAK_COLUMNS = ["frequency_hz", "amplitude", "snr", "match", "kind", "harmonic", "line_frequency_hz",
                 "error_hz", "tolerance_hz", "confidence", "explained", "family", "damping_ratio",
-                "tone_like"]
+                "tone_like", "p_coincidence", "family_support"]
 
 
 @dataclass(eq=False)
@@ -83,7 +121,9 @@ class Identification:
         unit), ``snr``, ``match`` (line name or None), ``kind``, ``harmonic``,
         ``line_frequency_hz``, ``error_hz`` (peak - line, Hz), ``tolerance_hz``,
         ``confidence`` (0..1, see the module notes), ``explained``
-        (``confidence >= reporting_threshold``), ``family``, ``damping_ratio``, ``tone_like``.
+        (``confidence >= reporting_threshold``), ``family``, ``damping_ratio``, ``tone_like``,
+        ``p_coincidence`` (chance that a random peak fits a line of that kind there, with
+        the family's support folded in) and ``family_support`` (supporting matches, 0-2).
     spectrum : Spectrum
         The spectrum searched (Hz axis; for ``method="order"`` converted to Hz at the mean
         speed).
@@ -257,47 +297,93 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
         rel[locked] = locked_tolerance
     tol = np.hypot(resolution_tolerance_bins * resolution_hz, rel * lf)
     prior = np.array([_prior(k, h) for k, h in zip(kinds, harm)])
+    alias = aliases(lf, prior)
+    pco = coincidence_probability(lf, tol, kinds, counted=~alias)
+    rules = SupportRules(names, kinds, harm, carriers)
     err = fpk[:, None] - lf[None, :]
     fits = np.abs(err) <= tol[None, :]
+    fits[:, alias] = False
     close = np.where(fits, np.exp(-2.0 * (err / tol[None, :]) ** 2), 0.0)
-    score = close * prior[None, :]
-    total = score.sum(axis=1)
-    # greedy one-to-one assignment by score
-    choice = np.full(len(fpk), -1)
-    taken = set()
-    order = np.dstack(np.unravel_index(np.argsort(-score, axis=None), score.shape))[0]
-    for i, j in order:
-        if score[i, j] <= 0:
+    strength = np.maximum(0.0, 1.0 - 0.5 * min_snr / snr) if len(snr) else np.zeros(0)
+    base = close * (prior * (1.0 - pco))[None, :]
+    present_from = 0.5 * reporting_threshold
+    # start from "nothing supported" and grow the support until the assignment settles
+    gate = rules.factor(np.zeros(len(lf), dtype=bool))
+    for _ in range(6):
+        score = base * gate[None, :]
+        choice = _assign(score)
+        conf = np.zeros(len(fpk))
+        ok = choice >= 0
+        ci, cj = np.flatnonzero(ok), choice[ok]
+        total = score.sum(axis=1)
+        conf[ci] = (close[ci, cj] * strength[ci] * (1.0 - pco[cj]) * gate[cj]
+                    * score[ci, cj] / total[ci])
+        present = np.zeros(len(lf), dtype=bool)
+        present[cj[conf[ci] >= present_from]] = True
+        new_gate = rules.factor(present)
+        if np.array_equal(new_gate, gate):
             break
-        if choice[i] >= 0 or j in taken:
-            continue
-        choice[i] = j
-        taken.add(j)
+        gate = new_gate
     rows = []
     for i in range(len(fpk)):
         j = choice[i]
-        base = {"frequency_hz": fpk[i], "amplitude": float(peaks.amplitude[i]), "snr": snr[i],
-                "damping_ratio": float(peaks.damping_ratio[i]), "tone_like": bool(peaks.tone_like[i])}
+        base_row = {"frequency_hz": fpk[i], "amplitude": float(peaks.amplitude[i]), "snr": snr[i],
+                    "damping_ratio": float(peaks.damping_ratio[i]), "tone_like": bool(peaks.tone_like[i])}
         if j < 0:
-            rows.append({**base, "match": None, "kind": None, "harmonic": None,
+            rows.append({**base_row, "match": None, "kind": None, "harmonic": None,
                          "line_frequency_hz": np.nan, "error_hz": np.nan, "tolerance_hz": np.nan,
-                         "confidence": 0.0, "family": None})
+                         "confidence": 0.0, "family": None, "p_coincidence": np.nan,
+                         "family_support": 0})
             continue
-        strength = max(0.0, 1.0 - 0.5 * min_snr / snr[i])
-        conf = close[i, j] * strength * score[i, j] / total[i]
-        rows.append({**base, "match": names[j], "kind": kinds[j], "harmonic": int(harm[j]),
+        rows.append({**base_row, "match": names[j], "kind": kinds[j], "harmonic": int(harm[j]),
                      "line_frequency_hz": lf[j], "error_hz": fpk[i] - lf[j], "tolerance_hz": tol[j],
-                     "confidence": conf, "family": _family(names[j], kinds[j], carriers[j])})
+                     "confidence": conf[i], "family": _family(names[j], kinds[j], carriers[j]),
+                     "p_coincidence": pco[j], "family_support": 0, "_gate": gate[j]})
     df = pd.DataFrame(rows)
     if len(df):
-        fam_counts = df["family"].value_counts()
-        boost = df["family"].map(fam_counts).fillna(0) >= 2
-        df.loc[boost, "confidence"] = 1.0 - (1.0 - df.loc[boost, "confidence"]) / 2.0
+        if "_gate" not in df:
+            df["_gate"] = np.nan
+        # support S_j: the other members of the family (harmonics of the source; a carrier
+        # and its sidebands) matched with at least half the threshold. All of them being
+        # chance hits has probability p_j * prod p_m; the confidence is then raised.
+        pre = df["confidence"].to_numpy(float)
+        pj = np.clip(df["p_coincidence"].to_numpy(float), 1e-12, 1.0)
+        fam = df["family"]
+        member = (fam.notna() & (pre >= present_from)).to_numpy()
+        logp = pd.Series(np.where(member, np.log(pj), 0.0)).groupby(fam.to_numpy()).sum()
+        count = pd.Series(member.astype(int)).groupby(fam.to_numpy()).sum()
+        supported = (df["_gate"].to_numpy(float) == 1.0)
+        k = np.where(supported, fam.map(count).fillna(0).to_numpy(int) - member, 0)
+        own = np.where(member, np.log(pj), 0.0)
+        others = np.where(supported, fam.map(logp).fillna(0.0).to_numpy(float) - own, 0.0)
+        p_eff = np.where(k > 0, pj * np.exp(others), pj)
+        raw = np.divide(pre, 1.0 - pj, out=np.zeros_like(pre), where=pj < 1.0)
+        conf = raw * (1.0 - p_eff)
+        k = np.minimum(k, 2)
+        df["family_support"] = k
+        df["p_coincidence"] = np.where(df["match"].notna(), p_eff, np.nan)
+        close_j = np.exp(-2.0 * (df["error_hz"].to_numpy(float) / df["tolerance_hz"].to_numpy(float)) ** 2)
+        df["confidence"] = 1.0 - (1.0 - conf) * 0.5 ** (k * np.nan_to_num(close_j))
         df["explained"] = df["confidence"] >= reporting_threshold
     else:
         df = pd.DataFrame(columns=PEAK_COLUMNS)
         df["explained"] = df["explained"].astype(bool)
     return df[PEAK_COLUMNS]
+
+
+def _assign(score: np.ndarray) -> np.ndarray:
+    """Greedy one-to-one assignment of peaks (rows) to lines (columns) by descending score."""
+    choice = np.full(score.shape[0], -1)
+    if not score.size:
+        return choice
+    taken = np.zeros(score.shape[1], dtype=bool)
+    flat = np.argsort(-score, axis=None, kind="stable")
+    n_pos = int(np.count_nonzero(score > 0))
+    for i, j in zip(*np.unravel_index(flat[:n_pos], score.shape)):
+        if choice[i] < 0 and not taken[j]:
+            choice[i] = j
+            taken[j] = True
+    return choice
 
 
 def _families(df: pd.DataFrame, lines: pd.DataFrame):

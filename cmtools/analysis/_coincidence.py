@@ -1,0 +1,155 @@
+"""Private helpers of :mod:`cmtools.analysis.identify`: chance-coincidence probability of a
+line match and the family support that a high harmonic or a sideband needs.
+
+Coincidence
+-----------
+A rich drivetrain table holds dense combs (50 harmonics of a 1.45 Hz shaft, a dozen sidebands
+around each mesh), so a peak of any origin has a fair chance of falling within the tolerance
+of *some* line of a kind. For line ``j`` of kind group ``G`` (the rotation lines of
+components -- shaft and rotor orders, planet spin and pass -- form one group; mesh, bearing
+and sideband lines one group each; aliases, lines at the very frequency of a line with a
+higher prior, are left out) the probability that a peak
+at a random frequency near ``f_j`` falls within the tolerance window of any line of ``G``
+is the covered fraction of the local window (Poisson approximation for overlapping windows)::
+
+    p_j = 1 - exp(-sum_{k in G, f_k in window_j} 2 tol_k / width(window_j))
+    window_j = [max(0, f_j - W_j), f_j + W_j],  W_j = max(0.1 f_j, 20 tol_j)
+
+(line ``j`` itself included, so a lone line has ``p ~ tol / W <= 0.05``).
+
+Family support
+--------------
+A line is *present* when the current assignment gives it a provisional confidence of at
+least half the reporting threshold. A line needs support when it is
+
+- a shaft or rotor harmonic of order ``h >= 4``: its 1x and 2x must be present and, for
+  ``h > 5``, at least half of the lower orders of the source in the table too (a harmonic
+  comb, as looseness or misalignment make it, not an isolated high order);
+- a mesh harmonic of order ``h >= 4``: one of the mesh's 1x to 3x must be present (a
+  transfer path may hide the 1x of a mesh whose harmonics are strong);
+- a sideband: its carrier must be present.
+
+An unsupported line keeps :data:`UNSUPPORTED_FACTOR` of its confidence (always below the
+default threshold); every other line keeps all of it.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+#: confidence factor of a line whose family does not support it
+UNSUPPORTED_FACTOR = 0.2
+#: shaft/rotor and mesh harmonics from this order on need family support
+SUPPORT_FROM_ORDER = 4
+#: shaft/rotor harmonics above this order need a comb (half the lower orders present)
+COMB_ABOVE_ORDER = 5
+_GROUP = {"shaft": "rotation", "rotor": "rotation", "planet": "rotation"}
+_SUFFIX = re.compile(r"\.(\d+)[xp]$")
+
+
+def coincidence_probability(frequency_hz, tolerance_hz, kinds, *, counted=None,
+                            rel_window: float = 0.1, min_window_tols: float = 20.0) -> np.ndarray:
+    """Probability that a random peak near each line falls within the tolerance of any line
+    of the same kind group (module notes). Arrays in Hz; ``counted`` (bool per line, default
+    all) selects the lines that make up the density. Returns one value per line."""
+    f = np.asarray(frequency_hz, float)
+    tol = np.asarray(tolerance_hz, float)
+    counted = np.ones(len(f), dtype=bool) if counted is None else np.asarray(counted, bool)
+    groups = np.array([_GROUP.get(k, k) for k in kinds], dtype=object)
+    p = np.zeros(len(f))
+    for g in np.unique(groups):
+        idx = np.flatnonzero(groups == g)
+        src = idx[counted[idx]]
+        order = src[np.argsort(f[src])]
+        fs, cover = f[order], np.concatenate([[0.0], np.cumsum(2.0 * tol[order])])
+        w = np.maximum(rel_window * f[idx], min_window_tols * tol[idx])
+        lo, hi = np.maximum(f[idx] - w, 0.0), f[idx] + w
+        a = np.searchsorted(fs, lo, side="left")
+        b = np.searchsorted(fs, hi, side="right")
+        p[idx] = 1.0 - np.exp(-(cover[b] - cover[a]) / np.maximum(hi - lo, 1e-12))
+    return p
+
+
+def aliases(frequency_hz, prior) -> np.ndarray:
+    """Lines at the frequency (within 1e-6 relative) of a line with a higher prior, e.g. the
+    32nd order of a 32-tooth gear's shaft (its mesh) or the planet pass of three planets (the
+    rotor's 3P). The kept line names the frequency; the aliases are no candidates."""
+    f = np.asarray(frequency_hz, float)
+    prior = np.asarray(prior, float)
+    order = np.argsort(f, kind="stable")
+    fs = f[order]
+    out = np.zeros(len(f), dtype=bool)
+    start = 0
+    for k in range(1, len(fs) + 1):
+        if k == len(fs) or fs[k] - fs[start] > 1e-6 * max(fs[start], 1e-12):
+            group = order[start:k]
+            if len(group) > 1:    # keep the highest prior (first in table order on a tie)
+                out[group] = True
+                out[group[np.argmax(prior[group])]] = False
+            start = k
+    return out
+
+
+def _order(h) -> int:
+    """Harmonic order of a table row (1 where the table has none)."""
+    try:
+        return int(h) if np.isfinite(float(h)) else 1
+    except (TypeError, ValueError):
+        return 1
+
+
+def family_key(name: str) -> str:
+    """Harmonic family of a line name: ``shaft1.30x -> shaft1``, ``stage1.mesh.2x -> stage1.mesh``."""
+    return _SUFFIX.sub("", name)
+
+
+class SupportRules:
+    """Which lines need support, and from which other lines (indices into the table)."""
+
+    def __init__(self, names, kinds, harmonics, carriers):
+        n = len(names)
+        self.n = n
+        harm = np.array([_order(h) for h in harmonics])
+        index = {nm: j for j, nm in enumerate(names)}
+        by_family: dict = {}
+        for j, (nm, k) in enumerate(zip(names, kinds)):
+            if k != "sideband":
+                by_family.setdefault((family_key(nm), k), {})[harm[j]] = j
+        #: required[j]: lines that must all be present; any_of[j]: one of them must be;
+        #: comb[j]: lower orders, half of them needed
+        self.required = [()] * n
+        self.any_of = [()] * n
+        self.comb = [()] * n
+        self.needs = np.zeros(n, dtype=bool)
+        self.is_mesh = np.zeros(n, dtype=bool)
+        for j, (nm, k) in enumerate(zip(names, kinds)):
+            h = harm[j]
+            if k == "sideband":
+                c = index.get(carriers[j]) if isinstance(carriers[j], str) else None
+                self.needs[j] = True
+                self.required[j] = (c,) if c is not None else (None,)
+            elif k in ("shaft", "rotor", "mesh") and h >= SUPPORT_FROM_ORDER:
+                fam = by_family.get((family_key(nm), k), {})
+                self.needs[j] = True
+                if k == "mesh":
+                    self.is_mesh[j] = True
+                    self.any_of[j] = tuple(i for o, i in fam.items() if o <= 3)
+                    continue
+                self.required[j] = (fam.get(1), fam.get(2))
+                if h > COMB_ABOVE_ORDER:
+                    self.comb[j] = tuple(i for o, i in fam.items() if o < h)
+
+    def factor(self, present: np.ndarray) -> np.ndarray:
+        """Gate factor per line (1 or :data:`UNSUPPORTED_FACTOR`) given the present lines."""
+        g = np.ones(self.n)
+        for j in np.flatnonzero(self.needs):
+            ok = all(i is not None and present[i] for i in self.required[j])
+            if ok and self.is_mesh[j]:   # False also when the table has no 1x-3x of the mesh
+                ok = any(present[i] for i in self.any_of[j])
+            if ok and self.comb[j]:
+                ok = sum(bool(present[i]) for i in self.comb[j]) >= 0.5 * len(self.comb[j])
+            if not ok:
+                g[j] = UNSUPPORTED_FACTOR
+        return g

@@ -202,3 +202,17 @@ def test_cli_report(record, tmp_path, capsys):
     assert rc == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "must be an existing file" in err
+
+
+def test_cli_report_on_a_csv_with_given_sample_rate(record, tmp_path, capsys):
+    from cmtools.cli import main
+
+    x = record["gearbox/acceleration/y"]
+    csv = tmp_path / "rec.csv"
+    csv.write_text("gearbox/acceleration/y\n" + "\n".join(f"{v:.9g}" for v in x) + "\n")
+    out = tmp_path / "out"
+    assert main(["report", str(csv), "--drivetrain", "srikanth2016", "--speed", "18",
+                 "--fs", "2048", "-o", str(out)]) == 0
+    data = json.loads((out / "report.json").read_text())
+    assert data["record"]["fs_hz"] == 2048.0
+    assert {m["line"] for m in data["summary"]["matched_lines"]} == {n for n, _ in TONES}

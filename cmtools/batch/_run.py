@@ -209,7 +209,8 @@ def _dask(tasks, scheduler, notes):
 
 def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
               speed_rpm: float | None = None, channels=None, natural_frequencies_hz=None,
-              campbell="auto", skip_complete: bool = True, **settings) -> BatchResult:
+              campbell="auto", skip_complete: bool = True, read_options: dict | None = None,
+              **settings) -> BatchResult:
     """Report every record of a fleet and write the fleet summary.
 
     Each record gets its own folder ``out_dir/<file stem>/`` (a full report, see
@@ -244,6 +245,8 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         drivetrain by preset or file).
     skip_complete : bool
         Skip records whose report is complete for the same input hash and settings.
+    read_options : dict, optional
+        Importer options for every file (e.g. ``{"fs_hz": 25600}``).
 
     Notes
     -----
@@ -276,12 +279,13 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         natural_frequencies_hz = [float(v) for v in natural_frequencies_hz]
     hashed = {"drivetrain": dt_id, "speed_rpm": speed_rpm, "channels": channels,
               "natural_frequencies_hz": natural_frequencies_hz, "campbell": camp,
-              "settings": {**DEFAULTS, **settings}}
+              "settings": {**DEFAULTS, **settings}, "read_options": dict(read_options or {})}
     digest = settings_hash(hashed)
     tasks = [{"path": str(p), "name": n, "out_dir": str(out), "drivetrain": dt_arg,
               "speed_rpm": speed_rpm, "channels": channels,
               "natural_frequencies_hz": natural_frequencies_hz, "campbell": camp,
               "settings": dict(settings), "settings_sha256": digest,
+              "read_options": dict(read_options or {}),
               "skip_complete": skip_complete}
              for p, n in zip(paths, _names(paths))]
     notes: list[str] = []

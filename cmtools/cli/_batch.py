@@ -25,6 +25,8 @@ def register(sub) -> None:
     p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
                    help="screen this drivetrain with --natural-frequencies")
     p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
+    p.add_argument("--fs", type=float, metavar="HZ",
+                   help="sample rate for files that do not carry it")
     p.add_argument("--force", action="store_true",
                    help="report again even when a complete report exists")
     p.set_defaults(func=run)
@@ -46,7 +48,8 @@ def run(args) -> int:
                     scheduler=args.scheduler, speed_rpm=args.speed,
                     channels=args.channels.split(",") if args.channels else None,
                     natural_frequencies_hz=nat, campbell=campbell,
-                    skip_complete=not args.force)
+                    skip_complete=not args.force,
+                    read_options={"fs_hz": args.fs} if args.fs else None)
     n = len(res.rows)
     print(f"batch: {n - res.n_errors} of {n} records reported ({res.n_skipped} up to date), "
           f"{res.n_errors} failed, {res.wall_time_s:.1f} s")

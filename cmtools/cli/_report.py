@@ -23,6 +23,9 @@ def register(sub) -> None:
                    help="screen this drivetrain with --natural-frequencies instead of "
                         "--drivetrain (e.g. zhang2017-2mw)")
     p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
+    p.add_argument("--fs", type=float, metavar="HZ",
+                   help="sample rate for files that do not carry it (CSV without time column, "
+                        "some MAT files)")
     p.add_argument("--confidence-threshold", type=float, default=None, metavar="C",
                    help="confidence (0-1) from which peaks are reported (default 0.5)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
@@ -47,7 +50,8 @@ def run(args) -> int:
         settings["confidence_threshold"] = args.confidence_threshold
     channels = args.channels.split(",") if args.channels else None
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
-                          campbell=campbell, natural_frequencies_hz=nat_for_report, **settings)
+                          campbell=campbell, natural_frequencies_hz=nat_for_report,
+                          read_options={"fs_hz": args.fs} if args.fs else None, **settings)
     out = write_report(report, args.output)
     s = report.summary()
     print(f"report: {out / 'report.html'}")

@@ -38,14 +38,14 @@ def _is_internal(ch) -> bool:
     return ch.quantity == "internal_torque" or (ch.quantity == "torque" and "internal" in ch.name)
 
 
-def _load_record(record):
+def _load_record(record, read_options=None):
     from cmtools.records import Record, read_record
 
     if isinstance(record, Record):
         return record, None
     if isinstance(record, (str, os.PathLike)):
         path = Path(record)
-        return read_record(path), path
+        return read_record(path, **dict(read_options or {})), path
     raise field_error("record", "must be a cmtools.records.Record or a path to a record file",
                       type(record).__name__)
 
@@ -225,7 +225,7 @@ def _versions() -> dict:
 
 def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,
                  campbell="auto", natural_frequencies_hz=None, title: str | None = None,
-                 source_path=None, **settings) -> Report:
+                 source_path=None, read_options: dict | None = None, **settings) -> Report:
     """Analyse a record into an automated frequency report (data only; see write_report).
 
     Parameters
@@ -253,6 +253,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         Report title (default from the record file name or the drivetrain).
     source_path : path-like, optional
         The file the record was read from, when ``record`` is a Record (for the hash).
+    read_options : dict, optional
+        Importer options for a path (e.g. ``{"fs_hz": 12000}`` for a CSV without a time
+        column), see :func:`cmtools.records.read_record`.
     **settings
         Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
         detection threshold over the local median floor, 6), ``max_peaks`` per channel (200),
@@ -288,7 +291,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     opts = {**DEFAULTS, **settings}
     if opts["identify"] not in ("auto", "builtin", "analysis"):
         raise field_error("identify", "must be 'auto', 'builtin' or 'analysis'", opts["identify"])
-    rec, path = _load_record(record)
+    rec, path = _load_record(record, read_options)
     path = path or (Path(source_path) if source_path is not None else None)
     dt, dt_label = _load_drivetrain(drivetrain)
     speed, speed_source = _speed(rec, dt, speed_rpm)
@@ -381,6 +384,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     if title is None:
         title = f"Frequency report: {path.name if path is not None else dt.name}"
     settings_out = clean({**opts, "speed_rpm": speed, "channels": [c.name for c in chans],
+                          "read_options": dict(read_options or {}),
                           "natural_frequencies_hz": nat,
                           "campbell": _describe_campbell(campbell)})
     provenance = {"versions": _versions(), "input_sha256": record_info["sha256"],

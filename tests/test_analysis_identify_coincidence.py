@@ -218,3 +218,37 @@ def test_table1_explanations_are_ground_truth_low_orders_or_supported(table1, ch
     assert len(truth_found) >= 6, summary
     if channel.endswith("internal_torque"):
         assert {"stage2.mesh.1x", "stage3.mesh.1x"} <= truth_found, summary
+
+
+def test_confidence_follows_the_documented_formula():
+    """Closed form of the module notes for one mesh family at 100 and 200 Hz (2 % tolerance,
+    0.1 Hz resolution): alone, ``closeness * strength * (1 - p)``; with its 2x matched too,
+    ``1 - (1 - closeness * strength * (1 - p1 p2)) * 2 ** -closeness``."""
+    from types import SimpleNamespace
+
+    import pandas as pd
+
+    from cmtools.analysis.identify import match_peaks
+
+    lines = pd.DataFrame({"name": ["stage9.mesh.1x", "stage9.mesh.2x"], "kind": ["mesh", "mesh"],
+                          "harmonic": [1, 2], "frequency_hz": [100.0, 200.0], "carrier": [None, None]})
+
+    def peaks(f, snr):
+        n = len(f)
+        return SimpleNamespace(frequency_hz=np.array(f), snr=np.array(snr), amplitude=np.ones(n),
+                               damping_ratio=np.full(n, np.nan), tone_like=np.ones(n, bool))
+
+    tol1, tol2 = np.hypot(0.1, 2.0), np.hypot(0.1, 4.0)
+    # windows +-max(0.1 f, 20 tol) hold only the line itself
+    p1 = 1 - np.exp(-2 * tol1 / (40 * tol1))
+    p2 = 1 - np.exp(-2 * tol2 / (40 * tol2))
+    close = np.exp(-2 * (0.5 / tol1) ** 2)
+    strength = 1 - 0.5 * 6 / 24
+    alone = match_peaks(peaks([100.5], [24.0]), lines, resolution_hz=0.1, min_snr=6.0)
+    assert alone["confidence"][0] == pytest.approx(close * strength * (1 - p1), rel=1e-9)
+    assert alone["p_coincidence"][0] == pytest.approx(p1, rel=1e-9) and alone["family_support"][0] == 0
+    both = match_peaks(peaks([100.5, 200.0], [24.0, 60.0]), lines, resolution_hz=0.1, min_snr=6.0)
+    row = both.set_index("match").loc["stage9.mesh.1x"]
+    expect = 1 - (1 - close * strength * (1 - p1 * p2)) * 2.0 ** -close
+    assert row["confidence"] == pytest.approx(expect, rel=1e-9)
+    assert row["family_support"] == 1 and row["p_coincidence"] == pytest.approx(p1 * p2, rel=1e-9)

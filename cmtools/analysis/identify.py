@@ -47,7 +47,7 @@ For the peak ``i`` assigned to line ``j``::
       window = [max(0, f_j - W), f_j + W],  W = max(0.1 f_j, 20 tol_j)
 
   e.g. about 0.25 for a shaft1 harmonic near 43 Hz of the 1.45 Hz shaft of
-  ``srikanth2016``, 0.03 for an isolated mesh line;
+  ``srikanth2016``, 0.04-0.1 for its mesh lines;
 - ``gate_j``: 1, or :data:`UNSUPPORTED_FACTOR` (0.2, never reported at the default
   threshold) for a line its family does not support: a shaft or rotor harmonic of order
   >= 4 needs its 1x and 2x matched and, above 5x, half of the lower orders too (a comb, not
@@ -55,8 +55,9 @@ For the peak ``i`` assigned to line ``j``::
   sideband needs its carrier. "Matched" here: assigned with ``c >= reporting_threshold / 2``;
 - ``S_j``, the family support: the other matches of the family (harmonics of the same
   source; a carrier and its sidebands) with ``c >= reporting_threshold / 2``, only for
-  lines with ``gate_j = 1``; ``k_j = min(|S_j|, 2)``. All of them being chance hits has
-  probability ``p_eff = p_j * prod_{m in S_j} p_m`` (``p_eff = p_j`` without support),
+  lines with ``gate_j = 1``; ``k_j = min(|S_j|, 2)``. The line and its ``k_j`` least certain
+  supporters (highest ``p_m``) all being chance hits has probability
+  ``p_eff = p_j * prod p_m`` (``p_eff = p_j`` without support),
   and the raise ``2 ** -(k_j * closeness)`` halves the remaining doubt per supporting line,
   less so for a peak near the edge of the tolerance.
 
@@ -344,22 +345,24 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
         if "_gate" not in df:
             df["_gate"] = np.nan
         # support S_j: the other members of the family (harmonics of the source; a carrier
-        # and its sidebands) matched with at least half the threshold. All of them being
-        # chance hits has probability p_j * prod p_m; the confidence is then raised.
+        # and its sidebands) matched with at least half the threshold; the chance that the
+        # line and its (at most two, least certain) supporters are all chance hits is
+        # p_j * prod p_m. The confidence is then raised per supporter.
         pre = df["confidence"].to_numpy(float)
         pj = np.clip(df["p_coincidence"].to_numpy(float), 1e-12, 1.0)
-        fam = df["family"]
-        member = (fam.notna() & (pre >= present_from)).to_numpy()
-        logp = pd.Series(np.where(member, np.log(pj), 0.0)).groupby(fam.to_numpy()).sum()
-        count = pd.Series(member.astype(int)).groupby(fam.to_numpy()).sum()
-        supported = (df["_gate"].to_numpy(float) == 1.0)
-        k = np.where(supported, fam.map(count).fillna(0).to_numpy(int) - member, 0)
-        own = np.where(member, np.log(pj), 0.0)
-        others = np.where(supported, fam.map(logp).fillna(0.0).to_numpy(float) - own, 0.0)
-        p_eff = np.where(k > 0, pj * np.exp(others), pj)
+        fam = df["family"].to_numpy(object)
+        member = df["family"].notna().to_numpy() & (pre >= present_from)
+        supported = df["_gate"].to_numpy(float) == 1.0
+        k = np.zeros(len(df), dtype=int)
+        p_eff = pj.copy()
+        for f in set(fam[member]):
+            rows_f = np.flatnonzero(member & (fam == f))
+            for j in np.flatnonzero(supported & (fam == f)):
+                others = np.sort(pj[rows_f[rows_f != j]])[::-1][:2]
+                k[j] = len(others)
+                p_eff[j] = pj[j] * float(np.prod(others))
         raw = np.divide(pre, 1.0 - pj, out=np.zeros_like(pre), where=pj < 1.0)
         conf = raw * (1.0 - p_eff)
-        k = np.minimum(k, 2)
         df["family_support"] = k
         df["p_coincidence"] = np.where(df["match"].notna(), p_eff, np.nan)
         close_j = np.exp(-2.0 * (df["error_hz"].to_numpy(float) / df["tolerance_hz"].to_numpy(float)) ** 2)

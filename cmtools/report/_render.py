@@ -177,7 +177,13 @@ def render_html(report, figures: list[dict], folder: Path) -> str:
              f"<h1>{e(report.title)}</h1>",
              f'<p class="note">{e(report.drivetrain["name"])} at {report.speed_rpm:.6g} rpm '
              f'({e(report.speed_source)}); cmtools {e(report.provenance["versions"]["cmtools"])}'
-             "</p>", _cards(summary)]
+             "</p>", _cards(summary),
+             '<p class="note">Sections: <a href="#record">record</a> &middot; '
+             '<a href="#kinematics">kinematic table</a> &middot; <a href="#spectra">spectra</a>'
+             ' &middot; <a href="#wavelet">wavelet packets</a> &middot; '
+             '<a href="#internal-torque">internal torque</a> &middot; '
+             '<a href="#identified">identified frequencies</a> &middot; '
+             '<a href="#campbell">Campbell</a> &middot; <a href="#provenance">provenance</a></p>']
     if summary["risk_flags"]:
         parts.append("<p class=\"bad\">Risk flags: " + "; ".join(e(r) for r in
                                                                  summary["risk_flags"][:12])

@@ -106,50 +106,63 @@ def family_key(name: str) -> str:
 
 
 class SupportRules:
-    """Which lines need support, and from which other lines (indices into the table)."""
+    """Which lines need support, and from which other lines (sparse line x line relations)."""
 
     def __init__(self, names, kinds, harmonics, carriers):
+        from scipy.sparse import csr_matrix
+
         n = len(names)
         self.n = n
-        harm = np.array([_order(h) for h in harmonics])
+        harm = np.array([_order(h) for h in harmonics], dtype=int)
         index = {nm: j for j, nm in enumerate(names)}
         by_family: dict = {}
         for j, (nm, k) in enumerate(zip(names, kinds)):
             if k != "sideband":
                 by_family.setdefault((family_key(nm), k), {})[harm[j]] = j
-        #: required[j]: lines that must all be present; any_of[j]: one of them must be;
-        #: comb[j]: lower orders, half of them needed
-        self.required = [()] * n
-        self.any_of = [()] * n
-        self.comb = [()] * n
         self.needs = np.zeros(n, dtype=bool)
+        self.missing = np.zeros(n, dtype=bool)       # a required line is not in the table
+        self.n_required = np.zeros(n)
+        self.n_comb = np.zeros(n)
         self.is_mesh = np.zeros(n, dtype=bool)
+        req, any_of, comb = ([], []), ([], []), ([], [])   # (row, column) pairs
+
+        def add(rel, j, cols):
+            rel[0].extend([j] * len(cols))
+            rel[1].extend(cols)
+
         for j, (nm, k) in enumerate(zip(names, kinds)):
             h = harm[j]
             if k == "sideband":
                 c = index.get(carriers[j]) if isinstance(carriers[j], str) else None
                 self.needs[j] = True
-                self.required[j] = (c,) if c is not None else (None,)
+                self.missing[j] = c is None
+                add(req, j, [c] if c is not None else [])
+                self.n_required[j] = 1
             elif k in ("shaft", "rotor", "mesh") and h >= SUPPORT_FROM_ORDER:
                 fam = by_family.get((family_key(nm), k), {})
                 self.needs[j] = True
-                if k == "mesh":
+                if k == "mesh":       # no 1x-3x in the table: never supported
                     self.is_mesh[j] = True
-                    self.any_of[j] = tuple(i for o, i in fam.items() if o <= 3)
+                    add(any_of, j, [i for o, i in fam.items() if o <= 3])
                     continue
-                self.required[j] = (fam.get(1), fam.get(2))
+                base = [fam.get(1), fam.get(2)]
+                self.missing[j] = None in base
+                add(req, j, [i for i in base if i is not None])
+                self.n_required[j] = 2
                 if h > COMB_ABOVE_ORDER:
-                    self.comb[j] = tuple(i for o, i in fam.items() if o < h)
+                    lower = [i for o, i in fam.items() if o < h]
+                    add(comb, j, lower)
+                    self.n_comb[j] = len(lower)
+
+        def matrix(rel):
+            return csr_matrix((np.ones(len(rel[0])), (rel[0], rel[1])), shape=(n, n))
+
+        self._req, self._any, self._comb = matrix(req), matrix(any_of), matrix(comb)
 
     def factor(self, present: np.ndarray) -> np.ndarray:
         """Gate factor per line (1 or :data:`UNSUPPORTED_FACTOR`) given the present lines."""
-        g = np.ones(self.n)
-        for j in np.flatnonzero(self.needs):
-            ok = all(i is not None and present[i] for i in self.required[j])
-            if ok and self.is_mesh[j]:   # False also when the table has no 1x-3x of the mesh
-                ok = any(present[i] for i in self.any_of[j])
-            if ok and self.comb[j]:
-                ok = sum(bool(present[i]) for i in self.comb[j]) >= 0.5 * len(self.comb[j])
-            if not ok:
-                g[j] = UNSUPPORTED_FACTOR
-        return g
+        x = np.asarray(present, float)
+        ok = ~self.missing & (self._req @ x >= self.n_required)
+        ok &= ~self.is_mesh | (self._any @ x > 0)
+        ok &= self._comb @ x >= 0.5 * self.n_comb
+        return np.where(self.needs & ~ok, UNSUPPORTED_FACTOR, 1.0)

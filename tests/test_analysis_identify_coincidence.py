@@ -252,3 +252,44 @@ def test_confidence_follows_the_documented_formula():
     expect = 1 - (1 - close * strength * (1 - p1 * p2)) * 2.0 ** -close
     assert row["confidence"] == pytest.approx(expect, rel=1e-9)
     assert row["family_support"] == 1 and row["p_coincidence"] == pytest.approx(p1 * p2, rel=1e-9)
+
+
+def _comb_table(top, extra):
+    import pandas as pd
+
+    rows = [{"name": f"shaft7.{h}x", "kind": "shaft", "harmonic": h, "frequency_hz": 10.0 * h,
+             "carrier": None, "modulation": None} for h in range(1, top + 1)]
+    return pd.DataFrame(rows + extra)
+
+
+def _peaks(f):
+    from types import SimpleNamespace
+
+    n = len(f)
+    return SimpleNamespace(frequency_hz=np.asarray(f, float), snr=np.full(n, 100.0), amplitude=np.ones(n),
+                           damping_ratio=np.full(n, np.nan), tone_like=np.ones(n, bool))
+
+
+def test_the_plausible_line_names_a_peak_that_several_lines_fit():
+    """(1) A peak that fits both a mesh and the 11th order of a shaft (0.05 Hz apart) is the
+    mesh. (2) A peak that fits both the 12th order of a shaft whose comb 1x-11x is there and
+    a sideband whose carrier is absent is the shaft order (the sideband is closer and has
+    the higher prior: without the support rule it would win)."""
+    from cmtools.analysis.identify import match_peaks
+
+    opts = dict(resolution_hz=0.01, locked_tolerance=2e-4, min_snr=6.0)
+    mesh = {"name": "stage9.mesh.1x", "kind": "mesh", "harmonic": 1, "frequency_hz": 110.05,
+            "carrier": None, "modulation": None}
+    t1 = _comb_table(11, [mesh])
+    r1 = match_peaks(_peaks([10.0 * h for h in range(1, 11)] + [110.035]), t1, **opts)
+    assert r1.set_index("frequency_hz").loc[110.035, "match"] == "stage9.mesh.1x"
+    carrier = {**mesh, "frequency_hz": 110.04}
+    side = {"name": "stage9.mesh.1x+1*shaft7.1x", "kind": "sideband", "harmonic": 1,
+            "frequency_hz": 120.02, "carrier": "stage9.mesh.1x", "modulation": "shaft7.1x"}
+    t2 = _comb_table(12, [carrier, side])
+    r2 = match_peaks(_peaks([10.0 * h for h in range(1, 12)] + [120.012]), t2, **opts)
+    row = r2.set_index("frequency_hz").loc[120.012]
+    assert row["match"] == "shaft7.12x" and row["explained"] and row["family_support"] == 2
+    # the same peak without the comb: the shaft order is unsupported, so is the sideband
+    r3 = match_peaks(_peaks([120.012]), t2, **opts)
+    assert not r3["explained"][0] and r3["confidence"][0] < 0.5 * REPORTING_THRESHOLD

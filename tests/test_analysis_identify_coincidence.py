@@ -223,7 +223,8 @@ def test_table1_explanations_are_ground_truth_low_orders_or_supported(table1, ch
 def test_confidence_follows_the_documented_formula():
     """Closed form of the module notes for one mesh family at 100 and 200 Hz (2 % tolerance,
     0.1 Hz resolution): alone, ``closeness * strength * (1 - p)``; with its 2x matched too,
-    ``1 - (1 - closeness * strength * (1 - p1 p2)) * 2 ** -closeness``."""
+    ``1 - (1 - closeness * strength * (1 - p1 p2)) * 2 ** -closeness`` when the 2x has the
+    same relative error."""
     from types import SimpleNamespace
 
     import pandas as pd
@@ -247,11 +248,18 @@ def test_confidence_follows_the_documented_formula():
     alone = match_peaks(peaks([100.5], [24.0]), lines, resolution_hz=0.1, min_snr=6.0)
     assert alone["confidence"][0] == pytest.approx(close * strength * (1 - p1), rel=1e-9)
     assert alone["p_coincidence"][0] == pytest.approx(p1, rel=1e-9) and alone["family_support"][0] == 0
-    both = match_peaks(peaks([100.5, 200.0], [24.0, 60.0]), lines, resolution_hz=0.1, min_snr=6.0)
+    # the 2x 0.5 % high too (one speed error for the family)
+    both = match_peaks(peaks([100.5, 201.0], [24.0, 60.0]), lines, resolution_hz=0.1, min_snr=6.0)
     row = both.set_index("match").loc["stage9.mesh.1x"]
     expect = 1 - (1 - close * strength * (1 - p1 * p2)) * 2.0 ** -close
     assert row["confidence"] == pytest.approx(expect, rel=1e-9)
     assert row["family_support"] == 1 and row["p_coincidence"] == pytest.approx(p1 * p2, rel=1e-9)
+    # a 2x that disagrees by 1 % in relative error (> hypot(0.1 / 100, 0.1 / 200, 0.002)) is
+    # no support: a family shares one speed
+    apart = match_peaks(peaks([100.5, 199.0], [24.0, 60.0]), lines, resolution_hz=0.1, min_snr=6.0)
+    row = apart.set_index("match").loc["stage9.mesh.1x"]
+    assert row["family_support"] == 0
+    assert row["confidence"] == pytest.approx(close * strength * (1 - p1), rel=1e-9)
 
 
 def _comb_table(top, extra):

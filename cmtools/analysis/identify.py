@@ -54,8 +54,10 @@ For the peak ``i`` assigned to line ``j``::
   an isolated high order); a mesh harmonic of order >= 4 needs one of the mesh's 1x-3x; a
   sideband needs its carrier. "Matched" here: assigned with ``c >= reporting_threshold / 2``;
 - ``S_j``, the family support: the other matches of the family (harmonics of the same
-  source; a carrier and its sidebands) with ``c >= reporting_threshold / 2``, only for
-  lines with ``gate_j = 1``; ``k_j = min(|S_j|, 2)``. The line and its ``k_j`` least certain
+  source; a carrier and its sidebands) with ``c >= reporting_threshold / 2`` whose
+  relative error ``error / f`` agrees with the line's within
+  ``hypot(res / f_j, res / f_m, 0.002)`` (a family shares one speed and one rolling slip:
+  bearing "harmonics" 1 % apart in slip are chance hits), only for lines with ``gate_j = 1``; ``k_j = min(|S_j|, 2)``. The line and its ``k_j`` least certain
   supporters (highest ``p_m``) all being chance hits has probability
   ``p_eff = p_j * prod p_m`` (``p_eff = p_j`` without support),
   and the raise ``2 ** -(k_j * closeness)`` halves the remaining doubt per supporting line,
@@ -355,10 +357,18 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
         supported = df["_gate"].to_numpy(float) == 1.0
         k = np.zeros(len(df), dtype=int)
         p_eff = pj.copy()
+        # a family shares one speed (and one rolling slip): a supporter counts only when its
+        # relative error agrees with the line's within the resolution and 0.2 %
+        lf_row = df["line_frequency_hz"].to_numpy(float)
+        rel_err = df["error_hz"].to_numpy(float) / lf_row
         for f in set(fam[member]):
             rows_f = np.flatnonzero(member & (fam == f))
             for j in np.flatnonzero(supported & (fam == f)):
-                others = np.sort(pj[rows_f[rows_f != j]])[::-1][:2]
+                m = rows_f[rows_f != j]
+                agree = np.abs(rel_err[m] - rel_err[j]) <= np.sqrt(
+                    (resolution_hz / lf_row[j]) ** 2 + (resolution_hz / lf_row[m]) ** 2
+                    + REFINED_SPEED_TOLERANCE ** 2)
+                others = np.sort(pj[m[agree]])[::-1][:2]
                 k[j] = len(others)
                 p_eff[j] = pj[j] * float(np.prod(others))
         raw = np.divide(pre, 1.0 - pj, out=np.zeros_like(pre), where=pj < 1.0)

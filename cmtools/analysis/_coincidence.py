@@ -27,6 +27,7 @@ least half the reporting threshold. A line needs support when it is
   comb, as looseness or misalignment make it, not an isolated high order);
 - a mesh harmonic of order ``h >= 4``: one of the mesh's 1x to 3x must be present (a
   transfer path may hide the 1x of a mesh whose harmonics are strong);
+- a bearing-defect harmonic (2x, 3x): the defect line's 1x must be present;
 - a sideband: its carrier must be present.
 
 An unsupported line keeps :data:`UNSUPPORTED_FACTOR` of its confidence (always below the
@@ -137,6 +138,12 @@ class SupportRules:
                 self.needs[j] = True
                 self.missing[j] = c is None
                 add(req, j, [c] if c is not None else [])
+                self.n_required[j] = 1
+            elif k == "bearing" and h >= 2:    # a defect line's harmonic needs its 1x
+                one = by_family.get((family_key(nm), k), {}).get(1)
+                self.needs[j] = True
+                self.missing[j] = one is None
+                add(req, j, [one] if one is not None else [])
                 self.n_required[j] = 1
             elif k in ("shaft", "rotor", "mesh") and h >= SUPPORT_FROM_ORDER:
                 fam = by_family.get((family_key(nm), k), {})

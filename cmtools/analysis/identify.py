@@ -52,7 +52,7 @@ For the peak ``i`` assigned to line ``j``::
   threshold) for a line its family does not support: a shaft or rotor harmonic of order
   >= 4 needs its 1x and 2x matched and, above 5x, half of the lower orders too (a comb, not
   an isolated high order); a mesh harmonic of order >= 4 needs one of the mesh's 1x-3x; a
-  sideband needs its carrier. "Matched" here: assigned with ``c >= reporting_threshold / 2``;
+  bearing-defect harmonic (2x, 3x) needs the defect line's 1x; a sideband needs its carrier. "Matched" here: assigned with ``c >= reporting_threshold / 2``;
 - ``S_j``, the family support: the other matches of the family (harmonics of the same
   source; a carrier and its sidebands) with ``c >= reporting_threshold / 2`` whose
   relative error ``error / f`` agrees with the line's within

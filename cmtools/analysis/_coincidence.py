@@ -93,6 +93,37 @@ def aliases(frequency_hz, prior) -> np.ndarray:
     return out
 
 
+def family_support(table, *, present_from: float, resolution_hz: float, locked_tolerance: float):
+    """Support of each assigned peak by the other matches of its family (identify's notes).
+
+    ``table``: the provisional peaks table (``family``, ``confidence`` before support,
+    ``p_coincidence`` = p_j, ``_gate``, ``error_hz``, ``line_frequency_hz``). A member is a
+    match of the family with confidence >= ``present_from``; it supports line ``j`` (gate 1)
+    when their relative errors agree within ``hypot(res / f_j, res / f_m, locked_tolerance)``
+    (one speed, one slip per family). Returns ``(k, p_eff)``: the number of supporters used
+    (at most two, those with the highest ``p_m``) and ``p_j * prod p_m``.
+    """
+    pre = table["confidence"].to_numpy(float)
+    pj = np.clip(np.nan_to_num(table["p_coincidence"].to_numpy(float), nan=1.0), 1e-12, 1.0)
+    fam = table["family"].to_numpy(object)
+    member = table["family"].notna().to_numpy() & (pre >= present_from)
+    supported = table["_gate"].to_numpy(float) == 1.0
+    f_line = table["line_frequency_hz"].to_numpy(float)
+    rel_err = table["error_hz"].to_numpy(float) / f_line
+    k = np.zeros(len(pre), dtype=int)
+    p_eff = pj.copy()
+    for f in set(fam[member]):
+        rows = np.flatnonzero(member & (fam == f))
+        for j in np.flatnonzero(supported & (fam == f)):
+            m = rows[rows != j]
+            agree = np.abs(rel_err[m] - rel_err[j]) <= np.sqrt(
+                (resolution_hz / f_line[j]) ** 2 + (resolution_hz / f_line[m]) ** 2 + locked_tolerance ** 2)
+            others = np.sort(pj[m[agree]])[::-1][:2]
+            k[j] = len(others)
+            p_eff[j] = pj[j] * float(np.prod(others))
+    return k, p_eff
+
+
 def _order(h) -> int:
     """Harmonic order of a table row (1 where the table has none)."""
     try:

@@ -84,7 +84,8 @@ import pandas as pd
 from cmtools.errors import field_error
 
 from ._checks import as_positive, as_signal
-from ._coincidence import UNSUPPORTED_FACTOR, SupportRules, aliases, coincidence_probability
+from ._coincidence import (UNSUPPORTED_FACTOR, SupportRules, aliases, coincidence_probability,
+                           family_support)
 from ._plot import axes, unit_label
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
@@ -346,36 +347,14 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     if len(df):
         if "_gate" not in df:
             df["_gate"] = np.nan
-        # support S_j: the other members of the family (harmonics of the source; a carrier
-        # and its sidebands) matched with at least half the threshold; the chance that the
-        # line and its (at most two, least certain) supporters are all chance hits is
-        # p_j * prod p_m. The confidence is then raised per supporter.
+        k, p_eff = family_support(df, present_from=present_from, resolution_hz=resolution_hz,
+                                  locked_tolerance=REFINED_SPEED_TOLERANCE)
         pre = df["confidence"].to_numpy(float)
-        pj = np.clip(df["p_coincidence"].to_numpy(float), 1e-12, 1.0)
-        fam = df["family"].to_numpy(object)
-        member = df["family"].notna().to_numpy() & (pre >= present_from)
-        supported = df["_gate"].to_numpy(float) == 1.0
-        k = np.zeros(len(df), dtype=int)
-        p_eff = pj.copy()
-        # a family shares one speed (and one rolling slip): a supporter counts only when its
-        # relative error agrees with the line's within the resolution and 0.2 %
-        lf_row = df["line_frequency_hz"].to_numpy(float)
-        rel_err = df["error_hz"].to_numpy(float) / lf_row
-        for f in set(fam[member]):
-            rows_f = np.flatnonzero(member & (fam == f))
-            for j in np.flatnonzero(supported & (fam == f)):
-                m = rows_f[rows_f != j]
-                agree = np.abs(rel_err[m] - rel_err[j]) <= np.sqrt(
-                    (resolution_hz / lf_row[j]) ** 2 + (resolution_hz / lf_row[m]) ** 2
-                    + REFINED_SPEED_TOLERANCE ** 2)
-                others = np.sort(pj[m[agree]])[::-1][:2]
-                k[j] = len(others)
-                p_eff[j] = pj[j] * float(np.prod(others))
-        raw = np.divide(pre, 1.0 - pj, out=np.zeros_like(pre), where=pj < 1.0)
-        conf = raw * (1.0 - p_eff)
+        pj = df["p_coincidence"].to_numpy(float)
+        conf = np.divide(pre, 1.0 - pj, out=np.zeros_like(pre), where=pj < 1.0) * (1.0 - p_eff)
+        close_j = np.exp(-2.0 * (df["error_hz"].to_numpy(float) / df["tolerance_hz"].to_numpy(float)) ** 2)
         df["family_support"] = k
         df["p_coincidence"] = np.where(df["match"].notna(), p_eff, np.nan)
-        close_j = np.exp(-2.0 * (df["error_hz"].to_numpy(float) / df["tolerance_hz"].to_numpy(float)) ** 2)
         df["confidence"] = 1.0 - (1.0 - conf) * 0.5 ** (k * np.nan_to_num(close_j))
         df["explained"] = df["confidence"] >= reporting_threshold
     else:

@@ -119,6 +119,24 @@ def _times(frame):
     return pd.Series(np.arange(len(frame)), index=frame.index), "record (input order)", False
 
 
+def _trend_columns(frame: pd.DataFrame, n: int = 6) -> list[str]:
+    """Amplitude columns to trend: mesh fundamentals first, then shaft/rotor 1X, then the
+    lines matched in most records (the frame's column order)."""
+    import re
+
+    cols = [c for c in frame.columns if c.startswith("amp:")]
+
+    def rank(c):
+        line = c[4:].partition("@")[0]
+        if re.fullmatch(r"stage\d+\.mesh\.1x", line):
+            return 0
+        if re.fullmatch(r"[^.]+\.(1x|1p)", line):
+            return 1
+        return 2
+
+    return sorted(cols, key=lambda c: (rank(c), cols.index(c)))[:n]
+
+
 def _trend_plot(frame: pd.DataFrame, target):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -137,12 +155,13 @@ def _trend_plot(frame: pd.DataFrame, target):
     axs[0].set_ylabel("speed [rpm]")
     axs[0].set_title(f"Fleet trends: {int(ok.sum())} records reported, "
                      f"{int((~ok).sum())} failed", fontsize=10, loc="left")
-    amp_cols = [c for c in frame.columns if c.startswith("amp:")][:8]
+    amp_cols = _trend_columns(frame)
     for k, c in enumerate(amp_cols):
         y = f[c].to_numpy(float)
         med = np.nanmedian(y) if np.isfinite(y).any() else np.nan
+        line, _, channel = c[4:].partition("@")
         axs[1].plot(xs[okm], (y / med)[okm], "o-", ms=3, lw=0.8, color=f"C{k % 10}",
-                    label=f"{c[4:]} ({med:.3g})")
+                    label=f"{line} ({med:.3g})\n  @ {channel}")
     if amp_cols:
         axs[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
                       title="line @ channel (fleet median, channel unit)", title_fontsize=7)
@@ -168,6 +187,10 @@ def _trend_plot(frame: pd.DataFrame, target):
         ax.grid(True, lw=0.3, alpha=0.6)
         if is_time:
             ax.tick_params(axis="x", labelrotation=20, labelsize=7)
+        elif len(xs) <= 30:     # no usable timestamps: one tick per record, named
+            ax.set_xticks(xs.to_numpy())
+            ax.set_xticklabels(f["record"].astype(str) if ax is axs[-1] else [],
+                               rotation=20, ha="right", fontsize=7)
     with atomic_path(target) as tmp:
         fig.savefig(tmp, dpi=100, format="png", metadata={"Software": None})
     return target

@@ -138,11 +138,9 @@ def family_key(name: str) -> str:
 
 
 class SupportRules:
-    """Which lines need support, and from which other lines (sparse line x line relations)."""
+    """Which lines need support, and from which other lines ((line, supporter) index pairs)."""
 
     def __init__(self, names, kinds, harmonics, carriers):
-        from scipy.sparse import csr_matrix
-
         n = len(names)
         self.n = n
         harm = np.array([_order(h) for h in harmonics], dtype=int)
@@ -192,15 +190,17 @@ class SupportRules:
                     add(comb, j, lower)
                     self.n_comb[j] = len(lower)
 
-        def matrix(rel):
-            return csr_matrix((np.ones(len(rel[0])), (rel[0], rel[1])), shape=(n, n))
+        self._rel = [(np.asarray(r, dtype=np.intp), np.asarray(c, dtype=np.intp))
+                     for r, c in (req, any_of, comb)]
 
-        self._req, self._any, self._comb = matrix(req), matrix(any_of), matrix(comb)
+    def _count(self, which: int, x: np.ndarray) -> np.ndarray:
+        rows, cols = self._rel[which]
+        return np.bincount(rows, weights=x[cols], minlength=self.n)
 
     def factor(self, present: np.ndarray) -> np.ndarray:
         """Gate factor per line (1 or :data:`UNSUPPORTED_FACTOR`) given the present lines."""
         x = np.asarray(present, float)
-        ok = ~self.missing & (self._req @ x >= self.n_required)
-        ok &= ~self.is_mesh | (self._any @ x > 0)
-        ok &= self._comb @ x >= 0.5 * self.n_comb
+        ok = ~self.missing & (self._count(0, x) >= self.n_required)
+        ok &= ~self.is_mesh | (self._count(1, x) > 0)
+        ok &= self._count(2, x) >= 0.5 * self.n_comb
         return np.where(self.needs & ~ok, UNSUPPORTED_FACTOR, 1.0)

@@ -38,22 +38,16 @@ def test_every_excited_mesh_line_below_nyquist_is_found(report):
     assert np.abs(mesh["error_hz"].to_numpy(float)).max() < 0.01
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known gap, not a report bug: the simulator's ground truth (mesh harmonics to 10x, no "
-    "intermodulation, no planet-spin sidebands) and the kinematic table do not cover every "
-    "line the rectangular mesh stiffness produces; after the report's own harmonic, sideband "
-    "and sum/difference matching about 47 of 550 confident peaks of srikanth2016 seed 1 "
-    "(3 channels) stay unexplained (issue 6 acceptance; owners: simulation, analysis)"))
 def test_confident_unexplained_peaks_are_products_of_explained_lines(report):
-    """Every confident peak the kinematic table and the ground truth leave unexplained must
-    be a sum or difference of two lines that are explained (intermodulation of meshes,
-    mesh x planet-spin sidebands): the report does not invent lines. The tolerance is tight
-    (10 mHz; peak frequencies are read to about 1 mHz).
+    """Every confident peak that neither identify (kinematic table) nor the ground truth
+    explains must be a sum or difference of two lines that are explained: the report does
+    not invent lines. The tolerance is tight (10 mHz; peak frequencies are read to about
+    1 mHz).
 
-    Known gap (for the simulator and the kinematic table): the ground truth lists mesh
-    harmonics up to 10x and no intermodulation or planet-spin sidebands, which the
-    rectangular mesh stiffness does produce; the report's own table adds harmonics up to
-    Nyquist, so what remains are the products checked here."""
+    The simulator's ground truth lists every mesh harmonic below Nyquist (with planet mesh
+    phasing), the intermodulation of the stage meshes and the load-modulation sidebands of
+    the wind ramp and gust (cmtools/simulation/_truth.py); the report counts a peak on one
+    of them (within 0.25 bin) as explained."""
     t = report.identified
     thr = report.confidence_threshold
     explained = t[(t["category"] == "matched") & (t["confidence"] >= thr)]

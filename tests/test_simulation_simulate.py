@@ -89,8 +89,18 @@ def test_ground_truth_lists_the_excited_lines(record):
     # 3rd harmonic of the stage-3 mesh (979.6 Hz) is above the 500 Hz Nyquist frequency
     assert not gt.loc["stage3.mesh.3x", "below_nyquist"]
     assert gt.loc["stage3.mesh.1x", "below_nyquist"] and gt.loc["stage3.mesh.1x", "in_passband"]
-    # a 50 % duty rectangle has no even harmonics; these contact ratios give e.g. no 3x at stage 2
-    assert "stage2.mesh.3x" not in gt.index
+    # rectangular stiffness: |k_h| / |k_1| = |sin(pi h d)| / (h |sin(pi d)|), d = eps - 1;
+    # stage 2 (eps 1.6616) nearly lacks its 3x (closed form 0.018), listed with that amplitude
+    d = 1.6616 - 1.0
+    rel3 = abs(np.sin(3 * np.pi * d)) / (3 * abs(np.sin(np.pi * d)))
+    assert gt.loc["stage2.mesh.3x", "amplitude"] == pytest.approx(rel3, rel=1e-9)
+    assert gt.loc["stage2.mesh.3x", "amplitude"] < 0.05 < gt.loc["stage2.mesh.2x", "amplitude"]
+    # every harmonic below Nyquist is listed (not capped at 10x): stage 1 up to 19x at 500 Hz
+    assert gt.loc["stage1.mesh.19x", "below_nyquist"]
+    # intermodulation of the stage meshes, e.g. stage3 - stage2 at 242.7 Hz
+    assert gt.loc["stage3.mesh.1x-stage2.mesh.1x", "kind"] == "intermodulation"
+    assert gt.loc["stage3.mesh.1x-stage2.mesh.1x", "frequency_hz"] == pytest.approx(
+        MESH_HZ["stage3"] - MESH_HZ["stage2"], rel=1e-4)
     assert record.metadata["source"] == "simulated" and record.metadata["seed"] == 1
     names = {r["name"] for r in record.metadata["kinematics"]}
     assert "stage3.mesh.1x" in names

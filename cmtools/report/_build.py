@@ -12,11 +12,11 @@ import pandas as pd
 
 from cmtools import __version__
 from cmtools.errors import InputError, field_error
-from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, from_identification,
-                                     match_combinations, match_peaks, rematch)
+from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, explain_by_ground_truth,
+                                     from_identification, note_combinations)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
-from cmtools.report._sections import campbell_section, identify_function, wavelet_section
+from cmtools.report._sections import campbell_section, wavelet_section
 
 __all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
 
@@ -27,10 +27,10 @@ ANALYSED_QUANTITIES = ("acceleration", "angular_acceleration", "velocity", "angu
 #: default settings (documented in build_report)
 DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_threshold": 0.5,
             "tolerance_bins": 2.0, "tolerance_rel": 0.005, "natural_tolerance_rel": 0.03,
-            "ground_truth_tolerance_rel": 0.001,
+            "ground_truth_tolerance_rel": 0.001, "ground_truth_line_tolerance_bins": 0.25,
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
             "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
-            "identify": "auto", "speed_tolerance": 0.02, "combinations": True,
+            "speed_tolerance": 0.02, "combinations": True,
             "margin": 0.05}
 
 
@@ -147,36 +147,6 @@ def _mesh_harmonics(value, dt, speed, nyq) -> int:
     return int(min(60, max(3, math.ceil(nyq / float(first.min())))))
 
 
-def _floor_width_hz(spec) -> float:
-    """Running-median width for find_peaks: about 64 resolution bins, nudged so that the
-    spectrum length leaves no tiny last block (a block of 1-3 bins, e.g. the halved Nyquist
-    bin alone, would pull the interpolated floor down near fs/2 and let noise through)."""
-    n = len(spec.values)
-    p = spec.resolution_hz / spec.bin_width_hz if spec.bin_width_hz else 1.0
-    w0 = max(16, int(round(64 * p)))
-    for w in range(w0, 2 * w0):
-        r = n % w
-        if r == 0 or r >= w // 4:
-            return w * spec.bin_width_hz
-    return w0 * spec.bin_width_hz
-
-
-def _identify_builtin(rec, ch, table, opts, nat):
-    from cmtools.analysis import amplitude_spectrum, find_peaks
-
-    spec = amplitude_spectrum(ch.data, rec.fs_hz, window=opts["window"], unit=ch.unit,
-                              quantity=ch.quantity)
-    pk = find_peaks(spec, min_snr=float(opts["min_snr"]), max_peaks=int(opts["max_peaks"]),
-                    floor_width_hz=_floor_width_hz(spec))
-    ident = match_peaks(pk.to_frame(), table, channel=ch.name, unit=ch.unit,
-                        resolution_hz=spec.resolution_hz,
-                        tolerance_bins=float(opts["tolerance_bins"]),
-                        tolerance_rel=float(opts["tolerance_rel"]),
-                        natural_frequencies_hz=nat or (),
-                        natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
-    return spec, ident
-
-
 def _search_band(n_samples: int, fs_hz: float):
     """Search band for identify that leaves out a tiny last running-median block near fs/2
     (see :func:`_floor_width_hz`): None when the spectrum length has no such block."""
@@ -193,8 +163,9 @@ def _search_band(n_samples: int, fs_hz: float):
 
 
 def _identify_analysis(rec, dt, ch, speed, opts, nat):
-    func = identify_function()
-    res = func(rec, dt, channel=ch.name, speed_rpm=speed, method="fft",
+    from cmtools.analysis.identify import identify
+
+    res = identify(rec, dt, channel=ch.name, speed_rpm=speed, method="fft",
                speed_tolerance=float(opts["speed_tolerance"]), min_snr=float(opts["min_snr"]),
                max_peaks=int(opts["max_peaks"]), window=opts["window"],
                reporting_threshold=float(opts["confidence_threshold"]),
@@ -202,8 +173,11 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
     ident = from_identification(res, channel=ch.name, unit=ch.unit,
                                 natural_frequencies_hz=nat or (),
                                 natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+    if opts["combinations"]:
+        ident = note_combinations(ident, res.combinations)
     det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
     det["speed_rpm_used"] = float(res.speed_rpm)
+    det["combinations"] = int(len(res.combinations))
     return res.spectrum, ident, det
 
 
@@ -267,12 +241,13 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         min(6, allowed)), ``wavelet_bands_shown`` (4), ``max_channels`` (12), ``sidebands`` (2),
         ``mesh_harmonics`` of the kinematic table ("auto": enough for the lowest mesh to
         reach Nyquist, 3 to 60; gear meshes with rectangular stiffness excite them all),
-        ``margin`` (Campbell separation margin, fraction or preset name, 0.05), ``identify``
-        ("auto": :func:`cmtools.analysis.identify` when installed, else "builtin", the
-        report's own peak matching; or force either), ``speed_tolerance`` (relative speed
-        uncertainty given to ``identify``, 0.02; it refines the speed from the peaks),
-        ``combinations`` (True: explain peaks at sums and differences of explained lines,
-        e.g. mesh intermodulation, see :func:`cmtools.report._identify.match_combinations`).
+        ``margin`` (Campbell separation margin, fraction or preset name, 0.05),
+        ``speed_tolerance`` (relative speed uncertainty given to
+        :func:`cmtools.analysis.identify`, the only matcher, 0.02; it refines the speed from
+        the peaks), ``combinations`` (True: note identify's sum/difference products of
+        explained lines, ``Identification.combinations``, on the peaks as tentative),
+        ``ground_truth_line_tolerance_bins`` (0.25: a peak this close to an excited line of
+        a simulated record's ground truth is explained by it).
 
     Returns
     -------
@@ -289,8 +264,6 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     if unknown:
         raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
     opts = {**DEFAULTS, **settings}
-    if opts["identify"] not in ("auto", "builtin", "analysis"):
-        raise field_error("identify", "must be 'auto', 'builtin' or 'analysis'", opts["identify"])
     rec, path = _load_record(record, read_options)
     path = path or (Path(source_path) if source_path is not None else None)
     dt, dt_label = _load_drivetrain(drivetrain)
@@ -303,27 +276,14 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                             mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
-    method = opts["identify"]
-    if method == "auto":
-        method = "analysis" if identify_function() is not None else "builtin"
-    elif method == "analysis" and identify_function() is None:
-        notes.append("identify='analysis' asked but cmtools.analysis.identify is absent: the "
-                     "report's own matching was used")
-        method = "builtin"
     spectra, frames, details = [], [], {}
     for ch in chans:
-        if method == "analysis":
-            spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
-            ident = rematch(ident, table, resolution_hz=spec.resolution_hz,
-                            tolerance_bins=float(opts["tolerance_bins"]),
-                            tolerance_rel=float(opts["tolerance_rel"]),
-                            threshold=float(opts["confidence_threshold"]))
-        if opts["combinations"]:
-            ident = match_combinations(ident, table, resolution_hz=spec.resolution_hz,
-                                       threshold=float(opts["confidence_threshold"]))
-            details[ch.name] = det
-        else:
-            spec, ident = _identify_builtin(rec, ch, table, opts, nat)
+        spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
+        ident = explain_by_ground_truth(
+            ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
+            line_tolerance_bins=float(opts["ground_truth_line_tolerance_bins"]),
+            natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+        details[ch.name] = det
         frames.append(ident)
         spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,
                                        _is_internal(ch)))
@@ -332,18 +292,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     resolution = min(s.spectrum.resolution_hz for s in spectra)
 
     gt = None
-    identified["ground_truth_name"] = None
     if rec.ground_truth is not None:
         gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
                                   tolerance_bins=float(opts["tolerance_bins"]),
                                   tolerance_rel=float(opts["ground_truth_tolerance_rel"]))
-        gf = gt["frequency_hz"].to_numpy(float)
-        names = []
-        for row in identified.itertuples(index=False):
-            d = np.abs(gf - row.frequency_hz)
-            j = int(np.argmin(d)) if d.size else -1
-            names.append(str(gt["name"].iloc[j]) if j >= 0 and d[j] <= row.tolerance_hz else None)
-        identified["ground_truth_name"] = names
 
     wavelet = None
     vib = [c for c in chans if not _is_internal(c)] or chans
@@ -389,10 +341,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                           "campbell": _describe_campbell(campbell)})
     provenance = {"versions": _versions(), "input_sha256": record_info["sha256"],
                   "input_file": record_info["file"],
-                  "identification": ("cmtools.analysis.identify"
-                                     if method == "analysis" else
-                                     "cmtools.report builtin: cmtools.analysis.find_peaks + "
-                                     "kinematic matching"),
+                  "identification": "cmtools.analysis.identify",
                   "identification_details": details,
                   "campbell": camp.method if camp is not None else None}
     return Report(title=title, record=clean(record_info), channels=summary_rows,

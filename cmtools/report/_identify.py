@@ -1,18 +1,22 @@
-"""Peak identification for the report (private): peaks matched to the kinematic table.
+"""Peak tables of the report (private): :func:`cmtools.analysis.identify` results as rows.
 
-Used when :mod:`cmtools.analysis` offers no ``identify`` function; the rules are written out
-here so that the report states exactly what it did.
+The report has one matcher, :func:`cmtools.analysis.identify`; this module only turns its
+result into the report's identified-frequency table (:func:`from_identification`), adds the
+explanations of a simulated record's ground truth (:func:`explain_by_ground_truth`) and
+compares the ground truth with the peaks (:func:`compare_ground_truth`).
 
-A peak is *matched* when a kinematic line lies within the tolerance
-``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` of it (the nearest line wins; on
-a tie the kind listed first in :data:`cmtools.kinematics.KIND_ORDER`). An unmatched peak is a
+A peak is ``matched`` when identify explains it (match confidence at or above the reporting
+threshold) or, for a simulated record, when it lies within ``line_tolerance_bins``
+resolution bins of an excited ground-truth line (mesh harmonic, mesh intermodulation,
+load-modulation sideband, rotor nP, gust: the simulator puts them at exact frequencies). An unmatched peak is a
 *natural-frequency candidate* when it lies within ``natural_tolerance_rel`` of a natural
-frequency given to the report, or when its half-power width is resolvably wider than the
-window's main lobe (a damped resonance rather than a line); otherwise it is *unexplained*.
+frequency (given to the report, or of the simulation's mean model) or is a broad, damped
+peak; otherwise it is *unexplained*. Sums and differences of explained lines that identify
+lists (``Identification.combinations``) are noted on the peak as tentative.
 
-The confidence of a peak is a logistic function of its signal-to-floor ratio in dB,
-``1 / (1 + exp(-(snr_db - 20) / 3))``: 0.5 at 20 dB (10x the local median floor), 0.88 at
-26 dB, 0.12 at 14 dB.
+The detection confidence of a peak is a logistic function of its signal-to-floor ratio in
+dB, ``1 / (1 + exp(-(snr_db - 20) / 3))``: 0.5 at 20 dB (10x the local median floor), 0.88
+at 26 dB, 0.12 at 14 dB.
 """
 
 from __future__ import annotations
@@ -20,12 +24,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from cmtools.kinematics import KIND_ORDER
-
-__all__ = ["confidence_from_snr", "match_peaks", "from_identification", "rematch",
-           "match_combinations",
-           "compare_ground_truth",
-           "PEAK_COLUMNS"]
+__all__ = ["confidence_from_snr", "from_identification", "note_combinations",
+           "explain_by_ground_truth", "compare_ground_truth", "PEAK_COLUMNS"]
 
 #: columns of the identified-frequency table
 PEAK_COLUMNS = ["channel", "frequency_hz", "amplitude", "unit", "snr_db", "confidence",
@@ -41,76 +41,6 @@ def confidence_from_snr(snr) -> np.ndarray:
     """Detection confidence (0-1) from the linear signal-to-floor ratio (see module doc)."""
     snr_db = 20.0 * np.log10(np.maximum(np.asarray(snr, dtype=float), 1e-12))
     return 1.0 / (1.0 + np.exp(-(snr_db - 20.0) / 3.0))
-
-
-def match_peaks(peaks_frame: pd.DataFrame, table: pd.DataFrame, *, channel: str, unit: str,
-                resolution_hz: float, tolerance_bins: float, tolerance_rel: float,
-                natural_frequencies_hz=(), natural_tolerance_rel: float = 0.03) -> pd.DataFrame:
-    """Match the peaks of one spectrum against the kinematic table.
-
-    Parameters
-    ----------
-    peaks_frame : pandas.DataFrame
-        ``Peaks.to_frame()``: frequency_hz, amplitude, snr, damping_ratio.
-    table : pandas.DataFrame
-        Kinematic frequency table at one speed (``frequency_table``).
-    channel, unit : str
-        Channel name and amplitude unit, copied into every row.
-    resolution_hz : float
-        Spectrum resolution, Hz.
-    tolerance_bins, tolerance_rel : float
-        Matching tolerance: ``max(tolerance_bins * resolution_hz, tolerance_rel * f)``.
-    natural_frequencies_hz : sequence of float
-        Natural frequencies (Hz) that explain an unmatched peak.
-    natural_tolerance_rel : float
-        Relative tolerance for the natural-frequency match.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Columns :data:`PEAK_COLUMNS`, sorted by frequency.
-    """
-    kind_rank = {k: i for i, k in enumerate(KIND_ORDER)}
-    lines = table[table["frequency_hz"] > 0].copy()
-    lines["_rank"] = lines["kind"].map(kind_rank).fillna(len(kind_rank))
-    lf = lines["frequency_hz"].to_numpy(float)
-    nat = np.asarray(list(natural_frequencies_hz), dtype=float)
-    rows = []
-    for p in peaks_frame.itertuples(index=False):
-        f = float(p.frequency_hz)
-        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
-        err = np.abs(lf - f)
-        near = np.flatnonzero(err <= tol)
-        det = float(confidence_from_snr(p.snr))
-        row = {"channel": channel, "frequency_hz": f, "amplitude": float(p.amplitude),
-               "unit": unit, "snr_db": float(20 * np.log10(max(float(p.snr), 1e-12))),
-               "confidence": det, "detection_confidence": det, "match_confidence": None,
-               "source": "peak", "category": "unexplained",
-               "match_name": None, "match_kind": None, "match_harmonic": None,
-               "match_frequency_hz": None, "error_hz": None, "tolerance_hz": tol,
-               "also_matches": None, "natural_frequency_hz": None,
-               "damping_ratio": None if not np.isfinite(p.damping_ratio) else float(p.damping_ratio)}
-        if near.size:
-            cand = lines.iloc[near].assign(_err=err[near])
-            cand = cand.sort_values(["_err", "_rank"], kind="stable")
-            best = cand.iloc[0]
-            row.update(category="matched", match_name=str(best["name"]),
-                       match_kind=str(best["kind"]), match_harmonic=float(best["harmonic"]),
-                       match_frequency_hz=float(best["frequency_hz"]),
-                       error_hz=f - float(best["frequency_hz"]))
-            others = [str(n) for n in cand["name"].iloc[1:4]]
-            row["also_matches"] = ", ".join(others) if others else None
-        else:
-            if nat.size:
-                j = int(np.argmin(np.abs(nat - f)))
-                if abs(nat[j] - f) <= natural_tolerance_rel * nat[j]:
-                    row.update(category="natural_candidate", natural_frequency_hz=float(nat[j]),
-                               error_hz=f - float(nat[j]))
-            if row["category"] == "unexplained" and row["damping_ratio"] is not None:
-                row["category"] = "natural_candidate"
-        rows.append(row)
-    out = pd.DataFrame(rows, columns=PEAK_COLUMNS)
-    return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
 
 
 def _near_natural(f, nat, rel):
@@ -183,108 +113,82 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
     return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
 
 
-def rematch(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
-            tolerance_bins: float, tolerance_rel: float, threshold: float = 0.0) -> pd.DataFrame:
-    """Give unexplained peaks a second chance against the report's own kinematic table.
+#: ground-truth kinds at exact frequencies (a peak on one is explained by the simulation)
+_GT_LINE_KINDS = ("mesh", "intermodulation", "sideband", "rotor", "gust")
 
-    The report's table may hold lines the identification did not search (mesh harmonics up
-    to Nyquist, sidebands of every harmonic). A peak within
-    ``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` of such a line becomes
-    ``matched``, with ``match_confidence = exp(-2 (error / tolerance)^2)`` and
-    ``confidence = detection_confidence * match_confidence``; ``also_matches`` says so.
-    A match whose confidence stays below ``threshold`` is only noted as tentative.
-    """
+
+def note_combinations(ident: pd.DataFrame, combinations: pd.DataFrame) -> pd.DataFrame:
+    """Note identify's sum/difference products (``Identification.combinations``) on the
+    unexplained peaks they fit, as tentative (``also_matches``); categories are unchanged."""
     out = ident.copy()
-    lines = table[table["frequency_hz"] > 0]
-    lf = lines["frequency_hz"].to_numpy(float)
-    kind_rank = {k: i for i, k in enumerate(KIND_ORDER)}
-    for i, row in out.iterrows():
-        if row["category"] != "unexplained" or row["source"] != "peak" or not lf.size:
+    if combinations is None or not len(combinations) or not len(out):
+        return out
+    pf = out["frequency_hz"].to_numpy(float)
+    for c in combinations.itertuples(index=False):
+        i = int(np.argmin(np.abs(pf - float(c.frequency_hz))))
+        if abs(pf[i] - float(c.frequency_hz)) > 1e-9 * max(1.0, pf[i]) \
+                or out.at[i, "category"] == "matched":
             continue
-        f = float(row["frequency_hz"])
-        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
-        err = np.abs(lf - f)
-        near = np.flatnonzero(err <= tol)
-        if not near.size:
-            continue
-        order = sorted(near, key=lambda j: (err[j], kind_rank.get(lines["kind"].iloc[j], 9)))
-        best = lines.iloc[order[0]]
-        mc = float(np.exp(-2.0 * (err[order[0]] / tol) ** 2))
-        if float(row["detection_confidence"]) * mc < threshold:
-            out.loc[i, "also_matches"] = (f"tentative: {best['name']} (report table, match "
-                                          f"confidence {mc:.2f})")
-            continue
-        out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
-                    "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
-                    "confidence", "also_matches"]] = [
-            "matched", str(best["name"]), str(best["kind"]), float(best["harmonic"]),
-            float(best["frequency_hz"]), f - float(best["frequency_hz"]), tol, mc,
-            float(row["detection_confidence"]) * mc, "matched in the report's kinematic table"]
+        note = (f"combination (identify, tentative): {c.a}{c.operation}{c.b} "
+                f"at {float(c.combination_hz):.4f} Hz")
+        prev = out.at[i, "also_matches"]
+        out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{prev}; {note}"
     return out
 
 
-#: kinds of line whose peaks may combine (sum and difference frequencies)
-_COMBINING = ("rotor", "shaft", "mesh", "planet")
+def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
+                            resolution_hz: float, line_tolerance_bins: float,
+                            natural_tolerance_rel: float) -> pd.DataFrame:
+    """Name every peak's ground-truth line and let the ground truth explain peaks.
 
-
-def match_combinations(ident: pd.DataFrame, table: pd.DataFrame, *, resolution_hz: float,
-                       threshold: float, tolerance_bins: float = 0.2,
-                       tolerance_rel: float = 1e-4) -> pd.DataFrame:
-    """Explain unexplained peaks as sum or difference frequencies of explained lines.
-
-    Gear meshes with time-varying stiffness modulate each other: a peak at ``a + b`` or
-    ``|a - b|``, where ``a`` and ``b`` are confidently matched peaks of the same channel
-    (measured frequencies; lines of kind rotor, shaft, mesh, planet, not sidebands) or slow
-    kinematic lines (rotor nP, shaft 1X, planet lines, as modulators ``b`` even without a
-    peak), is ``matched`` with ``match_kind="combination"`` and ``match_name`` such as
-    ``stage1.mesh.4x+stage2.mesh.1x``. The tolerance is tight,
-    ``max(tolerance_bins * resolution_hz, tolerance_rel * f)`` (0.2 bin): peak frequencies
-    are read to a small fraction of a bin. With many lines a chance hit is possible; the
-    row says ``combination`` so the reader can judge.
+    ``ground_truth_name`` is the nearest excited line below Nyquist within
+    ``line_tolerance_bins * resolution_hz`` (mesh, intermodulation, sideband, rotor, gust
+    lines: exact frequencies) or within ``natural_tolerance_rel`` of a natural frequency (kind natural).
+    A peak identify did not explain and that a line names becomes ``matched``
+    (``match_kind`` = the line's kind, ``match_confidence`` None, ``confidence`` = detection
+    confidence); one that only a natural frequency names becomes ``natural_candidate``.
+    Without a ground truth the column is None throughout.
     """
     out = ident.copy()
-    thr = float(threshold)
-    good = out[(out["category"] == "matched") & (out["confidence"] >= thr)
-               & out["match_kind"].isin(_COMBINING)]
-    names = list(good["match_name"])
-    freqs = list(good["frequency_hz"].astype(float))
-    slow = table[(table["frequency_hz"] > 0) & (
-        table["kind"].isin(["rotor", "planet"])
-        | ((table["kind"] == "shaft") & (table["harmonic"] == 1)))]
-    slow = slow[~slow["name"].str.contains("hunting|assembly", regex=True)]
-    mod_names = names + list(slow["name"])
-    mod_freqs = np.asarray(freqs + list(slow["frequency_hz"].astype(float)))
-    if not freqs:
+    out["ground_truth_name"] = None
+    if ground_truth is None or not len(ground_truth) or not len(out):
         return out
-    a = np.asarray(freqs)
-    sums = a[:, None] + mod_freqs[None, :]
-    diffs = np.abs(a[:, None] - mod_freqs[None, :])
-    for i, row in out.iterrows():
-        if row["category"] != "unexplained" or row["source"] != "peak":
-            continue
-        f = float(row["frequency_hz"])
-        tol = max(tolerance_bins * resolution_hz, tolerance_rel * f)
-        best = None
-        for grid, sign in ((sums, "+"), (diffs, "-")):
-            err = np.abs(grid - f)
-            j = np.unravel_index(int(np.argmin(err)), err.shape)
-            if err[j] <= tol and (best is None or err[j] < best[0]) and mod_freqs[j[1]] > 0 \
-                    and not (sign == "-" and j[0] == j[1]):
-                best = (float(err[j]), j, sign, float(grid[j]))
-        if best is None:
-            continue
-        e, (ia, ib), sign, fc = best
-        mc = float(np.exp(-2.0 * (e / tol) ** 2))
-        conf = float(row["detection_confidence"]) * mc
-        if conf < thr:
-            continue
-        label = (f"{names[ia]}{sign}{mod_names[ib]}" if sign == "+" or a[ia] >= mod_freqs[ib]
-                 else f"{mod_names[ib]}-{names[ia]}")
-        out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
-                    "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
-                    "confidence", "also_matches"]] = [
-            "matched", label, "combination", None, fc, f - fc, tol, mc, conf,
-            "sum/difference of two explained lines"]
+    gt = ground_truth
+    use = gt["below_nyquist"].astype(bool)
+    if "excited" in gt.columns:
+        use &= gt["excited"].fillna(True).astype(bool)
+    lines = gt[use & gt["kind"].isin(_GT_LINE_KINDS)]
+    nat = gt[use & (gt["kind"] == "natural")]
+    lf, nf = lines["frequency_hz"].to_numpy(float), nat["frequency_hz"].to_numpy(float)
+    tol = float(line_tolerance_bins) * float(resolution_hz)
+    for i in range(len(out)):
+        f = float(out.at[i, "frequency_hz"])
+        if lf.size:
+            j = int(np.argmin(np.abs(lf - f)))
+            if abs(lf[j] - f) <= tol:
+                g = lines.iloc[j]
+                out.at[i, "ground_truth_name"] = str(g["name"])
+                if out.at[i, "category"] != "matched" and out.at[i, "source"] == "peak":
+                    det = out.at[i, "detection_confidence"]
+                    out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
+                                "match_frequency_hz", "error_hz", "tolerance_hz",
+                                "match_confidence", "confidence"]] = [
+                        "matched", str(g["name"]), str(g["kind"]),
+                        float(g["harmonic"]) if pd.notna(g["harmonic"]) else None,
+                        float(g["frequency_hz"]), f - float(g["frequency_hz"]), tol, None, det]
+                    prev = out.at[i, "also_matches"]
+                    note = "explained by the simulation's ground truth"
+                    out.at[i, "also_matches"] = note if not isinstance(prev, str) \
+                        else f"{note}; {prev}"
+                continue
+        damping = out.at[i, "damping_ratio"]
+        if nf.size and damping is not None and np.isfinite(float(damping)):
+            j = int(np.argmin(np.abs(nf - f)))
+            if abs(nf[j] - f) <= natural_tolerance_rel * nf[j]:
+                out.at[i, "ground_truth_name"] = str(nat["name"].iloc[j])
+                if out.at[i, "category"] == "unexplained":
+                    out.loc[i, ["category", "natural_frequency_hz", "error_hz"]] = [
+                        "natural_candidate", float(nf[j]), f - float(nf[j])]
     return out
 
 
@@ -304,7 +208,7 @@ def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *
     resolution_hz : float
         Finest spectrum resolution used, Hz.
     tolerance_bins, tolerance_rel : float
-        As for :func:`match_peaks`.
+        Tolerance ``max(tolerance_bins * resolution_hz, tolerance_rel * f)``.
 
     Returns
     -------
@@ -337,7 +241,8 @@ def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *
             near = np.flatnonzero(ok)
             if near.size:
                 sub = identified.iloc[near]
-                best = sub.loc[sub["amplitude"].astype(float).fillna(-np.inf).idxmax()]
+                # the nearest peak (a stronger sideband within tolerance is not the line)
+                best = sub.loc[(sub["frequency_hz"].astype(float) - f).abs().idxmin()]
                 row.update(found=True, detected_frequency_hz=float(best["frequency_hz"]),
                            error_hz=float(best["frequency_hz"]) - f,
                            amplitude=None if pd.isna(best["amplitude"]) else float(best["amplitude"]),

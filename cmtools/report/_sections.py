@@ -11,7 +11,7 @@ import pandas as pd
 from cmtools.errors import InputError, field_error
 from cmtools.report._model import CampbellSection, WaveletSection
 
-__all__ = ["wavelet_section", "campbell_section", "identify_function"]
+__all__ = ["wavelet_section", "campbell_section"]
 
 #: time bins of the band-energy map
 MAP_TIME_BINS = 160
@@ -140,13 +140,3 @@ def campbell_section(spec, default_drivetrain, default_frequencies, margin) -> C
         speed_range_rpm=tuple(getattr(result, "speed_range_rpm", (np.nan, np.nan))),
         rated_rpm=float(getattr(result, "rated_rpm", np.nan)), crossings=crossings,
         risks=risks, result=result, notes=list(getattr(result, "notes", ())))
-
-
-def identify_function():
-    """:func:`cmtools.analysis.identify` when this installation has it, else None."""
-    try:
-        mod = importlib.import_module("cmtools.analysis.identify")
-    except ImportError:
-        return None
-    func = getattr(mod, "identify", None)
-    return func if callable(func) else None

@@ -37,7 +37,11 @@ import numpy as np
 import scipy.linalg
 
 from cmtools.errors import InputError, field_error
-from cmtools.simulation._truth import ground_truth_table, kinematics_for_metadata
+from cmtools.simulation._decimate import StreamingDecimator
+from cmtools.simulation._truth import (INTERMOD_ORDER, MIN_RELATIVE_AMPLITUDE,
+                                       ground_truth_table, intermodulation_lines,
+                                       modulation_offsets,
+                                       kinematics_for_metadata)
 from cmtools.simulation.mesh_stiffness import (MeshStiffness, planet_mesh_phases,
                                                rectangular_mesh_stiffness)
 from cmtools.simulation.newmark import Output, TimeVaryingMesh, integrate, propose_time_step
@@ -91,6 +95,40 @@ def _member_dof(model, spring, u):
                 return member, i, abs(u[i])
     i = max(rot, key=lambda j: abs(u[j]))
     return model.dof_components[i], i, abs(u[i])
+
+
+def _net_harmonic_amplitudes(waves, n_h, *, lumped):
+    """Relative amplitudes (to the fundamental) of mesh harmonics 1..n_h of a stage.
+
+    ``waves``: ``[(MeshStiffness, info with name and delay_cycles, planet angle psi_p in rad
+    or None)]``. Returns ``(net, own)``. ``own``: the largest ``|k_h| / |k_1|`` of the
+    stage's meshes, what each mesh's own internal torque ``k(t) * DTE`` carries. ``net``:
+    what drives the bodies. Planet meshes of one kind (``sun_planet*``, ``ring_planet*``)
+    acting on planets lumped in phase add up with their phases (planet mesh phasing, Parker
+    & Lin): harmonic ``h`` drives the torsional coordinates with
+    ``|sum_p exp(-2 pi i h delta_p)| / N_p`` and the translational ones of a floating member
+    (the sun's y, z: ``psi_p`` not None) with ``|sum_p exp(-2 pi i h delta_p +- i psi_p)| / N_p``;
+    the largest counts, relative to the in-phase fundamental ``|k_1|``.
+    """
+    groups = {}
+    for wv, inf, psi in waves:
+        key = re.sub(r"\d+$", "", inf["name"]) if lumped else inf["name"]
+        groups.setdefault(key, []).append((wv, float(inf["delay_cycles"]), psi))
+    h = np.arange(1, n_h + 1)
+    net, own = np.zeros(n_h), np.zeros(n_h)
+    for members in groups.values():
+        a = members[0][0].harmonic_amplitudes(n_h)
+        if a.max() <= 0:
+            continue
+        rel = a / (a[0] if a[0] > 0 else a.max())
+        own = np.maximum(own, rel)
+        phasor = np.zeros(n_h)
+        for k in ((0, 1, -1) if all(psi is not None for _, _, psi in members) else (0,)):
+            phasor = np.maximum(phasor, np.abs(sum(np.exp(-2j * np.pi * h * d + 1j * k * (psi or 0.0))
+                                                   for _, d, psi in members))
+                                / len(members))
+        net = np.maximum(net, rel * phasor)
+    return net, own
 
 
 def _check_inputs(duration_s, fs_hz, seed):
@@ -272,7 +310,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         C = C - (phi @ C @ phi) * np.outer(Mphi, Mphi)
 
     # ---------------------------------------------------------------- meshes
-    tv_meshes, mesh_info = [], []
+    tv_meshes, mesh_info, planet_angle = [], [], {}
     st_by = {f"stage{k}": s for k, s in enumerate(dt.stages, start=1)}
     for s in meshes_sp:
         u = s.line_of_action
@@ -291,6 +329,13 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             gs, gr = planet_mesh_phases(st.sun, st.ring, angles)
             i = _planet_index(s.name)
             delay = float(gs[i] if "sun" in s.name else gr[i])
+            # psi_p only matters where the mesh force acts on a member that translates in
+            # the fixed frame (a floating sun); lumped planets move in the carrier frame
+            floats = any(u[k] != 0.0 and model.dof_kinds[k] != "rotation"
+                         and not model.dof_components[k].endswith("planets")
+                         for k in range(len(u)))
+            planet_angle[s.name] = (float(np.atleast_1d(angles)[i]) if np.ndim(angles) else
+                                    2 * np.pi * i / int(angles)) if floats else None
         tv_meshes.append(TimeVaryingMesh(vector=u, stiffness=wave, frequency_hz=f_mesh[stage],
                                          delay_cycles=delay, name=s.name))
         member, dof, rb = _member_dof(model, s, u)
@@ -389,24 +434,49 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                 for k, (o, q) in enumerate(zip(outs, quantities))]
 
     # ---------------------------------------------------------------- truth, metadata
-    mesh_lines = []
+    nyq = fs_hz / 2.0
+    stage_amp, mesh_lines = {}, []
     for stage in stages:
-        waves = [tm.stiffness for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage]
-        amp = np.zeros(10)
-        for wv in waves:
-            a = wv.harmonic_amplitudes(10)
-            if a.max() > 0:
-                amp = np.maximum(amp, a / a[0] if a[0] > 0 else a / a.max())
-        for hh in np.nonzero(amp >= 0.05)[0] + 1:
+        n_h = max(10, int(math.ceil(nyq / f_mesh[stage])) + 1)
+        net, own = _net_harmonic_amplitudes(
+            [(tm.stiffness, inf, planet_angle.get(inf["name"]))
+             for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage], n_h,
+            lumped=(planets == "lumped"))
+        stage_amp[stage] = np.maximum(net, own)
+        for hh in range(1, n_h + 1):
+            if hh > 10 and hh * f_mesh[stage] >= nyq:
+                break
+            if own[hh - 1] <= 0:
+                continue
+            note = "relative amplitude of the net stiffness excitation"
+            if net[hh - 1] < MIN_RELATIVE_AMPLITUDE <= own[hh - 1]:
+                note = (f"cancelled by planet mesh phasing in the body coordinates; each planet "
+                        f"mesh's own internal torque carries it (relative {own[hh - 1]:.3f})")
+            elif own[hh - 1] < MIN_RELATIVE_AMPLITUDE:
+                note = "(nearly) absent from the stiffness waveform"
             mesh_lines.append(dict(stage=stage, frequency_hz=f_mesh[stage], harmonic=int(hh),
-                                   amplitude=float(amp[hh - 1])))
+                                   amplitude=float(net[hh - 1]), own=float(own[hh - 1]),
+                                   note=note))
+    intermod = intermodulation_lines({s: f_mesh[s] for s in stages}, stage_amp, max_hz=nyq,
+                                     order=INTERMOD_ORDER) if len(stages) > 1 else []
+    decimator = StreamingDecimator(1.0 / h, dec) if dec > 1 else None
+    # load modulation: lobes of each stage's transmitted (internal) torque transient
+    modulation = {}
+    for stage in stages:
+        k = next((j for j, o in enumerate(outs) if o.name.startswith(stage + ".")
+                  and o.name.endswith("/internal_torque")), None)
+        if k is not None:
+            modulation[stage] = modulation_offsets(data[:, k], fs_hz, duration_s)
     gust_in = (spec.gust_amplitude_m_s > 0 and spec.gust_start_s < duration_s)
     truth = ground_truth_table(mesh_lines=mesh_lines,
                                rotor_np_hz=spec.omega_r_rad_s / (2 * np.pi)
                                if spec.turbulence_intensity > 0 else 0.0,
                                n_blades=spec.n_blades, gust_hz=spec.gust_frequency_hz,
                                gust_in_record=gust_in, natural_hz=natural, fs_hz=fs_hz,
-                               passband_hz=res.passband_hz)
+                               passband_hz=res.passband_hz, intermodulation=intermod,
+                               modulation=modulation,
+                               resolution_hz=1.0 / duration_s,
+                               output_gain=decimator.response if decimator is not None else None)
     metadata = dict(
         source="simulated", drivetrain=dt_name if isinstance(drivetrain, str) else dt.name,
         speed_rpm=float(speed_rpm), seed=int(seed),

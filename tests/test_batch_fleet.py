@@ -19,6 +19,7 @@ N = 20
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fleet")
+    # short, one-channel records: the batch machinery is under test, not the analysis
     paths = synthetic_fleet(folder, N, corrupt=1, duration_s=2.0, fs_hz=1024.0,
                             internal_torque=False)
     return folder, paths
@@ -94,11 +95,11 @@ def test_rerun_skips_complete_reports(local_run, fleet):
 
 def test_settings_change_is_not_skipped(fleet, tmp_path):
     folder, paths = fleet
-    two = [str(p) for p in paths[:2]]
-    out = tmp_path / "two"
-    assert run_batch(two, "srikanth2016", out).n_skipped == 0
-    assert run_batch(two, "srikanth2016", out).n_skipped == 2
-    assert run_batch(two, "srikanth2016", out, confidence_threshold=0.7).n_skipped == 0
+    one = [str(paths[0])]
+    out = tmp_path / "one"
+    assert run_batch(one, "srikanth2016", out).n_skipped == 0
+    assert run_batch(one, "srikanth2016", out).n_skipped == 1
+    assert run_batch(one, "srikanth2016", out, confidence_threshold=0.7).n_skipped == 0
 
 
 def test_dask_local_cluster_gives_identical_summaries(local_run, fleet, tmp_path):

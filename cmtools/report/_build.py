@@ -149,7 +149,9 @@ def _mesh_harmonics(value, dt, speed, nyq) -> int:
 
 def _search_band(n_samples: int, fs_hz: float):
     """Search band for identify that leaves out a tiny last running-median block near fs/2
-    (see :func:`_floor_width_hz`): None when the spectrum length has no such block."""
+    (find_peaks' floor: blocks of about 64 resolution bins; a block of 1-3 bins, e.g. the
+    halved Nyquist bin alone, would pull the interpolated floor down near fs/2 and let noise
+    through): None when the spectrum length has no such block."""
     import scipy.fft
 
     nfft = scipy.fft.next_fast_len(n_samples, real=True)

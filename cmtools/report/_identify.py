@@ -7,8 +7,9 @@ compares the ground truth with the peaks (:func:`compare_ground_truth`).
 
 A peak is ``matched`` when identify explains it (match confidence at or above the reporting
 threshold) or, for a simulated record, when it lies within ``line_tolerance_bins``
-resolution bins of an excited ground-truth line (mesh harmonic, mesh intermodulation,
-load-modulation sideband, rotor nP, gust: the simulator puts them at exact frequencies). An unmatched peak is a
+resolution bins of an excited ground-truth line (any kind but ``natural``: mesh harmonic,
+mesh intermodulation, load-modulation sideband, rotor nP, gust: the simulator puts them at
+exact frequencies). An unmatched peak is a
 *natural-frequency candidate* when it lies within ``natural_tolerance_rel`` of a natural
 frequency (given to the report, or of the simulation's mean model) or is a broad, damped
 peak; otherwise it is *unexplained*. Sums and differences of explained lines that identify
@@ -113,8 +114,8 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
     return out.sort_values("frequency_hz", kind="stable").reset_index(drop=True)
 
 
-#: ground-truth kinds at exact frequencies (a peak on one is explained by the simulation)
-_GT_LINE_KINDS = ("mesh", "intermodulation", "sideband", "rotor", "gust")
+#: ground-truth kinds that are no line at an exact frequency (damped resonances)
+_GT_BROAD_KINDS = ("natural",)
 
 
 def note_combinations(ident: pd.DataFrame, combinations: pd.DataFrame) -> pd.DataFrame:
@@ -142,8 +143,8 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
     """Name every peak's ground-truth line and let the ground truth explain peaks.
 
     ``ground_truth_name`` is the nearest excited line below Nyquist within
-    ``line_tolerance_bins * resolution_hz`` (mesh, intermodulation, sideband, rotor, gust
-    lines: exact frequencies) or within ``natural_tolerance_rel`` of a natural frequency (kind natural).
+    ``line_tolerance_bins * resolution_hz`` (every kind but ``natural``: mesh,
+    intermodulation, sideband, rotor, gust, shaft ... lines sit at exact frequencies) or within ``natural_tolerance_rel`` of a natural frequency (kind natural).
     A peak identify did not explain and that a line names becomes ``matched``
     (``match_kind`` = the line's kind, ``match_confidence`` None, ``confidence`` = detection
     confidence); one that only a natural frequency names becomes ``natural_candidate``.
@@ -154,10 +155,11 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
     if ground_truth is None or not len(ground_truth) or not len(out):
         return out
     gt = ground_truth
-    use = gt["below_nyquist"].astype(bool)
+    use = (gt["below_nyquist"].astype(bool) if "below_nyquist" in gt.columns
+           else pd.Series(True, index=gt.index))
     if "excited" in gt.columns:
         use &= gt["excited"].fillna(True).astype(bool)
-    lines = gt[use & gt["kind"].isin(_GT_LINE_KINDS)]
+    lines = gt[use & ~gt["kind"].isin(_GT_BROAD_KINDS)]
     nat = gt[use & (gt["kind"] == "natural")]
     lf, nf = lines["frequency_hz"].to_numpy(float), nat["frequency_hz"].to_numpy(float)
     tol = float(line_tolerance_bins) * float(resolution_hz)
@@ -174,7 +176,7 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
                                 "match_frequency_hz", "error_hz", "tolerance_hz",
                                 "match_confidence", "confidence"]] = [
                         "matched", str(g["name"]), str(g["kind"]),
-                        float(g["harmonic"]) if pd.notna(g["harmonic"]) else None,
+                        float(g["harmonic"]) if pd.notna(g.get("harmonic")) else None,
                         float(g["frequency_hz"]), f - float(g["frequency_hz"]), tol, None, det]
                     prev = out.at[i, "also_matches"]
                     note = "explained by the simulation's ground truth"

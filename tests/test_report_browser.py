@@ -35,6 +35,18 @@ window.addEventListener('load', function () {
 </script>"""
 
 
+def _probe(tmp_path, page: Path):
+    """Load a copy of ``page`` with the probe script; return (images, decoded, tables)."""
+    probe = page.with_name("probe.html")
+    probe.write_text(page.read_text().replace("</body>", PROBE + "</body>"))
+    res = _chromium(tmp_path, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri())
+    m = re.search(r'<div id="probe" data-images="(\d+)" data-decoded="(\d+)" '
+                  r'data-tables="([^"]*)"', res.stdout)
+    assert m, f"probe not found in the DOM; chromium stderr: {res.stderr[-800:]}"
+    probe.unlink()
+    return int(m.group(1)), int(m.group(2)), m.group(3).split(",")
+
+
 def _chromium(tmp_path, *args, timeout=90):
     profile = tmp_path / "chromium-profile"
     cmd = [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", *args]
@@ -43,8 +55,11 @@ def _chromium(tmp_path, *args, timeout=90):
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package "
                                              "'chromium'; .ci/run installs it)")
-def test_report_renders_in_chromium(tmp_path, reference):
-    nat = reference("seed002_zhang2017")["table_7_natural_frequencies"]["frequencies"]
+def test_report_renders_in_chromium(tmp_path):
+    from cmtools.drivetrain import load_drivetrain
+
+    # seed 002 Table 7, as the preset carries it (tests/test_natural_frequency_sets.py)
+    nat = list(load_drivetrain("zhang2017-2mw").natural_frequency_set().frequencies_hz)
     rec = synthetic_record(18.0, duration_s=4.0, fs_hz=2048.0, seed=5)
     rep = build_report(rec, "srikanth2016",
                        campbell={"drivetrain": "zhang2017-2mw", "natural_frequencies_hz": nat})
@@ -68,3 +83,18 @@ def test_report_renders_in_chromium(tmp_path, reference):
     res = _chromium(tmp_path, "--window-size=1280,2400", f"--screenshot={shot}", page.as_uri())
     assert shot.is_file() and shot.stat().st_size > 10_000, res.stderr[-800:]
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package "
+                                             "'chromium'; .ci/run installs it)")
+def test_demo_report_opens_in_chromium(tmp_path):
+    """What `make demo` writes opens in a browser with every figure decoded."""
+    from cmtools.cli import main
+
+    assert main(["demo", "-o", str(tmp_path / "demo")]) == 0
+    page = tmp_path / "demo" / "report" / "report.html"
+    n_img, n_ok, tables = _probe(tmp_path, page)
+    n_png = len(list((page.parent / "figures").glob("*.png")))
+    assert n_img == n_png >= 10 and n_ok == n_img
+    for t in ("record", "kinematics", "matched", "unexplained", "ground_truth", "risks"):
+        assert t in tables

@@ -34,15 +34,9 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from cmtools.batch import run_batch
-    from cmtools.report._inputs import read_natural_frequencies
+    from cmtools.cli._common import campbell_options
 
-    nat = (read_natural_frequencies(args.natural_frequencies)
-           if args.natural_frequencies else None)
-    campbell = "auto"
-    if args.campbell_drivetrain:
-        campbell = ({"drivetrain": args.campbell_drivetrain, "natural_frequencies_hz": nat}
-                    if nat is not None else None)
-        nat = None
+    campbell, nat = campbell_options(args)
     inputs = args.inputs[0] if len(args.inputs) == 1 else args.inputs
     res = run_batch(inputs, args.drivetrain, args.output, workers=args.workers,
                     scheduler=args.scheduler, speed_rpm=args.speed,

@@ -11,7 +11,8 @@ import pandas as pd
 
 from cmtools.errors import InputError
 
-__all__ = ["parse_speeds", "print_frame", "frame_records", "add_drivetrain_argument"]
+__all__ = ["parse_speeds", "print_frame", "frame_records", "add_drivetrain_argument",
+           "campbell_options"]
 
 
 def add_drivetrain_argument(parser, required: bool = True) -> None:
@@ -65,3 +66,18 @@ def print_frame(frame: pd.DataFrame, fmt: str, *, float_format: str = "{:.6g}") 
                 shown[col] = shown[col].map(lambda x: "" if pd.isna(x) else float_format.format(x))
         shown = shown.astype(object).where(shown.notna(), "")
         sys.stdout.write(shown.to_string(index=False) + "\n")
+
+
+def campbell_options(args):
+    """``(campbell, natural_frequencies_hz)`` for build_report/run_batch from the CLI options
+    ``--natural-frequencies`` and ``--campbell-drivetrain``: with a Campbell drivetrain the
+    frequencies are that drivetrain's (and not the record's drivetrain's)."""
+    from cmtools.report._inputs import read_natural_frequencies
+
+    nat = (read_natural_frequencies(args.natural_frequencies)
+           if args.natural_frequencies else None)
+    if not args.campbell_drivetrain:
+        return "auto", nat
+    if nat is None:
+        return None, None
+    return {"drivetrain": args.campbell_drivetrain, "natural_frequencies_hz": nat}, None

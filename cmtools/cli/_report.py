@@ -33,18 +33,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from cmtools.cli._common import campbell_options
     from cmtools.report import build_report, write_report
-    from cmtools.report._inputs import read_natural_frequencies
 
-    nat = (read_natural_frequencies(args.natural_frequencies)
-           if args.natural_frequencies else None)
-    campbell = "auto"
-    if args.campbell_drivetrain:
-        campbell = ({"drivetrain": args.campbell_drivetrain, "natural_frequencies_hz": nat}
-                    if nat is not None else None)
-        nat_for_report = None
-    else:
-        nat_for_report = nat
+    campbell, nat_for_report = campbell_options(args)
     settings = {}
     if args.confidence_threshold is not None:
         settings["confidence_threshold"] = args.confidence_threshold

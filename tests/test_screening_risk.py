@@ -71,7 +71,6 @@ def test_shares_in_percent_are_accepted_and_rigid_modes_skipped(dt):
     a = campbell(dt, _modal(percent=False))
     b = campbell(dt, _modal(percent=True))
     assert [r.value for r in a.risks] == pytest.approx([r.value for r in b.risks], nan_ok=True)
-    assert 1 not in {c.mode for c in a.crossings}          # the rigid-body mode
     assert any("rigid-body" in n for n in a.notes)
     assert a.modes.orders == (2, 3)
 

@@ -36,9 +36,8 @@ def _read_v5(path):
 
     try:
         raw = scipy.io.loadmat(path, squeeze_me=True, struct_as_record=False, mat_dtype=False)
-    except NotImplementedError as exc:  # e.g. a v7.3 file whose HDF5 part is damaged
-        raise InputError(f"path: must be a readable MATLAB file ({_short(exc)}), got {str(path)!r}") from None
-    except Exception as exc:  # scipy raises ValueError, TypeError, OSError, zlib.error ...
+    except Exception as exc:  # scipy raises ValueError, TypeError, OSError, zlib.error,
+        # NotImplementedError (a v7.3 file whose HDF5 part is damaged) ...
         raise InputError(f"path: must be a readable MATLAB file ({_short(exc)}), got {str(path)!r}") from None
     out: dict = {}
     skipped: list[str] = []

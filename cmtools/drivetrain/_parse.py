@@ -273,7 +273,7 @@ def _shafts(raw: Any, n_stages: int) -> tuple[Shaft, ...]:
     return tuple(out)
 
 
-def _bearing(d: Any, field: str, shaft_names: set, n_stages: int, planetary: set) -> Bearing:
+def _bearing(d: Any, field: str, shaft_names: set, planetary: set) -> Bearing:
     d = _table(d, field)
     _check_keys(d, _BEARING_KEYS, field)
     what = "a bearing needs name, shaft, rolling_elements, element_diameter_mm, pitch_diameter_mm"
@@ -399,7 +399,7 @@ def parse_drivetrain(data: dict, *, default_name: str = "drivetrain") -> Drivetr
     bearings_raw = data.get("bearings", [])
     if not isinstance(bearings_raw, list):
         raise field_error("bearings", "must be an array of tables ([[bearings]])", bearings_raw)
-    bearings = tuple(_bearing(b, f"bearings[{i}]", shaft_names, len(stages), planetary)
+    bearings = tuple(_bearing(b, f"bearings[{i}]", shaft_names, planetary)
                      for i, b in enumerate(bearings_raw))
     seen = set()
     for i, b in enumerate(bearings):

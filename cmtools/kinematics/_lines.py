@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cmtools.drivetrain._names import resolve_shaft
 from cmtools.kinematics._planetary import member_speeds
 
 __all__ = ["Line", "shaft_speeds_per_rpm", "lines_per_rpm"]
@@ -45,15 +46,19 @@ def _chain_speeds(dt) -> tuple[list[float], list[dict]]:
     return speeds, members
 
 
+def _per_reference_rpm(dt, shaft: str | None) -> tuple[dict[str, float], list[dict]]:
+    """Signed shaft speeds and planetary member speeds, both per rpm of ``shaft``."""
+    key = resolve_shaft(dt, shaft) if shaft is not None else dt.reference
+    speeds, members = _chain_speeds(dt)
+    keys = dt.shaft_keys
+    scale = 1.0 / abs(speeds[keys.index(key)])
+    return ({k: s * scale for k, s in zip(keys, speeds)},
+            [{k: v * scale for k, v in m.items()} for m in members])
+
+
 def shaft_speeds_per_rpm(dt, shaft: str | None = None) -> dict[str, float]:
     """Signed speed of every shaft per rpm of ``shaft`` (default: the reference shaft)."""
-    from cmtools.drivetrain._names import resolve_shaft
-
-    key = resolve_shaft(dt, shaft) if shaft is not None else dt.reference
-    speeds, _ = _chain_speeds(dt)
-    keys = dt.shaft_keys
-    ref = speeds[keys.index(key)]
-    return {k: s / abs(ref) for k, s in zip(keys, speeds)}
+    return _per_reference_rpm(dt, shaft)[0]
 
 
 def _rotor_harmonics(blades: int) -> list[int]:
@@ -64,11 +69,9 @@ def lines_per_rpm(dt, *, shaft: str | None = None, shaft_harmonics: int = 3,
                   mesh_harmonics: int = 3, sidebands: int = 2, bearing_harmonics: int = 1,
                   ) -> list[Line]:
     """All kinematic lines, with their frequency per rpm of the reference (or given) shaft."""
-    speeds = shaft_speeds_per_rpm(dt, shaft)
+    speeds, members = _per_reference_rpm(dt, shaft)               # signed, per ref rpm
     hz = {k: abs(v) / 60.0 for k, v in speeds.items()}          # Hz per rpm
     name_of = {s.key: s.name for s in dt.shafts}
-    rotor_scale = speeds["rotor"]                                 # rotor speed per ref rpm
-    _, members = _chain_speeds(dt)
     lines: list[Line] = []
 
     # rotor nP (or shaft orders for a rig without blades)
@@ -106,8 +109,8 @@ def lines_per_rpm(dt, *, shaft: str | None = None, shaft_harmonics: int = 3,
             pairs = [("mesh", st.gear, st.pinion)]
             mods = [shaft_1x[in_key], shaft_1x[out_key]]
         else:
-            m = {k: abs(v) * abs(rotor_scale) / 60.0 for k, v in members[i - 1].items()}
-            w = {k: v * rotor_scale / 60.0 for k, v in members[i - 1].items()}   # signed, Hz/rpm
+            w = {k: v / 60.0 for k, v in members[i - 1].items()}   # signed, Hz per rpm
+            m = {k: abs(v) for k, v in w.items()}
             f_mesh = st.ring * abs(w["ring"] - w["carrier"])
             pairs = [("sun_planet", st.sun, st.planet), ("ring_planet", st.ring, st.planet)]
             lines.append(Line(f"{src}.planet.spin", "planet", src, 1, m["planet"]))
@@ -137,11 +140,10 @@ def lines_per_rpm(dt, *, shaft: str | None = None, shaft_harmonics: int = 3,
         if b.shaft.startswith("stage") and "." in b.shaft:
             k, part = b.shaft.split(".")
             mem = members[int(k[5:]) - 1]
-            fr = abs(mem["planet_rel"] if part == "planet" else mem["carrier"]) * abs(rotor_scale) / 60
+            fr = abs(mem["planet_rel"] if part == "planet" else mem["carrier"]) / 60.0
             src = b.shaft
             shaft_line = None
         else:
-            from cmtools.drivetrain._names import resolve_shaft
             key = resolve_shaft(dt, b.shaft)
             fr, src = hz[key], key
             shaft_line = shaft_1x[key]

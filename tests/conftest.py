@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -37,3 +39,13 @@ def reference(shared_dir):
         return json.loads(path.read_text())
 
     return load
+
+
+@pytest.fixture(scope="session")
+def demo_run(tmp_path_factory):
+    """One run of ``cmtools demo`` shared by the tests that check what it prints and writes:
+    ``(completed_process, output_folder)``."""
+    out = tmp_path_factory.mktemp("demo") / "demo"
+    res = subprocess.run([sys.executable, "-m", "cmtools", "demo", "-o", str(out)],
+                         capture_output=True, text=True, timeout=300)
+    return res, out

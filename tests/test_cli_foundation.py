@@ -44,15 +44,15 @@ def test_presets_lists_all(capsys):
     assert all(r["source"] for r in rows)
 
 
-def test_demo_prints_the_2mw_table_and_writes_the_report(tmp_path):
-    res = run_cli("demo", "-o", str(tmp_path / "demo"))
+def test_demo_prints_the_2mw_table_and_writes_the_report(demo_run):
+    res, out = demo_run
     assert res.returncode == 0, res.stderr
     assert "1790 rpm" in res.stdout and "stage2.mesh.1x" in res.stdout
     assert "139.8981" in res.stdout                                  # seed 002 Table 8
     for name in ("srikanth2016.h5", "report/report.html", "report/report.md",
                  "report/report.json"):
-        assert (tmp_path / "demo" / name).is_file(), name
-    report = json.loads((tmp_path / "demo" / "report" / "report.json").read_text())
+        assert (out / name).is_file(), name
+    report = json.loads((out / "report" / "report.json").read_text())
     from cmtools.report import validate_report_json
 
     validate_report_json(report)

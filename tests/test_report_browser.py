@@ -87,12 +87,11 @@ def test_report_renders_in_chromium(tmp_path):
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package "
                                              "'chromium'; .ci/run installs it)")
-def test_demo_report_opens_in_chromium(tmp_path):
+def test_demo_report_opens_in_chromium(tmp_path, demo_run):
     """What `make demo` writes opens in a browser with every figure decoded."""
-    from cmtools.cli import main
-
-    assert main(["demo", "-o", str(tmp_path / "demo")]) == 0
-    page = tmp_path / "demo" / "report" / "report.html"
+    res, out = demo_run
+    assert res.returncode == 0, res.stderr
+    page = out / "report" / "report.html"
     n_img, n_ok, tables = _probe(tmp_path, page)
     n_png = len(list((page.parent / "figures").glob("*.png")))
     assert n_img == n_png >= 10 and n_ok == n_img

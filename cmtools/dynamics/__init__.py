@@ -19,7 +19,9 @@ Build a model from a drivetrain description, then analyse it:
 from cmtools.dynamics.model import (
     Damper, Inertia, LinearModel, Spring, assemble, rayleigh_coefficients,
 )
-from cmtools.dynamics.assembly import drivetrain_model, torsional_model, torsional_lateral_model
+from cmtools.dynamics.assembly import (
+    drivetrain_model, member_components, torsional_lateral_model, torsional_model,
+)
 from cmtools.dynamics.modal import ModalResult, modes
 from cmtools.dynamics.statespace import StateSpaceModel, chain_state_space
 from cmtools.dynamics.nrel5mw import Seed001Parameters, nrel5mw_model
@@ -28,7 +30,8 @@ from cmtools.dynamics.gl2010 import GL2010Check, gl2010_fundamental_frequency
 
 __all__ = [
     "Inertia", "Spring", "Damper", "LinearModel", "assemble", "rayleigh_coefficients",
-    "drivetrain_model", "torsional_model", "torsional_lateral_model", "ModalResult", "modes",
+    "drivetrain_model", "torsional_model", "torsional_lateral_model", "member_components",
+    "ModalResult", "modes",
     "StateSpaceModel", "chain_state_space", "Seed001Parameters", "nrel5mw_model",
     "PowerSplitParameters", "power_split_model", "GL2010Check", "gl2010_fundamental_frequency",
 ]

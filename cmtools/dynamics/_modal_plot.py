@@ -21,9 +21,9 @@ def plot_modes(res, ax=None, modes=None):
         axes = np.asarray(ax).reshape(n, 2)
         fig = axes[0, 0].figure
     x = np.arange(len(res.dofs))
+    referred = res.kinematic_factors is not None and not np.all(res.kinematic_factors == 1)
     for row, m in enumerate(modes):
         a_shape, a_energy = axes[row]
-        referred = res.kinematic_factors is not None and not np.all(res.kinematic_factors == 1)
         phi = res.referred_shapes[:, m]
         scale = np.max(np.abs(phi)) or 1.0
         a_shape.bar(x, phi / scale, color=["C0" if "rotation" in d else "C2" for d in res.dofs])
@@ -61,8 +61,7 @@ def plot_modes(res, ax=None, modes=None):
 
     ref = res.dofs[0].split(".")[0]
     fig.legend(handles=[Patch(color="C0", label=f"rotation DOF (referred to the {ref} shaft "
-                                                "by the speed ratios)" if res.kinematic_factors
-                                                is not None and not np.all(res.kinematic_factors == 1)
+                                                "by the speed ratios)" if referred
                               else "rotation DOF"),
                         Patch(color="C2", label="translation DOF"),
                         Patch(color="C1", label="kinetic energy (KE) per component"),

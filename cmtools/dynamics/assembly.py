@@ -37,7 +37,7 @@ from cmtools.errors import InputError
 from cmtools.dynamics._chain import build_chain
 from cmtools.dynamics.model import Inertia, LinearModel, Spring, assemble, rayleigh_coefficients
 
-__all__ = ["drivetrain_model", "torsional_model", "torsional_lateral_model"]
+__all__ = ["drivetrain_model", "torsional_model", "torsional_lateral_model", "member_components"]
 
 
 def _cross(a, b) -> float:
@@ -411,3 +411,13 @@ def torsional_lateral_model(drivetrain, *, planets: str = "lumped", **options) -
     and pinion masses are not in the paper (assumed in the presets: solid discs).
     """
     return drivetrain_model(drivetrain, lateral=True, planets=planets, **options)
+
+
+def member_components(drivetrain) -> dict[str, str]:
+    """Systematic member key -> component name in the models of :func:`drivetrain_model`.
+
+    E.g. ``{"rotor": "rotor", "stage1.carrier": "carrier", "stage2.gear": "gear1", ...,
+    "generator": "generator"}`` (whole rotor; a compound gear on a rigid shaft keeps the
+    name of the gear it is joined to). Needs no physical parameters.
+    """
+    return {key: m.component for key, m in build_chain(drivetrain).members.items()}

@@ -17,7 +17,7 @@ and the strain energy of every spring in a mode are computable (:func:`cmtools.d
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -331,31 +331,3 @@ def rayleigh_coefficients(ratio: float, f1_hz: float, f2_hz: float) -> tuple[flo
     b = 2 * ratio / (w1 + w2)
     return float(a), float(b)
 
-
-@dataclass
-class _Builder:
-    """Collects DOFs and elements while a model is being built (private helper)."""
-
-    dofs: list = field(default_factory=list)
-    comps: list = field(default_factory=list)
-    kinds: list = field(default_factory=list)
-    inertias: list = field(default_factory=list)
-    springs: list = field(default_factory=list)
-    dampers: list = field(default_factory=list)
-    notes: list = field(default_factory=list)
-
-    def add_dof(self, label: str, component: str, kind: str) -> int:
-        self.dofs.append(label)
-        self.comps.append(component)
-        self.kinds.append(kind)
-        return len(self.dofs) - 1
-
-    @property
-    def n(self) -> int:
-        return len(self.dofs)
-
-    def vec(self, terms: dict) -> np.ndarray:
-        v = np.zeros(self.n)
-        for i, c in terms.items():
-            v[i] += c
-        return v

@@ -13,10 +13,12 @@ import numpy as np
 import pandas as pd
 
 from cmtools.errors import InputError, field_error
+from cmtools.screening._coupling import coupling_rule
 from cmtools.screening._excitations import (
     DEFAULT_KINDS, Excitation, excitation_lines, excitations_frame,
 )
 from cmtools.screening._margins import resolve_margin
+from cmtools.screening._model import model_modes
 from cmtools.screening._modes import ModeSet, as_mode_set
 from cmtools.screening._risk import Risk, assess_crossing
 
@@ -247,15 +249,6 @@ def _threshold(name: str, v) -> float:
     return x
 
 
-def _model_modes(drivetrain):
-    try:
-        from cmtools.screening._model import model_modes
-    except ImportError as exc:                       # pragma: no cover - until dynamics lands
-        raise InputError("natural_frequencies: must be given (no dynamic model available: "
-                         f"{exc})") from None
-    return model_modes(drivetrain)
-
-
 def _crossing(e: Excitation, modes: ModeSet, j: int, op, margin_range, rated) -> Crossing:
     f = float(modes.frequencies_hz[j])
     n_star = f / e.slope_hz_per_rpm
@@ -362,7 +355,7 @@ def campbell(drivetrain, natural_frequencies_or_modes=None, speed_range_rpm=None
     margin_range = ((1 - m) * op[0], (1 + m) * op[1])
     search = user_range if user_range is not None else margin_range
     if natural_frequencies_or_modes is None:
-        natural_frequencies_or_modes = _model_modes(drivetrain)
+        natural_frequencies_or_modes = model_modes(drivetrain)
     modes = as_mode_set(natural_frequencies_or_modes)
     notes.extend(modes.notes)
     excitations = excitation_lines(
@@ -376,15 +369,16 @@ def campbell(drivetrain, natural_frequencies_or_modes=None, speed_range_rpm=None
     order = np.lexsort((n_star[ii, jj], jj))
     margin_text = (f"operating {op[0]:g}-{op[1]:g} rpm widened by {100 * m:g} %, "
                    f"{margin_source.split(':')[0]}")
+    target = coupling_rule(drivetrain, acts_on)
     crossings, risks = [], []
     for k in order:
         i, j = int(ii[k]), int(jj[k])
         c = _crossing(excitations[i], modes, j, op, margin_range, rated)
         crossings.append(c)
         risks.append(assess_crossing(
-            c, excitations[i], modes, j, drivetrain, margin_range_rpm=margin_range,
+            c, excitations[i], modes, j, target(excitations[i]), margin_range_rpm=margin_range,
             margin_text=margin_text, strain_threshold=strain_threshold,
-            kinetic_threshold=kinetic_threshold, acts_on=acts_on))
+            kinetic_threshold=kinetic_threshold))
     return CampbellResult(
         drivetrain=drivetrain, excitations=tuple(excitations), modes=modes,
         speed_range_rpm=search, operating_range_rpm=op, rated_rpm=rated, margin=m,

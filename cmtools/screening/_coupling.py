@@ -16,9 +16,10 @@ systematic names (``stage2.gear``, ``stage1.sun``, ``stage2.mesh``) and the plai
 from __future__ import annotations
 
 import fnmatch
+import functools
 from typing import Iterable
 
-__all__ = ["coupling_target", "match_names"]
+__all__ = ["coupling_target", "coupling_rule", "match_names"]
 
 _ROTOR = ("rotor", "hub", "blade*", "blades")
 
@@ -27,11 +28,10 @@ def _chain_components(drivetrain) -> dict[str, str]:
     """Systematic member key (``stage2.gear``) -> component name of the dynamic model
     (``gear1``), from :mod:`cmtools.dynamics` when it is installed."""
     try:
-        from cmtools.dynamics._chain import build_chain
-        chain = build_chain(drivetrain)
+        from cmtools.dynamics import member_components
+        return member_components(drivetrain)
     except Exception:                    # no dynamics, or a description it cannot chain
         return {}
-    return {k: m.component for k, m in chain.members.items()}
 
 
 def _members_on_shafts(drivetrain) -> dict[str, list[str]]:
@@ -51,7 +51,7 @@ def _members_on_shafts(drivetrain) -> dict[str, list[str]]:
     on[last].extend(["generator", "gen", "generator_rotor"])
     on["rotor"].extend(["blades", "hub"])
     for key, comp in _chain_components(drivetrain).items():
-        for shaft, members in ((k, v) for k, v in list(on.items())):
+        for members in on.values():
             if key in members and comp not in members:
                 members.append(comp)
     for sh in drivetrain.shafts:
@@ -81,6 +81,20 @@ def coupling_target(drivetrain, excitation, acts_on: dict | None = None
         ``"strain_energy_share"`` or ``"kinetic_energy_share"``.
     patterns : tuple of str
     """
+    return _target(excitation, acts_on, lambda: _members_on_shafts(drivetrain))
+
+
+def coupling_rule(drivetrain, acts_on: dict | None = None):
+    """:func:`coupling_target` of one drivetrain as a function of the excitation alone.
+
+    For screening many excitations: the bodies on each shaft are worked out once, when a
+    shaft line first needs them.
+    """
+    shafts = functools.cache(lambda: _members_on_shafts(drivetrain))
+    return lambda excitation: _target(excitation, acts_on, shafts)
+
+
+def _target(excitation, acts_on, shafts) -> tuple[str, tuple[str, ...]]:
     strain = excitation.kind in ("mesh", "planet", "sideband") and \
         excitation.source.startswith("stage")
     metric = "strain_energy_share" if strain else "kinetic_energy_share"
@@ -97,8 +111,7 @@ def coupling_target(drivetrain, excitation, acts_on: dict | None = None
         return metric, (f"{s}.mesh", f"{s}.sun_planet", f"{s}.ring_planet", f"{s}.*mesh*")
     if excitation.kind == "rotor":
         return metric, _ROTOR
-    return metric, tuple(_members_on_shafts(drivetrain).get(excitation.source,
-                                                            [excitation.source]))
+    return metric, tuple(shafts().get(excitation.source, [excitation.source]))
 
 
 def match_names(names: Iterable[str], patterns: Iterable[str]) -> list[str]:

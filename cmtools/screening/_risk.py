@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cmtools.screening._coupling import coupling_target, match_names
+from cmtools.screening._coupling import match_names
 
 __all__ = ["Risk", "assess_crossing", "VERDICTS"]
 
@@ -90,11 +90,15 @@ def _pct(x: float) -> str:
     return f"{100 * x:.1f} %"
 
 
-def assess_crossing(crossing, excitation, modes, mode_pos: int, drivetrain, *,
+def assess_crossing(crossing, excitation, modes, mode_pos: int, target, *,
                     margin_range_rpm, margin_text: str, strain_threshold: float,
-                    kinetic_threshold: float, acts_on=None) -> Risk:
-    """Judge one crossing (see the module docstring for the rule)."""
-    metric, patterns = coupling_target(drivetrain, excitation, acts_on)
+                    kinetic_threshold: float) -> Risk:
+    """Judge one crossing (see the module docstring for the rule).
+
+    ``target`` is the excitation's ``(metric, patterns)`` from
+    :func:`cmtools.screening._coupling.coupling_target`.
+    """
+    metric, patterns = target
     threshold = strain_threshold if metric == "strain_energy_share" else kinetic_threshold
     lo, hi = margin_range_rpm
     where = (f"crosses at {crossing.crossing_speed_rpm:.1f} rpm, "

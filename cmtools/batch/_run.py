@@ -190,12 +190,9 @@ def _dask(tasks, scheduler, notes):
     own = True
     if isinstance(scheduler, Client):
         client, own = scheduler, False
-    else:
-        target = scheduler
-        if not isinstance(scheduler, str) and hasattr(scheduler, "scheduler_address"):
-            target = scheduler          # a LocalCluster / deployed cluster object
+    else:                               # an address, or a LocalCluster / deployed cluster
         try:
-            client = Client(target, timeout="20s")
+            client = Client(scheduler, timeout="20s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"scheduler: must be the address of a running Dask scheduler, got "
                              f"{str(scheduler)!r} ({type(exc).__name__})") from None
@@ -297,9 +294,7 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         rows = _local(tasks, workers, notes)
         where = None
     rows = list(rows)
-    meta = {k: v for k, v in hashed.items()}
-    meta["settings_sha256"] = digest
-    written = write_summary(rows, out, meta)
+    written = write_summary(rows, out, {**hashed, "settings_sha256": digest})
     wall = time.perf_counter() - t0
     return BatchResult(out, rows, pd.read_csv(written["csv"]), written, wall, workers,
                        where, notes)

@@ -25,14 +25,6 @@ ROW_FIELDS = ("record", "file", "input_sha256", "start_time", "status", "error",
               "crossings_to_check", "gt_lines", "gt_found", "elapsed_s")
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def settings_hash(settings: dict) -> str:
     """SHA-256 of the report settings (canonical JSON) plus the cmtools version."""
     text = json.dumps({"settings": settings, "cmtools": __version__}, sort_keys=True,
@@ -76,7 +68,9 @@ def report_one(task: dict) -> dict:
     try:
         path = Path(task["path"])
         folder = Path(task["out_dir"]) / task["name"]
-        digest = _sha256(path)
+        from cmtools.report._jsonutil import sha256_file
+
+        digest = sha256_file(path)
         row["input_sha256"] = digest
         if task.get("skip_complete", True):
             man = is_complete(folder, digest, task["settings_sha256"])

@@ -25,11 +25,11 @@ def wavelet_section(channel, fs_hz: float, table: pd.DataFrame, *, wavelet: str,
     from cmtools.analysis import find_peaks
     from cmtools.analysis.wavelet import default_level, node_spectra, wavelet_packet
 
-    x = channel.data
+    x = channel.data - channel.data.mean()
     n = len(x)
     if level is None:
         level = min(6, default_level(n, fs_hz, wavelet))
-    wp = wavelet_packet(x - x.mean(), fs_hz, level=int(level), wavelet=wavelet,
+    wp = wavelet_packet(x, fs_hz, level=int(level), wavelet=wavelet,
                         unit=channel.unit, quantity=channel.quantity)
     bands = wp.to_frame()
     lines = table[(table["kind"] != "sideband") & (table["frequency_hz"] > 0)]
@@ -40,7 +40,6 @@ def wavelet_section(channel, fs_hz: float, table: pd.DataFrame, *, wavelet: str,
         names.append(", ".join(inside["name"].head(4)) + (" ..." if len(inside) > 4 else ""))
     bands["lines"] = names
     # energy map: node coefficients squared, averaged in time bins (frequency order)
-    m = wp.coefficients.shape[1]
     valid = max(1, int(np.ceil(n / wp.n_nodes)))        # coefficients covering real samples
     nb = min(MAP_TIME_BINS, valid)
     edges = np.linspace(0, valid, nb + 1).astype(int)
@@ -49,10 +48,9 @@ def wavelet_section(channel, fs_hz: float, table: pd.DataFrame, *, wavelet: str,
     emap = np.add.reduceat(sq, edges[:-1], axis=1) / np.maximum(np.diff(edges), 1)[None, :]
     emap /= wp.n_nodes          # mean square per node and time bin, unit^2 (sums over nodes)
     t = (edges[:-1] + edges[1:]) / 2 * wp.n_nodes / fs_hz
-    del m
     order = np.argsort(-bands["energy"].to_numpy())
     selected = sorted(int(b) for b in order[:n_selected])
-    ns = node_spectra(x - x.mean(), fs_hz, level=int(level), wavelet=wavelet, window=window,
+    ns = node_spectra(x, fs_hz, level=int(level), wavelet=wavelet, window=window,
                       unit=channel.unit, quantity=channel.quantity)
     rows = []
     spec = ns.as_spectrum()

@@ -17,7 +17,7 @@ from cmtools.errors import field_error
 
 from ._wpfilters import njit
 
-__all__ = ["WindowInfo", "window_info", "apply_window", "window_kernel"]
+__all__ = ["WindowInfo", "window_info", "window_values", "apply_window", "window_kernel"]
 
 #: periodic cosine-sum windows: w[n] = sum_k (-1)^k a_k cos(2 pi k n / N)
 _COSINE_SUM = {
@@ -84,6 +84,13 @@ def window_info(window, n: int) -> WindowInfo:
     except (ValueError, TypeError) as exc:
         raise field_error("window", f"must be a scipy.signal window ({exc})", window) from None
     return WindowInfo(name, n, float(w.sum()), float(np.square(w).sum()), values=w)
+
+
+def window_values(info: WindowInfo) -> np.ndarray:
+    """The window as an array of ``info.n`` values (for short, per-segment windows)."""
+    if info.values is not None:
+        return info.values
+    return scipy.signal.get_window("boxcar" if info.name in ("rect", "rectangular") else info.name, info.n)
 
 
 def _cosine_sum(a, start: int, stop: int, n: int, dtype) -> np.ndarray:

@@ -17,7 +17,7 @@ from cmtools.errors import field_error
 
 from ._checks import as_band, as_fs, as_positive, as_signal
 from ._plot import axes, unit_label
-from .kurtogram import Kurtogram, _spectrum, band_envelope, fast_kurtogram
+from .kurtogram import Kurtogram, _kurtogram, _spectrum, band_envelope
 from .spectrum import Spectrum, amplitude_spectrum
 
 __all__ = ["EnvelopeSpectrum", "envelope_spectrum"]
@@ -109,12 +109,14 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
     if isinstance(band_hz, str):
         if band_hz != "kurtogram":
             raise field_error("band_hz", "must be (low_hz, high_hz) or 'kurtogram'", band_hz)
-        kg = fast_kurtogram(x, fs, **(kurtogram_options or {}))
+        spec, nfft = _spectrum(x)  # one FFT of the record serves the kurtogram and the envelope
+        kg = _kurtogram(x, fs, (spec, nfft), **(kurtogram_options or {}))
         band = kg.best_band_hz
     else:
         band = as_band(band_hz, fs)
     rate = 0.0 if max_frequency_hz is None else as_positive(max_frequency_hz, "max_frequency_hz")
-    spec, nfft = _spectrum(x)
+    if kg is None:
+        spec, nfft = _spectrum(x)
     c, fs_env = band_envelope(spec, nfft, len(x), fs, band, min_rate_hz=max(rate, band[1] - band[0]))
     p = c.real ** 2 + c.imag ** 2
     kurt = float(np.mean(p * p) / np.mean(p) ** 2 - 2.0)

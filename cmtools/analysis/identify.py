@@ -90,7 +90,7 @@ from ._plot import axes, unit_label
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
 from .peaks import DEFAULT_MIN_SNR, find_peaks
-from .spectrum import Spectrum, amplitude_spectrum
+from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum, psd
 from .wavelet import node_spectra
 
 __all__ = ["Identification", "identify", "match_peaks", "refine_speed", "combination_products",
@@ -209,8 +209,6 @@ class Identification:
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):
         """Spectrum with explained peaks labelled by line name and unexplained peaks marked."""
-        from .spectrum import _decimate_for_plot
-
         ax = axes(ax)
         s = self.spectrum
         top = fmax_hz or float(np.nanmax(self.peaks["frequency_hz"]) * 1.2 if len(self.peaks) else s.frequency_hz[-1])
@@ -695,8 +693,6 @@ def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.Dat
         ``frequency_hz`` (Hz), ``psd_peak`` (unit^2/Hz), ``half_power_bandwidth_hz`` (Hz),
         ``damping_ratio`` (-), ``snr`` (amplitude ratio to the floor).
     """
-    from .spectrum import psd
-
     n = len(x)
     if resolution_hz is None:  # about 64 averages: ~12 % ripple on the hump
         nper = 1 << int(np.floor(np.log2(max(n / 32, 256))))

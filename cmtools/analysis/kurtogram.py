@@ -114,9 +114,10 @@ def band_envelope(spec, nfft, n, fs, band_hz, *, min_rate_hz: float = 0.0):
 
 
 def _kurt(c):
+    """Spectral kurtosis of a complex envelope and its mean power ``E|c|^2``."""
     p = c.real ** 2 + c.imag ** 2
     m2 = np.mean(p)
-    return float(np.mean(p * p) / (m2 * m2) - 2.0) if m2 > 0 else 0.0
+    return (float(np.mean(p * p) / (m2 * m2) - 2.0) if m2 > 0 else 0.0), m2
 
 
 def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
@@ -144,6 +145,13 @@ def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
     """
     x = as_signal(x)
     fs = as_fs(fs)
+    return _kurtogram(x, fs, None, max_level=max_level, band_hz=band_hz,
+                      min_band_width_hz=min_band_width_hz)
+
+
+def _kurtogram(x, fs, spectrum, *, max_level=None, band_hz=None, min_band_width_hz=None) -> Kurtogram:
+    """:func:`fast_kurtogram` of a checked record; ``spectrum`` is ``_spectrum(x)`` when the
+    caller already has it (else computed here)."""
     n = len(x)
     if max_level is None:
         max_level = int(np.clip(np.floor(np.log2(n / 256)) - 1, 1, 8))
@@ -151,7 +159,7 @@ def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
     if max_level < 1 or (n >> (max_level + 1)) < 16:
         raise field_error("max_level", f"must be between 1 and {int(np.log2(n / 16)) - 1} for "
                           f"a record of {n} samples", max_level)
-    spec, nfft = _spectrum(x)
+    spec, nfft = _spectrum(x) if spectrum is None else spectrum
     levels, widths, kurt = [0.0], [fs / 2], []
     for k in range(1, max_level + 1):
         levels += [float(k), k + np.log2(3) - 1]
@@ -164,8 +172,7 @@ def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
         power = np.empty(nbands)
         for i in range(nbands):
             c, _ = band_envelope(spec, nfft, n, fs, (i * bw, (i + 1) * bw))
-            ks[i] = _kurt(c)
-            power[i] = np.mean(c.real ** 2 + c.imag ** 2)
+            ks[i], power[i] = _kurt(c)
         # bands with almost no energy (anti-alias roll-off, empty spectrum) give meaningless
         # kurtosis from rounding and edge effects: not candidates
         alive = power >= EMPTY_BAND_RATIO * np.median(power)

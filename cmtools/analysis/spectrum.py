@@ -26,7 +26,7 @@ from cmtools.errors import field_error
 from ._checks import as_band, as_fs, as_signal
 from ._fft import rfft_abs
 from ._plot import axes, unit_label
-from ._windows import apply_window, window_info
+from ._windows import apply_window, window_info, window_values
 
 __all__ = ["Spectrum", "amplitude_spectrum", "rms_spectrum", "psd", "zoom_spectrum"]
 
@@ -277,9 +277,7 @@ def psd(x, fs, *, nperseg: int | None = None, overlap: float = 0.5, window: str 
         raise field_error("overlap", "must be a fraction in [0, 1)", overlap)
     step = max(1, nperseg - int(np.floor(overlap * nperseg)))
     info = window_info(window, nperseg)
-    w = info.values if info.values is not None else scipy.signal.get_window(
-        info.name if info.name not in ("rect", "rectangular") else "boxcar", nperseg)
-    w = w.astype(x.dtype, copy=False)
+    w = window_values(info).astype(x.dtype, copy=False)
     segs = _segments(x, nperseg, step)
     nseg = segs.shape[0]
     acc = np.zeros(nperseg // 2 + 1)

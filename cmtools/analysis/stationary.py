@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pywt
 import scipy.fft
 
 from cmtools.errors import field_error
@@ -74,14 +73,12 @@ class StationaryWaveletPacket:
         """Mean square of each node's coefficients, ``unit^2`` (sum = record mean square)."""
         return np.einsum("ij,ij->i", self.coefficients, self.coefficients) / self.n_samples
 
-    def _responses(self):
-        return _node_responses(_wavelet(self.wavelet), self.level, self.nfft, self.aligned)
-
     def node_signal(self, b: int) -> np.ndarray:
         """Synthesis of node ``b`` alone (length ``n_samples``); the nodes sum to the record."""
         if not 0 <= int(b) < self.n_nodes:
             raise field_error("node", f"must be a frequency position 0..{self.n_nodes - 1}", b)
-        resp = _node_response(_wavelet(self.wavelet), self.level, self.nfft, self.aligned, int(b))
+        filters = wf.complex_responses(_wavelet(self.wavelet), self.nfft)
+        resp = _node_response(filters, self.level, self.nfft, self.aligned, int(b))
         spec = scipy.fft.rfft(self.coefficients[b]) * np.conj(resp)
         return scipy.fft.irfft(spec, self.nfft)[: self.n_samples]
 
@@ -122,8 +119,10 @@ class StationaryWaveletPacket:
         return ax
 
 
-def _node_response(w, level, nfft, aligned, b):
-    hl, hh, tl, th = wf.complex_responses(w, nfft)
+def _node_response(filters, level, nfft, aligned, b):
+    """Filter-path response of node ``b`` (rfft bins); ``filters`` from
+    :func:`._wpfilters.complex_responses` (computed once per transform length)."""
+    hl, hh, tl, th = filters
     r = int(wf.natural_index(b, level))
     k = np.arange(nfft // 2 + 1)
     resp = np.ones(len(k), dtype=complex)
@@ -138,10 +137,6 @@ def _node_response(w, level, nfft, aligned, b):
     if aligned:
         resp *= np.exp(2j * np.pi * k * round(delay) / nfft)
     return resp
-
-
-def _node_responses(w, level, nfft, aligned):
-    return [_node_response(w, level, nfft, aligned, b) for b in range(1 << level)]
 
 
 def stationary_wavelet_packet(x, fs, *, level: int | None = None, wavelet="sym8",
@@ -181,10 +176,9 @@ def stationary_wavelet_packet(x, fs, *, level: int | None = None, wavelet="sym8"
                           "use wavelet_packet for long records", level)
     nfft = scipy.fft.next_fast_len(n, real=True)
     spec = scipy.fft.rfft(x.astype(np.float64), nfft)
+    filters = wf.complex_responses(w, nfft)
     out = np.empty((1 << level, nfft))
     for b in range(1 << level):
-        out[b] = scipy.fft.irfft(spec * _node_response(w, level, nfft, align, b), nfft)
+        out[b] = scipy.fft.irfft(spec * _node_response(filters, level, nfft, align, b), nfft)
     return StationaryWaveletPacket(out, fs, level, w.name, n, nfft, align, unit, quantity)
 
-
-del pywt

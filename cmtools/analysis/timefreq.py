@@ -6,13 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft
-import scipy.signal
 
 from cmtools.errors import field_error
 
 from ._checks import as_fs, as_signal
 from ._plot import axes, unit_label
-from ._windows import window_info
+from ._windows import window_info, window_values
 
 __all__ = ["Spectrogram", "Cepstrum", "spectrogram", "cepstrum"]
 
@@ -103,9 +102,7 @@ def spectrogram(x, fs, *, nperseg: int = 1024, overlap: float = 0.5, window: str
         raise field_error("nfft", f"must be at least nperseg = {nperseg}", nfft)
     step = max(1, nperseg - int(np.floor(overlap * nperseg)))
     info = window_info(window, nperseg)
-    w = info.values if info.values is not None else scipy.signal.get_window(
-        "boxcar" if info.name in ("rect", "rectangular") else info.name, nperseg)
-    w = w.astype(x.dtype, copy=False)
+    w = window_values(info).astype(x.dtype, copy=False)
     segs = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::step]
     nseg = segs.shape[0]
     out = np.empty((nseg, nfft // 2 + 1), dtype=np.float64)
@@ -180,8 +177,7 @@ def cepstrum(x, fs, *, window: str = "hann") -> Cepstrum:
     n = len(x)
     nfft = scipy.fft.next_fast_len(n, real=True)
     info = window_info(window, n)
-    w = info.values if info.values is not None else scipy.signal.get_window(
-        "boxcar" if info.name in ("rect", "rectangular") else info.name, n)
+    w = window_values(info)
     spec = scipy.fft.rfft((x - x.mean()) * w, nfft)
     power = spec.real ** 2 + spec.imag ** 2
     floor = np.max(power) * 1e-20

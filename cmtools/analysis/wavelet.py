@@ -34,7 +34,7 @@ from ._checks import as_fs, as_positive, as_signal
 from ._dwt import dwt_periodized
 from ._plot import axes, unit_label
 from ._windows import apply_window, window_info
-from .spectrum import Spectrum
+from .spectrum import Spectrum, _decimate_for_plot
 
 __all__ = ["WaveletPacket", "NodeSpectra", "wavelet_packet", "node_spectra", "default_level",
            "nominal_bands"]
@@ -211,7 +211,7 @@ class WaveletPacket:
 
     # -- effective bands ---------------------------------------------------------------
     def _grid(self) -> int:
-        return min(1 << 16, 64 << self.level) if self.level <= 10 else 64 << self.level
+        return 64 << self.level
 
     def power_gain(self, nodes=None, n_grid: int | None = None):
         """Normalised power gain of each node's filter path over 0..fs/2.
@@ -229,8 +229,6 @@ class WaveletPacket:
         """Fraction of the power of a tone at ``frequency_hz`` (Hz) received by each node
         (frequency order; sums to 1). Exact from the filter responses."""
         f = float(frequency_hz)
-        n_grid = 1 << 20
-        m = int(round(f / (self.fs_hz / 2) * n_grid))
         w = _wavelet(self.wavelet)
         lo, hi = np.asarray(w.dec_lo), np.asarray(w.dec_hi)
         omega = 2 * np.pi * f / self.fs_hz
@@ -242,7 +240,6 @@ class WaveletPacket:
                 h = hi if bit else lo
                 g *= abs(np.sum(h * np.exp(-1j * omega * (1 << j) * t))) ** 2 / 2.0
             out[b] = g
-        del m, n_grid
         return out
 
     def effective_bands(self, fraction: float = 0.9):
@@ -415,8 +412,6 @@ class NodeSpectra:
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, max_points: int = 200_000):
         """Plot the node spectra with node boundaries (Hz)."""
-        from .spectrum import _decimate_for_plot
-
         ax = axes(ax)
         m = slice(None) if fmax_hz is None else self.frequency_hz <= fmax_hz
         f, a = _decimate_for_plot(self.frequency_hz[m], self.amplitude[m], max_points)

@@ -16,10 +16,17 @@ Per step the kernel first writes the requested outputs of the current state (tim
 the first (centred, linear-phase) decimation stage is fused into the loop: each output
 sample goes into a short ring of the last N samples and every ``r1``-th step one stage-1
 output is formed from it; only the decimated rows reach memory (``out1``); ``buf`` is
-then a one-row scratch.
+then a one-row scratch. ``ring`` and ``out1`` may have more columns than there are outputs
+(padding to whole vector iterations of the FIR channel loop; the extra columns stay zero and
+are not returned). The FIR adds the symmetric tap pairs in order, four per pass over the
+channels; rows are written by 2-D indexing (no per-step row views).
 
 Output terms index the flat vector ``[a, v, x, k_j u_j.x, k_j, u_j.x, g]`` (state, mesh
-force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offsets`.
+force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offsets`. Term
+``r < n_outputs`` is the first term of output ``r`` (assigned), later terms add to output
+``t_row[t]`` (unsigned index arrays). The mesh deflections ``U^T x`` of a new state come
+from the step's own products, ``U^T xt + h^2/4 (U^T y - G w)``, carried across blocks in
+``uxs`` (computed directly only for the initial state).
 Mesh modes: 0 constant, 1 periodic table (linear interpolation), 2 rectangular, averaged
 over the step window centred on the step time (so a switching instant between two steps
 is not rounded to a step: second-order convergence is kept).
@@ -94,7 +101,7 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
-                buf, h1, r1, ring, out1, fstate):
+                uxs, buf, h1, r1, ring, out1, fstate):
     n = x.shape[0]
     m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
     mm = mode.shape[0]       # meshes
@@ -104,6 +111,11 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     ntab = tables.shape[1]
     nterm = t_row.shape[0]
     nout = buf.shape[1]
+    nt1 = h1.shape[0]
+    kh1 = (nt1 - 1) // 2
+    iold = np.empty(max(kh1, 1), np.uint64)   # ring rows of the symmetric tap pairs
+    inew = np.empty(max(kh1, 1), np.uint64)
+    ncp = ring.shape[1]      # FIR channels: nout padded for whole vector iterations
     bh = 0.25 * h * h
     gh = 0.5 * h
     sv = np.empty(nw)
@@ -111,12 +123,11 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     g = np.empty(p)
     dk = np.empty(m)
     dkm = np.empty(mm)
-    uxt = np.empty(m)
+    uxp = np.empty(m)        # U^T xt (predictor)
+    uty = np.empty(m)        # U^T y (before the Woodbury correction)
     c = np.empty(m)
     w = np.empty(m)
     A = np.empty((m, m))
-    nt1 = h1.shape[0]
-    kh1 = (nt1 - 1) // 2
     f_row = fstate[0]
     f_pos = fstate[1]
     f_cnt = fstate[2]
@@ -199,6 +210,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 acc = 0.0
                 for i in range(n):
                     acc += UT[j, i] * sv[i]
+                uxp[j] = acc
                 sv[2 * n + j] = acc * dk[j]
             for i in range(p):
                 sv[2 * n + m + i] = g[i]
@@ -212,6 +224,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     acc = 0.0
                     for i in range(n):
                         acc += UT[j, i] * y[i]
+                    uty[j] = acc
                     dj = bh * dk[j]
                     c[j] = dj * acc
                     for l in range(m):
@@ -265,6 +278,14 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     for j in range(m):
                         acc -= Z[r, j] * w[j]
                     y[r] = acc
+                if need_mesh:
+                    # mesh deflections of the new state from the products above:
+                    # U^T x = U^T xt + h^2/4 U^T (y - Z w) = U^T xt + h^2/4 (U^T y - G w)
+                    for j in range(m):
+                        acc = uty[j]
+                        for l in range(m):
+                            acc -= G[j, l] * w[l]
+                        uxs[j] = uxp[j] + bh * acc
             for i in range(n):
                 st[i] = y[i]
                 st[n2 + i] = sv[i] + bh * y[i]
@@ -273,34 +294,34 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
             break
         # ---- outputs of the state at time k h
         if need_mesh:
-            for j in range(m):
-                acc = 0.0
-                for i in range(n):
-                    acc += UT[j, i] * st[n2 + i]
-                uxt[j] = acc
+            if k == 0:                   # initial state: no step yet, the product itself
+                for j in range(m):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += UT[j, i] * st[n2 + i]
+                    uxs[j] = acc
             for j in range(mm):
                 kt = kmean[j] + dkm[j]
-                ux = uxt[grp[j]]
+                ux = uxs[grp[j]]
                 st[n3 + j] = kt * ux
                 st[n3 + mm + j] = kt
                 st[n3 + 2 * mm + j] = ux
         for i in range(p):
             st[n3 + 3 * mm + i] = g[i]
-        # the output row: the fused FIR's ring slot, else the block buffer
+        # the output row: the fused FIR's ring slot, else the block buffer (explicit 2-D
+        # indexing, no row views). Term r < nout is the first term of row r (assigned),
+        # later terms add to row t_row[t]; unsigned indices: no negative-index fix-up
         if r1 > 0 and k > 0:
-            tgt = ring[f_pos]
-        elif r1 > 0:
-            tgt = buf[0]
+            for r in range(nout):
+                ring[f_pos, r] = t_coef[r] * st[t_off[r]]
+            for t in range(nout, nterm):
+                ring[f_pos, t_row[t]] += t_coef[t] * st[t_off[t]]
         else:
-            tgt = buf[s]
-        # terms are sorted by output row; t_row[t] < 0 marks the first term of its row as
-        # -(row + 1): assign, then accumulate
-        for t in range(nterm):
-            r = t_row[t]
-            if r < 0:
-                tgt[-r - 1] = t_coef[t] * st[t_off[t]]
-            else:
-                tgt[r] += t_coef[t] * st[t_off[t]]
+            brow = 0 if r1 > 0 else s
+            for r in range(nout):
+                buf[brow, r] = t_coef[r] * st[t_off[r]]
+            for t in range(nout, nterm):
+                buf[brow, t_row[t]] += t_coef[t] * st[t_off[t]]
         if r1 > 0:
             # first decimation stage fused (same arithmetic as _fir_push, inlined with
             # the state in locals): ring of the last N samples, one output every r1 steps
@@ -316,8 +337,11 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 if im < 0:
                     im += nt1
                 hc = h1[kh1]
-                for o in range(nout):
+                for o in range(ncp):
                     out1[f_row, o] = hc * ring[im, o]
+                # symmetric pairs h1[i] (x[t - 2K + i] + x[t - i]) in order of i, four per
+                # pass over the channels (same sums as one per pass, a quarter of the
+                # loads and stores of the output row)
                 for i in range(kh1):
                     i_old = f_pos - 2 * kh1 + i
                     if i_old < 0:
@@ -325,9 +349,26 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     i_new = f_pos - i
                     if i_new < 0:
                         i_new += nt1
-                    hi = h1[i]
-                    for o in range(nout):
-                        out1[f_row, o] += hi * (ring[i_old, o] + ring[i_new, o])
+                    iold[i] = i_old
+                    inew[i] = i_new
+                i = 0
+                while i + 4 <= kh1:
+                    ja, jb, jc, jd = iold[i], inew[i], iold[i + 1], inew[i + 1]
+                    je, jf, jg, jh = iold[i + 2], inew[i + 2], iold[i + 3], inew[i + 3]
+                    ha, hb, hc_, hd = h1[i], h1[i + 1], h1[i + 2], h1[i + 3]
+                    for o in range(ncp):
+                        acc = out1[f_row, o]
+                        acc += ha * (ring[ja, o] + ring[jb, o])
+                        acc += hb * (ring[jc, o] + ring[jd, o])
+                        acc += hc_ * (ring[je, o] + ring[jf, o])
+                        acc += hd * (ring[jg, o] + ring[jh, o])
+                        out1[f_row, o] = acc
+                    i += 4
+                while i < kh1:
+                    ja, jb, ha = iold[i], inew[i], h1[i]
+                    for o in range(ncp):
+                        out1[f_row, o] += ha * (ring[ja, o] + ring[jb, o])
+                    i += 1
                 f_row += 1
                 f_due += r1
             f_pos += 1
@@ -406,7 +447,7 @@ def load_numpy(k, loads, lstep, p):
 
 def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                      mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
-                     buf, *unused):
+                     uxs, buf, *unused):
     """Same contract and arithmetic as the numba kernel, in numpy.
 
     Mesh stiffness and loads of the whole block are evaluated at once; the step loop keeps
@@ -448,7 +489,7 @@ def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, km
     vals = np.hstack([states, kt * ux, kt, ux, g[:nsteps]])
     out = np.zeros((nsteps, buf.shape[1]))
     for row, off, c in zip(t_row, t_off, t_coef):
-        out[:, row if row >= 0 else -row - 1] += c * vals[:, off]
+        out[:, row] += c * vals[:, off]
     buf[:] = out
     return a, v, x
 

@@ -369,8 +369,9 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         lstep = h * float(load_fs_hz)
     p = B.shape[1]
     t_row, t_src, t_idx, t_coef = _output_arrays(list(outputs), n, m, p)
-    # every row gets a term (a zero one if empty); terms sorted by row; the first term of
-    # each row is marked -(row + 1) so the kernel assigns it instead of zeroing + adding
+    # every row gets a term (a zero one if empty); terms sorted by row, then the first
+    # term of each row moved to the front: term r < nout is row r's first (assigned, no
+    # branch), the rest are added to row t_row[t] in their order
     empty = np.setdiff1d(np.arange(len(outputs)), t_row)
     if empty.size:
         t_row = np.concatenate([t_row, empty])
@@ -378,9 +379,10 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         t_idx = np.concatenate([t_idx, np.zeros(empty.size, np.int64)])
         t_coef = np.concatenate([t_coef, np.zeros(empty.size)])
     order = np.argsort(t_row, kind="stable")
+    first = np.r_[True, t_row[order][1:] != t_row[order][:-1]] if t_row.size else np.zeros(0, bool)
+    order = np.concatenate([order[first], order[~first]])
     t_row, t_src, t_idx, t_coef = t_row[order], t_src[order], t_idx[order], t_coef[order]
-    first = np.r_[True, t_row[1:] != t_row[:-1]] if t_row.size else np.zeros(0, bool)
-    t_row = np.where(first, -t_row - 1, t_row).astype(np.int64)
+    t_row = t_row.astype(np.uint64)           # unsigned: no negative-index fix-up in numba
     names = [o.name for o in outputs]
     nout = len(names)
 
@@ -413,16 +415,17 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     fused = dec is not None and engine == "numba" and fuse_first_stage
     block_steps = max(1, int(block_steps))
     W = np.ascontiguousarray(np.hstack([-AK, -AC, -Z, BF]))
-    t_off = _kernel.flat_offsets(t_src, t_idx, n, m)
+    t_off = _kernel.flat_offsets(t_src, t_idx, n, m).astype(np.uint64)
     need_mesh = bool(np.any(t_off >= 3 * n) and m > 0)
     gabs = np.ascontiguousarray(np.abs(G).sum(axis=1)) if m else np.zeros(0)
     args = (W, Z, UT, G, gabs, L, lstep, kmean, grp, mode, fh, delay, tables, duty, dhi, dlo,
-            t_row, t_off, t_coef, need_mesh)
+            t_row, t_off, t_coef, need_mesh, np.zeros(UT.shape[0]))   # u.x carried across blocks
     if fused:
         st1 = dec.stages[0]
         h1, r1 = st1.h, st1.r
-        ring = np.zeros((len(h1), nout))                  # history of the last N samples
-        out1 = np.empty((block_steps // r1 + len(h1) // r1 + 4, nout))
+        ncp = -(-nout // 16) * 16                        # whole vector iterations in the FIR
+        ring = np.zeros((len(h1), ncp))                   # history of the last N samples
+        out1 = np.empty((block_steps // r1 + len(h1) // r1 + 4, ncp))
         fstate = np.array([0, 0, 0, len(h1) - 1], np.int64)
         buf = np.zeros((1, nout))
     else:
@@ -450,7 +453,7 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         if fused:
             fstate[0] = 0
             step(done, nb, h, x, v, a, *args, buf, *fir)
-            put(dec.process(out1[:fstate[0]], start=1))
+            put(dec.process(out1[:fstate[0], :nout], start=1))
         elif engine == "numba":
             step(done, nb, h, x, v, a, *args, buf[:nb], *fir)
             put(dec.process(buf[:nb]) if dec is not None else buf[:nb])
@@ -466,7 +469,7 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         m_final = -(-n_steps // r1) - 1
         count = m_final * r1 + (len(h1) - 1) // 2 + 1 - n_steps
         _kernel.fir_tail_numba(max(count, 0), buf[0].copy(), h1, r1, ring, out1, fstate)
-        tail = dec.finish(start=1, carry=out1[:fstate[0]].copy())
+        tail = dec.finish(start=1, carry=out1[:fstate[0], :nout].copy())
         if tail.size:
             put(tail)
     elif dec is not None:

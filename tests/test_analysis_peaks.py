@@ -80,3 +80,19 @@ def test_peaks_table_and_plot():
     assert {"frequency_hz", "amplitude", "snr_db", "damping_ratio"} <= set(df.columns)
     ax = pk.plot()
     assert "Hz" in ax.get_xlabel() and "m/s^2" in ax.get_ylabel()
+
+
+def test_a_slow_transient_inside_the_main_lobe_of_0_hz_is_not_a_line():
+    # a 1 - cos bump over the middle of the record (the seed 003 gust) has its Hann-windowed
+    # maximum about 1.4 bins from 0 Hz: the mean and trend, not a resolvable line (without
+    # the main-lobe rule it was reported there). A tone at 40 bins is still found.
+    n = 40_000
+    t = np.arange(n) / FS
+    T = n / FS
+    bump = np.where((t > 0.25 * T) & (t < 0.75 * T), 1 - np.cos(2 * np.pi * (t - 0.25 * T) / (0.5 * T)), 0)
+    x = 50.0 * bump + 0.5 * np.sin(2 * np.pi * 40.0 / T * t) \
+        + 1e-6 * np.random.default_rng(2).standard_normal(n)
+    s = amplitude_spectrum(x - x.mean(), FS, window="hann")
+    pk = find_peaks(s)
+    assert pk.frequency_hz.min() >= 2.0 * s.resolution_hz     # Hann main lobe: 2 bins
+    assert pk.nearest(40.0 / T, 0.1 * s.resolution_hz) is not None

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
 
@@ -22,9 +20,16 @@ CHANNELS = ["gear3/acceleration/y", "stage1.sun_planet1/internal_torque",
             "stage2.mesh/internal_torque"]
 
 
+#: record length: at 60 s the resolution is 1/60 Hz and a ground-truth line explains a peak
+#: within 0.25 bin (4.2 mHz); the ground truth of this record is dense (about 5 intermodulation
+#: lines per Hz), so a shorter record lets chance explain peaks (36 % of random frequencies
+#: fall on a line at 10 s, 17 % at 60 s: see the control below)
+DURATION_S = 60.0
+
+
 @pytest.fixture(scope="module")
 def report():
-    rec = simulate("srikanth2016", 10.0, 2048.0, 1)
+    rec = simulate("srikanth2016", DURATION_S, 2048.0, 1)
     return build_report(rec, "srikanth2016", channels=CHANNELS, campbell=None)
 
 
@@ -34,43 +39,49 @@ def test_every_excited_mesh_line_below_nyquist_is_found(report):
     assert len(mesh) >= 10
     missing = mesh[~mesh["found"]]
     assert missing.empty, missing[["name", "frequency_hz"]]
-    # found at the right place: well inside the matching tolerance (resolution 0.1 Hz)
-    assert np.abs(mesh["error_hz"].to_numpy(float)).max() < 0.01
+    # found at the right place: well inside the matching tolerance (resolution 1/60 Hz)
+    assert np.abs(mesh["error_hz"].to_numpy(float)).max() < 0.002
 
 
-def test_confident_unexplained_peaks_are_products_of_explained_lines(report):
-    """Every confident peak that neither identify (kinematic table) nor the ground truth
-    explains must be a sum or difference of two lines that are explained: the report does
-    not invent lines. The tolerance is tight (10 mHz; peak frequencies are read to about
-    1 mHz).
+def _chance_coverage(gt, tol_hz, f_max_hz, n=20000):
+    """Fraction of random frequencies (uniform on 1 Hz .. f_max) within tol of a line."""
+    use = gt["excited"].astype(bool) & gt["below_nyquist"].astype(bool) & (gt["kind"] != "natural")
+    f = np.sort(gt.loc[use, "frequency_hz"].to_numpy(float))
+    x = np.random.default_rng(0).uniform(1.0, f_max_hz, n)
+    i = np.clip(np.searchsorted(f, x), 1, len(f) - 1)
+    return float(np.mean(np.minimum(np.abs(f[i] - x), np.abs(f[i - 1] - x)) <= tol_hz))
 
-    The simulator's ground truth lists every mesh harmonic below Nyquist (with planet mesh
-    phasing), the intermodulation of the stage meshes and the load-modulation sidebands of
-    the wind ramp and gust (cmtools/simulation/_truth.py); the report counts a peak on one
-    of them (within 0.25 bin) as explained."""
+
+def test_confident_peaks_are_explained_far_beyond_chance(report):
+    """No confident line is invented: the ground truth (mesh harmonics, their products up to
+    order 32, load-modulation sidebands, rotor nP, gust) and the kinematic table explain the
+    confident peaks, far more often than chance would.
+
+    Control: a random frequency falls within the report's ground-truth tolerance of some
+    line with probability ``coverage`` (16 % for this record); 97.9 % of the confident peaks
+    are explained. The few left (12 of 565 when written) are load-modulation skirt peaks next
+    to the strongest carriers (e.g. 326.666 Hz = stage3.mesh.1x + 0.146 Hz, where the
+    transient's Hann-windowed lobe sits at 0.151 Hz): each lies within 0.25 Hz of an
+    explained carrier at least 10 dB stronger (11 of the 12; the twelfth, 854.021 Hz, is 31 mHz
+    from the product 5 f_1 + 3 f_3 - 3 f_2, whose own peak is not resolved)."""
     t = report.identified
     thr = report.confidence_threshold
-    explained = t[(t["category"] == "matched") & (t["confidence"] >= thr)]
-    gt = report.ground_truth
-    kin = report.kinematics
-    # slow modulators (rotor nP, shaft 1X, planet lines) may modulate a mesh without a
-    # standalone peak of their own
-    slow = kin[kin["kind"].isin(["rotor", "planet"])
-               | ((kin["kind"] == "shaft") & (kin["harmonic"] == 1))]
-    basis = np.unique(np.concatenate([
-        explained.loc[explained["match_kind"] != "sideband", "match_frequency_hz"].to_numpy(float),
-        gt.loc[gt["found"], "frequency_hz"].to_numpy(float),
-        slow["frequency_hz"].to_numpy(float)]))
-    combos = np.array([a + b for a, b in itertools.combinations_with_replacement(basis, 2)]
-                      + [abs(a - b) for a, b in itertools.combinations(basis, 2)])
-    # (about 12 combinations per Hz: a chance hit inside +-10 mHz has odds of about 1 in 4,
-    # so the ratio test below carries the weight; this loop names what is left over)
-    strong = t[(t["confidence"] >= thr) & (t["category"] == "unexplained")
-               & t["ground_truth_name"].isna()]
-    f = strong["frequency_hz"].to_numpy(float)
-    hit = np.array([np.min(np.abs(combos - x)) <= 0.01 + 1e-5 * x for x in f], dtype=bool)
-    leftover = f[~hit]
-    # nearly every confident peak is explained outright, and what is not is (almost always)
-    # an intermodulation product; the few left over are named in the message
-    assert len(strong) <= 0.1 * len(explained), strong[["channel", "frequency_hz"]]
-    assert len(leftover) <= 0.02 * len(explained), f"unexplained lines at {leftover} Hz"
+    conf = t[t["confidence"] >= thr]
+    explained = conf[conf["category"] == "matched"]
+    left = conf[(conf["category"] == "unexplained") & conf["ground_truth_name"].isna()]
+    coverage = _chance_coverage(report.ground_truth, 0.25 / DURATION_S, 1024.0)
+    left_frac = len(left) / len(conf)
+    print(f"confident {len(conf)}, explained {len(explained)}, left {len(left)} "
+          f"({left_frac:.1%}); chance coverage {coverage:.1%}")
+    assert len(conf) >= 400
+    assert coverage <= 0.25                      # the ground truth is not a blanket
+    # explained by chance alone, 1 - coverage (84 %) would be left; 2.1 % is
+    assert left_frac <= 0.03 and left_frac <= 0.05 * (1.0 - coverage)
+    skirt = []
+    for r in left.itertuples():
+        same = explained[explained["channel"] == r.channel]
+        near = same[(same["frequency_hz"] - r.frequency_hz).abs() <= 0.25]
+        skirt.append(bool(len(near)) and near["amplitude"].max() >= 10 ** (10 / 20) * r.amplitude)
+    other = left.loc[~np.array(skirt, dtype=bool), ["channel", "frequency_hz"]]
+    print("left, not next to a stronger explained carrier:", other.to_dict("records"))
+    assert len(other) <= max(1, 0.1 * len(left)), other

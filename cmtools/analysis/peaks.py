@@ -262,9 +262,17 @@ def find_peaks(spectrum: Spectrum, *, min_snr: float = DEFAULT_MIN_SNR,
         width = int(round(as_positive(floor_width_hz, "floor_width_hz") / spectrum.bin_width_hz))
     floor = noise_floor(v, max(width, 16))
     np.maximum(floor, np.finfo(np.float64).tiny, out=floor)
-    lo_i, hi_i = 1, n - 1
+    name = spectrum.window if spectrum.window not in ("custom",) else "hann"
+    try:
+        nu_k, k_k = window_kernel(name)
+    except Exception:  # noqa: BLE001 - unknown window shape: fall back to Hann's kernel
+        nu_k, k_k = window_kernel("hann")
+    lobe = _main_lobe_half_width(nu_k, k_k)
+    # a maximum inside the main lobe of 0 Hz is the record's mean or slow trend (a ramp, a
+    # transient), not a line the window resolves
+    lo_i, hi_i = max(1, int(np.ceil(lobe * p))), n - 1
     if band_hz is not None:
-        lo_i = max(1, int(np.searchsorted(f, band_hz[0])))
+        lo_i = max(lo_i, int(np.searchsorted(f, band_hz[0])))
         hi_i = min(n - 1, int(np.searchsorted(f, band_hz[1], side="right")))
     found = []
     for a in range(lo_i, hi_i, 1 << 20):  # chunks: temporaries of a few MB
@@ -273,15 +281,9 @@ def find_peaks(spectrum: Spectrum, *, min_snr: float = DEFAULT_MIN_SNR,
         found.append(np.flatnonzero((core > v[a - 1:b - 1]) & (core >= v[a + 1:b + 1])
                                     & (core > min_snr * floor[a:b]) & (core > min_amplitude)) + a)
     cand = np.concatenate(found) if found else np.zeros(0, dtype=np.int64)
-    name = spectrum.window if spectrum.window not in ("custom",) else "hann"
-    try:
-        nu_k, k_k = window_kernel(name)
-    except Exception:  # noqa: BLE001 - unknown window shape: fall back to Hann's kernel
-        nu_k, k_k = window_kernel("hann")
     # non-maximum suppression: main lobe and sidelobes of stronger peaks
     order = cand[np.argsort(-v[cand])]
     kept: list[int] = []
-    lobe = _main_lobe_half_width(nu_k, k_k)
     for i in order:
         a = v[i]
         ok = True

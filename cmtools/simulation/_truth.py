@@ -19,7 +19,9 @@ and a relative ``amplitude``:
     coupled system, so the response at ``h_i f_i`` is multiplied again by ``k_j(t)``
     (parametric excitation). Second order: ``h_i f_i +- h_j f_j`` for every pair of excited
     harmonics of two stages (any harmonic the waveform carries, also above Nyquist);
-    third order: ``h_1 f_1 +- h_2 f_2 +- h_3 f_3`` up to total order :data:`INTERMOD_ORDER`.
+    third order: ``h_1 f_1 +- h_2 f_2 +- h_3 f_3`` up to total order :data:`INTERMOD_ORDER`
+    (32: a 60 s record of ``srikanth2016`` shows products such as ``12 f_1 + f_2 + f_3`` =
+    712.757 Hz and ``6 f_3 - 12 f_2`` = 953.087 Hz, found within 0.3 mHz).
     Named like ``stage1.mesh.2x+stage3.mesh.1x`` or ``stage3.mesh.4x-stage2.mesh.5x``;
     ``amplitude`` is the product of the factors' relative amplitudes.
 ``sideband``
@@ -27,8 +29,9 @@ and a relative ``amplitude``:
     amplitude-modulated by the stage's transmitted torque. The wind ramp and the 1 - cos
     gust inside the record make that a transient whose Hann-windowed spectrum has lobes at
     fixed offsets (about 0.51, 0.86, 1.1, 1.3 ... Hz for the 2.5-7.5 s gust of a 10 s
-    record, :func:`modulation_offsets`); each excited mesh and intermodulation line gets a
-    sideband pair at the lobes of the stages it involves (lobes weaker than
+    record, :func:`modulation_offsets`); each excited mesh line, and each intermodulation
+    line of relative amplitude at least :data:`MIN_RELATIVE_AMPLITUDE`, gets a sideband pair
+    at the lobes of the stages it involves (lobes weaker than
     :data:`MODULATION_ALL_CARRIERS_DB` only on mesh harmonics whose sideband reaches
     :data:`MODULATION_MIN_DB`). Named like ``stage3.mesh.1x-stage3.load.1``.
 ``gust``, ``rotor``, ``natural``
@@ -45,8 +48,9 @@ eccentricity or tooth error). Intermodulation products that fall on shaft orders
 
 ``excited`` is False for a line the model excites too weakly (relative amplitude below
 :data:`MIN_RELATIVE_AMPLITUDE`) or that the output anti-alias filter removes (relative
-amplitude times the filter's gain below :data:`MIN_OUTPUT_LEVEL_DB`, in the transition band
-just below Nyquist); ``note`` says which. Deterministic: the table depends only on the
+amplitude times the filter's gain below :data:`MIN_OUTPUT_LEVEL_DB` for mesh harmonics,
+:data:`MIN_PRODUCT_OUTPUT_LEVEL_DB` for products and sidebands, in the transition band just
+below Nyquist); ``note`` says which. Deterministic: the table depends only on the
 model, the settings and the simulated torque.
 """
 
@@ -59,14 +63,14 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["ground_truth_table", "kinematics_for_metadata", "INTERMOD_ORDER",
-           "MIN_RELATIVE_AMPLITUDE", "MIN_OUTPUT_LEVEL_DB", "intermodulation_lines",
-           "modulation_offsets"]
+           "MIN_RELATIVE_AMPLITUDE", "MIN_OUTPUT_LEVEL_DB", "MIN_PRODUCT_OUTPUT_LEVEL_DB",
+           "intermodulation_lines", "modulation_offsets"]
 
 TRUTH_COLUMNS = ["name", "kind", "frequency_hz", "below_nyquist", "in_passband", "excited",
                  "source", "harmonic", "amplitude", "note"]
 
 #: highest total order sum |h_i| of the intermodulation lines listed
-INTERMOD_ORDER = 6
+INTERMOD_ORDER = 32
 #: load-modulation lobes at least this strong (dB re carrier) go on every line
 MODULATION_ALL_CARRIERS_DB = -40.0
 #: weaker lobes go on mesh harmonics where carrier x lobe is at least this, dB re fundamental
@@ -76,6 +80,11 @@ MIN_RELATIVE_AMPLITUDE = 0.01
 #: relative amplitude x output anti-alias filter gain below which a line is not in the record
 #: (dB re the stage fundamental's excitation)
 MIN_OUTPUT_LEVEL_DB = -60.0
+#: the same for products and sidebands, whose ``amplitude`` (a product of relative stiffness
+#: amplitudes) under-predicts the response: 6 f_3 - 12 f_2 = 953.09 Hz is predicted at -50 dB
+#: re the fundamental (-66 dB after the filter) and found 51 dB under the strongest line of
+#: the stage-2 internal torque
+MIN_PRODUCT_OUTPUT_LEVEL_DB = -80.0
 
 
 def _combo_name(parts):
@@ -141,12 +150,12 @@ def intermodulation_lines(stage_hz: dict, stage_amplitudes: dict, *, max_hz: flo
                 for sign in (1, -1):
                     add((a, b), (ha, sign * hb), 2)
     for combo in itertools.combinations(stages, 3):
-        ex = [set(excited(s)) for s in combo]
-        for hs in itertools.product(*[range(-order, order + 1)] * 3):
-            if 0 in hs or sum(abs(h) for h in hs) > order \
-                    or any(abs(h) not in e for h, e in zip(hs, ex)):
+        ex = [[h for h in excited(s) if h <= order] for s in combo]
+        for hs in itertools.product(*ex):
+            if sum(hs) > order:
                 continue
-            add(combo, hs, 3)
+            for s2, s3 in itertools.product((1, -1), repeat=2):
+                add(combo, (hs[0], s2 * hs[1], s3 * hs[2]), 3)
     return [rows[k] for k in sorted(rows)]
 
 
@@ -254,8 +263,11 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
                 if off < 2.0 * resolution_hz:
                     continue                  # inside the carrier's main lobe
                 amp = r["amplitude"] * 10 ** (lev / 20)
-                if lev < MODULATION_ALL_CARRIERS_DB and (
-                        r["kind"] != "mesh" or 20 * np.log10(max(amp, 1e-300)) < MODULATION_MIN_DB):
+                if r["kind"] == "mesh":
+                    if lev < MODULATION_ALL_CARRIERS_DB and \
+                            20 * np.log10(max(amp, 1e-300)) < MODULATION_MIN_DB:
+                        continue
+                elif lev < MODULATION_ALL_CARRIERS_DB or r["amplitude"] < MIN_RELATIVE_AMPLITUDE:
                     continue
                 for sign in (1, -1):
                     f = r["frequency_hz"] + sign * off
@@ -309,7 +321,9 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
             for idx, g in zip(df.index[lines], g_db):
                 a = float(df.at[idx, "_level"])
                 level = g + 20 * np.log10(max(a, 1e-300))
-                if level < MIN_OUTPUT_LEVEL_DB and df.at[idx, "excited"]:
+                floor_db = MIN_OUTPUT_LEVEL_DB if df.at[idx, "kind"] == "mesh" \
+                    else MIN_PRODUCT_OUTPUT_LEVEL_DB
+                if level < floor_db and df.at[idx, "excited"]:
                     df.at[idx, "excited"] = False
                     df.at[idx, "note"] = (f"removed by the output anti-alias filter "
                                           f"(gain {g:.0f} dB, {level:.0f} dB re the fundamental)")

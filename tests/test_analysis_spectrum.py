@@ -5,7 +5,7 @@ import pytest
 import scipy.signal
 
 from cmtools.analysis import (acceleration_factor, amplitude_spectrum, cepstrum, convert_acceleration,
-                              find_peaks, integrate_to_velocity, psd, rms_spectrum, spectrogram,
+                              integrate_to_velocity, psd, rms_spectrum, spectrogram,
                               velocity_spectrum, zoom_spectrum)
 
 FS = 2000.0

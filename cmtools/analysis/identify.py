@@ -81,6 +81,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from cmtools._json import frame_rows
 from cmtools.errors import field_error
 
 from ._checks import as_positive, as_signal
@@ -184,27 +185,13 @@ class Identification:
 
     def to_dict(self) -> dict:
         """JSON-ready summary: settings, peaks, families."""
-        def rows(df):
-            out = []
-            for rec in df.to_dict(orient="records"):
-                clean = {}
-                for k, v in rec.items():
-                    if v is None or v is pd.NA or (isinstance(v, float) and np.isnan(v)):
-                        clean[k] = None
-                    elif isinstance(v, np.generic):
-                        clean[k] = v.item()
-                    else:
-                        clean[k] = v
-                out.append(clean)
-            return out
-
         return {"method": self.method, "channel": self.channel, "speed_rpm": self.speed_rpm,
                 "resolution_hz": self.spectrum.resolution_hz,
                 "reporting_threshold": self.reporting_threshold,
-                "peaks": rows(self.peaks), "harmonic_families": rows(self.harmonic_families),
-                "natural_frequency_candidates": rows(self.natural_frequency_candidates),
-                "combinations": rows(self.combinations),
-                "sideband_families": rows(self.sideband_families), **{
+                "peaks": frame_rows(self.peaks), "harmonic_families": frame_rows(self.harmonic_families),
+                "natural_frequency_candidates": frame_rows(self.natural_frequency_candidates),
+                "combinations": frame_rows(self.combinations),
+                "sideband_families": frame_rows(self.sideband_families), **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):

@@ -22,9 +22,8 @@ import scipy.fft
 from cmtools.errors import field_error
 
 from . import _wpfilters as wf
-from ._checks import as_fs, as_signal
 from ._plot import axes, unit_label
-from .wavelet import WaveletPacket, _check_level, _wavelet, default_level, nominal_bands
+from .wavelet import WaveletPacket, _prepare, _wavelet, nominal_bands
 
 __all__ = ["StationaryWaveletPacket", "stationary_wavelet_packet"]
 
@@ -166,11 +165,8 @@ def stationary_wavelet_packet(x, fs, *, level: int | None = None, wavelet="sym8"
         Coefficients ``(2^level, nfft)`` in frequency order. Circular (periodic) filtering
         of the record zero-padded to a fast FFT length ``nfft``.
     """
-    x = as_signal(x)
-    fs = as_fs(fs)
-    w = _wavelet(wavelet)
+    x, fs, w, level = _prepare(x, fs, wavelet, level, band_width_hz)
     n = len(x)
-    level = default_level(n, fs, w, band_width_hz) if level is None else _check_level(level, n, w)
     if (n << level) > _MAX_VALUES:
         raise field_error("level", f"gives {(n << level):,} coefficients (limit {_MAX_VALUES:,}); "
                           "use wavelet_packet for long records", level)

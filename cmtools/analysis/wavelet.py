@@ -98,6 +98,16 @@ def nominal_bands(fs: float, level: int) -> np.ndarray:
     return np.stack([b * width, (b + 1) * width], axis=1)
 
 
+def _prepare(x, fs, wavelet, level, band_width_hz):
+    """Checked record, sample rate, wavelet and level (given, or :func:`default_level`)."""
+    x = as_signal(x)
+    fs = as_fs(fs)
+    w = _wavelet(wavelet)
+    n = len(x)
+    return x, fs, w, default_level(n, fs, w, band_width_hz) if level is None \
+        else _check_level(level, n, w)
+
+
 def _padded_length(n: int, level: int) -> tuple[int, int]:
     m = scipy.fft.next_fast_len(-(-n // (1 << level)), real=True)
     return m, m << level
@@ -328,11 +338,8 @@ def wavelet_packet(x, fs, *, level: int | None = None, wavelet="sym8",
     -------
     WaveletPacket
     """
-    x = as_signal(x)
-    fs = as_fs(fs)
-    w = _wavelet(wavelet)
+    x, fs, w, level = _prepare(x, fs, wavelet, level, band_width_hz)
     n = len(x)
-    level = default_level(n, fs, w, band_width_hz) if level is None else _check_level(level, n, w)
     m, npad = _padded_length(n, level)
     rows = [np.zeros(npad, dtype=x.dtype)]
     rows[0][:n] = x
@@ -483,11 +490,8 @@ def node_spectra(x, fs, *, level: int | None = None, wavelet="sym8", window: str
     -------
     NodeSpectra
     """
-    x = as_signal(x)
-    fs = as_fs(fs)
-    w = _wavelet(wavelet)
+    x, fs, w, level = _prepare(x, fs, wavelet, level, band_width_hz)
     n = len(x)
-    level = default_level(n, fs, w, band_width_hz) if level is None else _check_level(level, n, w)
     m, npad = _padded_length(n, level)
     info = window_info(window, n)
     rows = [np.zeros(npad, dtype=x.dtype)]

@@ -127,14 +127,11 @@ def _warm_up():
     from cmtools.analysis import amplitude_spectrum
     from cmtools.report import _figures  # noqa: F401 - imports matplotlib's Agg backend
 
-    try:
-        from cmtools.analysis.wavelet import node_spectra, wavelet_packet
+    from cmtools.analysis.wavelet import node_spectra, wavelet_packet
 
-        x = np.random.default_rng(0).normal(size=4096)
-        wavelet_packet(x, 1024.0, level=3).to_frame()
-        node_spectra(x, 1024.0, level=3)
-    except ImportError:  # pragma: no cover
-        pass
+    x = np.random.default_rng(0).normal(size=4096)
+    wavelet_packet(x, 1024.0, level=3).to_frame()
+    node_spectra(x, 1024.0, level=3)
     amplitude_spectrum(np.sin(np.arange(64.0)), 64.0)
 
 

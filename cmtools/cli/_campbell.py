@@ -48,7 +48,7 @@ def _write(out, res) -> list:
     import json
 
     from cmtools._atomic import atomic_path
-    from cmtools.cli._common import frame_records
+    from cmtools._json import frame_rows
 
     written = []
     for table in ("crossings", "risks"):
@@ -56,7 +56,7 @@ def _write(out, res) -> list:
         with atomic_path(out / f"{table}.csv") as tmp:
             frame.to_csv(tmp, index=False)
         with atomic_path(out / f"{table}.json") as tmp:
-            tmp.write_text(json.dumps(frame_records(frame), indent=1) + "\n", encoding="utf-8")
+            tmp.write_text(json.dumps(frame_rows(frame), indent=1) + "\n", encoding="utf-8")
         written += [out / f"{table}.csv", out / f"{table}.json"]
     import matplotlib
     matplotlib.use("Agg", force=False)

@@ -6,12 +6,12 @@ import json
 import math
 import sys
 
-import numpy as np
 import pandas as pd
 
+from cmtools._json import frame_rows
 from cmtools.errors import InputError
 
-__all__ = ["parse_speeds", "print_frame", "frame_records", "add_drivetrain_argument",
+__all__ = ["parse_speeds", "print_frame", "add_drivetrain_argument",
            "campbell_options"]
 
 
@@ -36,26 +36,10 @@ def parse_speeds(text: str, option: str = "--speed") -> list[float]:
     return out
 
 
-def frame_records(frame: pd.DataFrame) -> list[dict]:
-    """DataFrame rows as JSON-ready dicts (NaN/NA -> None, numpy scalars -> Python)."""
-    rows = []
-    for rec in frame.to_dict(orient="records"):
-        clean = {}
-        for k, v in rec.items():
-            if v is None or (isinstance(v, float) and math.isnan(v)) or v is pd.NA:
-                clean[k] = None
-            elif isinstance(v, np.generic):
-                clean[k] = v.item()
-            else:
-                clean[k] = v
-        rows.append(clean)
-    return rows
-
-
 def print_frame(frame: pd.DataFrame, fmt: str, *, float_format: str = "{:.6g}") -> None:
     """Print a table as aligned text, CSV or JSON (a list of objects) on stdout."""
     if fmt == "json":
-        json.dump(frame_records(frame), sys.stdout, indent=1)
+        json.dump(frame_rows(frame), sys.stdout, indent=1)
         sys.stdout.write("\n")
     elif fmt == "csv":
         frame.to_csv(sys.stdout, index=False)

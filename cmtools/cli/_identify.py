@@ -59,7 +59,7 @@ def run(args) -> int:
         print_frame(res.matched[cols].sort_values("frequency_hz"), "table")
     un = res.unexplained if args.all else res.unexplained.head(20)
     print(f"# unexplained peaks: {len(res.unexplained)}" + ("" if args.all or len(un) == len(res.unexplained)
-                                                           else f" (20 strongest shown)"))
+                                                           else " (20 strongest shown)"))
     if len(un):
         print_frame(un[["frequency_hz", "amplitude", "snr", "damping_ratio"]].sort_values("frequency_hz"), "table")
     if len(res.combinations):

@@ -189,18 +189,27 @@ def _planetary(d: dict, field: str) -> PlanetaryStage:
     if inp == out:
         raise field_error(f"{field}.output", "must differ from the input member", out)
     angles, equal = _planet_angles(d, field, sun, ring, planets)
-    geom = _geometry(d, field)
-    dicts = {k: _member_dict(d[k], f"{field}.{k}", keys, k)
-             for k, keys in _PLANETARY_DICTS.items() if k in d}
-    radius = dict(dicts.pop("radius_m", {}))
-    m = geom.get("module_mm")
-    if m is not None:
-        for member, z in (("sun", sun), ("planet", planet), ("ring", ring)):
-            radius.setdefault(member, z * m / 2000.0)
-        radius.setdefault("carrier", (sun + planet) * m / 2000.0)
+    # the carrier's radius is the sun-planet centre distance
+    geom, dicts, radius = _geometry_and_members(
+        d, field, _PLANETARY_DICTS,
+        {"sun": sun, "planet": planet, "ring": ring, "carrier": sun + planet})
     return PlanetaryStage(sun=sun, planet=planet, ring=ring, planets=planets, fixed=fixed,
                           input=inp, output=out, planet_angles_deg=angles, equally_spaced=equal,
                           radius_m=radius, notes=tuple(notes), **geom, **dicts)
+
+
+def _geometry_and_members(d: dict, field: str, dict_keys: dict, teeth: dict):
+    """Geometry scalars, per-member tables and radii of a stage; with a module, each
+    member's radius defaults to ``teeth * module / 2`` (``teeth``: member -> tooth count)."""
+    geom = _geometry(d, field)
+    dicts = {k: _member_dict(d[k], f"{field}.{k}", keys, k)
+             for k, keys in dict_keys.items() if k in d}
+    radius = dict(dicts.pop("radius_m", {}))
+    m = geom.get("module_mm")
+    if m is not None:
+        for member, z in teeth.items():
+            radius.setdefault(member, z * m / 2000.0)
+    return geom, dicts, radius
 
 
 def _parallel(d: dict, field: str) -> ParallelStage:
@@ -208,14 +217,8 @@ def _parallel(d: dict, field: str) -> ParallelStage:
     what = "a parallel stage needs gear and pinion teeth"
     gear = _positive_int(_required(d, "gear", field, what), f"{field}.gear")
     pinion = _positive_int(_required(d, "pinion", field, what), f"{field}.pinion")
-    geom = _geometry(d, field)
-    dicts = {k: _member_dict(d[k], f"{field}.{k}", keys, k)
-             for k, keys in _PARALLEL_DICTS.items() if k in d}
-    radius = dict(dicts.pop("radius_m", {}))
-    m = geom.get("module_mm")
-    if m is not None:
-        radius.setdefault("gear", gear * m / 2000.0)
-        radius.setdefault("pinion", pinion * m / 2000.0)
+    geom, dicts, radius = _geometry_and_members(d, field, _PARALLEL_DICTS,
+                                                {"gear": gear, "pinion": pinion})
     scalars = {}
     for k in ("mesh_stiffness_n_per_m", "mesh_damping_ns_per_m", "contact_ratio"):
         if k in d:

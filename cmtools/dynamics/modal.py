@@ -273,7 +273,7 @@ def modes(model, *, rigid_tol_hz: float | None = None) -> ModalResult:
     -------
     ModalResult
     """
-    M, K, C = model.M, model.K, model.C
+    M, K = model.M, model.K
     n = model.n_dof
     if n == 0:
         raise InputError("model: must have at least one degree of freedom, got 0 DOFs")

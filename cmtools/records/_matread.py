@@ -36,8 +36,9 @@ def _read_v5(path):
 
     try:
         raw = scipy.io.loadmat(path, squeeze_me=True, struct_as_record=False, mat_dtype=False)
-    except Exception as exc:  # scipy raises ValueError, TypeError, OSError, zlib.error,
-        # NotImplementedError (a v7.3 file whose HDF5 part is damaged) ...
+    except Exception as exc:  # noqa: BLE001 - scipy raises many types for a bad file
+        # (ValueError, TypeError, OSError, zlib.error; a v7.3 file whose HDF5 part is damaged
+        # reaches here as scipy's "not implemented" error): all mean "unreadable"
         raise InputError(f"path: must be a readable MATLAB file ({_short(exc)}), got {str(path)!r}") from None
     out: dict = {}
     skipped: list[str] = []

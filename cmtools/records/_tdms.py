@@ -116,7 +116,7 @@ def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, star
         props_meta[name] = {k: _plain(v) for k, v in props.items() if _plain(v) is not None}
     distinct = sorted(set(rates.values()))
     if len(distinct) > 1 and (max(distinct) - min(distinct)) > 1e-9 * max(distinct):
-        raise InputError(f"channels: must share one sample rate (select channels), got "
+        raise InputError("channels: must share one sample rate (select channels), got "
                          + ", ".join(f"{k} {v:g} Hz" for k, v in rates.items()))
     file_fs = distinct[0] if distinct else None
     if len(rates) < len(sel) and file_fs is None and fs_hz is None:

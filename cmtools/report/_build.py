@@ -185,18 +185,12 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
 
 def _versions() -> dict:
     import matplotlib
+    import pywt
     import scipy
 
-    out = {"cmtools": __version__, "python": platform.python_version(), "numpy": np.__version__,
-           "scipy": scipy.__version__, "pandas": pd.__version__,
-           "matplotlib": matplotlib.__version__}
-    try:
-        import pywt
-
-        out["pywavelets"] = pywt.__version__
-    except ImportError:  # pragma: no cover
-        pass
-    return out
+    return {"cmtools": __version__, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "pandas": pd.__version__,
+            "matplotlib": matplotlib.__version__, "pywavelets": pywt.__version__}
 
 
 def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,

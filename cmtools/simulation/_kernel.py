@@ -465,7 +465,6 @@ def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, km
     g = load_numpy(ks, loads, lstep, p)                                   # (nsteps+1, p)
     states = np.empty((nsteps, 3 * n))
     states[0] = np.concatenate([a, v, x])
-    sv = np.empty(W.shape[1])
     eye = np.eye(m)
     Wx, Wv, Wz, Wg = W[:, :n], W[:, n:2 * n], W[:, 2 * n:2 * n + m], W[:, 2 * n + m:]
     gload = g @ Wg.T if p else np.zeros((nsteps + 1, n))

@@ -36,12 +36,12 @@ import warnings
 import numpy as np
 import scipy.linalg
 
+from cmtools._json import frame_rows
 from cmtools.errors import InputError, field_error
 from cmtools.simulation._decimate import StreamingDecimator
 from cmtools.simulation._truth import (INTERMOD_ORDER, MIN_RELATIVE_AMPLITUDE,
                                        ground_truth_table, intermodulation_lines,
-                                       modulation_offsets,
-                                       kinematics_for_metadata)
+                                       modulation_offsets)
 from cmtools.simulation.mesh_stiffness import (MeshStiffness, planet_mesh_phases,
                                                rectangular_mesh_stiffness)
 from cmtools.simulation.newmark import Output, TimeVaryingMesh, integrate, propose_time_step
@@ -497,5 +497,5 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             period_error=period_error, kept_harmonics=kept_harmonics,
             anti_alias="zero-phase multi-stage Kaiser FIR, 100 dB",
             passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps),
-        kinematics=kinematics_for_metadata(table))
+        kinematics=frame_rows(table))
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)

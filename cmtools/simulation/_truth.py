@@ -62,7 +62,7 @@ import math
 import numpy as np
 import pandas as pd
 
-__all__ = ["ground_truth_table", "kinematics_for_metadata", "INTERMOD_ORDER",
+__all__ = ["ground_truth_table", "INTERMOD_ORDER",
            "MIN_RELATIVE_AMPLITUDE", "MIN_OUTPUT_LEVEL_DB", "MIN_PRODUCT_OUTPUT_LEVEL_DB",
            "intermodulation_lines", "modulation_offsets"]
 
@@ -328,24 +328,3 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
                     df.at[idx, "note"] = (f"removed by the output anti-alias filter "
                                           f"(gain {g:.0f} dB, {level:.0f} dB re the fundamental)")
     return df[TRUTH_COLUMNS]
-
-
-def kinematics_for_metadata(table: pd.DataFrame) -> list:
-    """The kinematic table as JSON-safe records (NaN and NA become None)."""
-    out = []
-    for row in table.to_dict(orient="records"):
-        clean = {}
-        for k, v in row.items():
-            if v is None or (isinstance(v, float) and math.isnan(v)) or v is pd.NA:
-                clean[k] = None
-            elif isinstance(v, (np.integer,)):
-                clean[k] = int(v)
-            elif isinstance(v, (np.floating,)):
-                clean[k] = float(v)
-            else:
-                try:
-                    clean[k] = None if pd.isna(v) else v
-                except (TypeError, ValueError):
-                    clean[k] = v
-        out.append(clean)
-    return out

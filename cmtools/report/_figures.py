@@ -63,11 +63,13 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     top = max(float(pos.max()) if pos.size else 1.0, floor * 10)
     ax.set_ylim(floor / 5, top * 400)
     ax.set_xlim(fmin, fmax)
+    shown_markers = []
     for cat in ("matched", "natural_candidate", "unexplained"):
         allc = pk[pk["category"] == cat]
         sub = allc.nlargest(MAX_MARKERS, "amplitude")          # the strongest, not a carpet
         if len(sub):
             shown = "" if len(sub) == len(allc) else f", {len(sub)} strongest marked"
+            shown_markers.extend(zip(sub["frequency_hz"], sub["amplitude"] * 1.25))
             ax.plot(sub["frequency_hz"], sub["amplitude"] * 1.25, _MARKERS[cat], ms=5,
                     color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(allc)}{shown})", mfc="none"
                     if cat != "unexplained" else None)
@@ -76,8 +78,13 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     if title:
         ax.set_title(title, fontsize=9, loc="left")
     ax.grid(True, which="major", lw=0.3, alpha=0.6)
-    leg = ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
-    return pk, leg
+    # the legend goes in the upper corner away from the strongest peaks, whose labels
+    # need the space above them
+    top5 = pk[pk["confidence"] >= threshold].nlargest(5, "amplitude")["frequency_hz"]
+    x = (top5.to_numpy(float) - fmin) / max(fmax - fmin, 1e-300)
+    loc = "upper left" if np.any(x > 0.6) and not np.any(x < 0.4) else "upper right"
+    leg = ax.legend(loc=loc, fontsize=7, framealpha=0.9)
+    return pk, leg, shown_markers
 
 
 def _peak_label(row) -> str:
@@ -88,13 +95,13 @@ def _peak_label(row) -> str:
     return f"? {row.frequency_hz:.4g} Hz"
 
 
-def _label_peaks(ax, pk, threshold, leg, n_labels):
+def _label_peaks(ax, pk, threshold, leg, markers, n_labels):
     strong = pk[pk["confidence"] >= threshold].sort_values("amplitude", ascending=False)
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
     renderer = ax.figure.canvas.get_renderer()
     place_labels(ax, items, fontsize=6.5, tiers=5, step_pt=19,
-                 avoid=[leg.get_window_extent(renderer).expanded(1.02, 1.05)])
+                 avoid=[leg.get_window_extent(renderer).expanded(1.02, 1.05)], markers=markers)
 
 
 def spectrum_figure(cs, table, threshold):
@@ -111,13 +118,13 @@ def spectrum_figure(cs, table, threshold):
     shafts = table[table["kind"].isin(["shaft", "rotor"]) & table["name"].str.endswith(("1x", "1p"))]
     flow = min(fmax, max(4.0 * float(shafts["frequency_hz"].max()) if len(shafts) else fmax / 10,
                          20 * s.resolution_hz))
-    pk1, leg1 = _spectrum_panel(ax1, cs, threshold, fmax,
+    pk1, leg1, mk1 = _spectrum_panel(ax1, cs, threshold, fmax,
                                 title=f"{cs.channel}: 0 to {fmax:.4g} Hz")
-    pk2, leg2 = _spectrum_panel(ax2, cs, threshold, flow,
+    pk2, leg2, mk2 = _spectrum_panel(ax2, cs, threshold, flow,
                                 title=f"{cs.channel}: low-frequency zoom (shaft and rotor lines), "
                                       f"0 to {flow:.3g} Hz")
-    _label_peaks(ax1, pk1, threshold, leg1, 12)
-    _label_peaks(ax2, pk2, threshold, leg2, 10)
+    _label_peaks(ax1, pk1, threshold, leg1, mk1, 12)
+    _label_peaks(ax2, pk2, threshold, leg2, mk2, 10)
     return fig
 
 

@@ -28,9 +28,13 @@ DURATION_S = 60.0
 
 
 @pytest.fixture(scope="module")
-def report():
-    rec = simulate("srikanth2016", DURATION_S, 2048.0, 1)
-    return build_report(rec, "srikanth2016", channels=CHANNELS, campbell=None)
+def record():
+    return simulate("srikanth2016", DURATION_S, 2048.0, 1)
+
+
+@pytest.fixture(scope="module")
+def report(record):
+    return build_report(record, "srikanth2016", channels=CHANNELS, campbell=None)
 
 
 def test_every_excited_mesh_line_below_nyquist_is_found(report):
@@ -58,12 +62,14 @@ def test_confident_peaks_are_explained_far_beyond_chance(report):
     confident peaks, far more often than chance would.
 
     Control: a random frequency falls within the report's ground-truth tolerance of some
-    line with probability ``coverage`` (16 % for this record); 97.9 % of the confident peaks
-    are explained. The few left (12 of 565 when written) are load-modulation skirt peaks next
-    to the strongest carriers (e.g. 326.666 Hz = stage3.mesh.1x + 0.146 Hz, where the
-    transient's Hann-windowed lobe sits at 0.151 Hz): each lies within 0.25 Hz of an
-    explained carrier at least 10 dB stronger (11 of the 12; the twelfth, 854.021 Hz, is 31 mHz
-    from the product 5 f_1 + 3 f_3 - 3 f_2, whose own peak is not resolved)."""
+    line with probability ``coverage`` (16 % for this record); 563 of the 565 confident peaks
+    (99.6 %) are explained or natural-frequency candidates when written (the modulation-skirt
+    peaks among them: :func:`test_modulation_skirts_are_explained_by_the_lobes_not_by_chance`).
+    Any left must lie
+    within 0.25 Hz of an explained carrier at least 10 dB stronger, with at most one
+    exception: 653.129 Hz (stage3.mesh.2x + 0.088 Hz, 0.55 bin from the 0.097 Hz lobe) is;
+    854.021 Hz, 31 mHz from the product 5 f_1 + 3 f_3 - 3 f_2 whose own peak is not
+    resolved, is not."""
     t = report.identified
     thr = report.confidence_threshold
     conf = t[t["confidence"] >= thr]
@@ -75,8 +81,8 @@ def test_confident_peaks_are_explained_far_beyond_chance(report):
           f"({left_frac:.1%}); chance coverage {coverage:.1%}")
     assert len(conf) >= 400
     assert coverage <= 0.25                      # the ground truth is not a blanket
-    # explained by chance alone, 1 - coverage (84 %) would be left; 2.1 % is
-    assert left_frac <= 0.03 and left_frac <= 0.05 * (1.0 - coverage)
+    # explained by chance alone, 1 - coverage (84 %) would be left; 0.4 % is
+    assert left_frac <= 0.01 and left_frac <= 0.05 * (1.0 - coverage)
     skirt = []
     for r in left.itertuples():
         same = explained[explained["channel"] == r.channel]
@@ -85,3 +91,37 @@ def test_confident_peaks_are_explained_far_beyond_chance(report):
     other = left.loc[~np.array(skirt, dtype=bool), ["channel", "frequency_hz"]]
     print("left, not next to a stronger explained carrier:", other.to_dict("records"))
     assert len(other) <= max(1, 0.1 * len(left)), other
+
+
+def test_modulation_skirts_are_explained_by_the_lobes_not_by_chance(report, record):
+    """A peak in an explained carrier's skirt is a sideband when its offset is a lobe of the
+    record's torque transient (within half a bin) and its level re the carrier is that
+    lobe's level (within 3 dB). With the lobe offsets scaled by a wrong factor the same rule
+    explains far fewer peaks: the match carries information (16 with the true lobes, 0-5
+    with factors 0.73 / 0.85 / 1.21 / 1.37 when written)."""
+    from cmtools.report._identify import _explain_skirts
+
+    t = report.identified
+    is_skirt = t["also_matches"].fillna("").str.startswith("modulation skirt")
+    # the skirt peaks seen here: levels agree with the lobes to 3 dB by construction; check
+    # the offsets and that they are weak next to their carrier (30-60 dB)
+    assert is_skirt.sum() >= 10
+    rel = t.loc[is_skirt, "also_matches"].str.extract(r": (-?[\d.]+) dB re the carrier")[0]
+    assert rel.astype(float).between(-60, -30).all()
+    base = t.copy()
+    base.loc[is_skirt, ["category", "match_name", "match_kind", "ground_truth_name",
+                        "also_matches"]] = ["unexplained", None, None, None, None]
+    gt = record.ground_truth
+    lobes = gt[gt["name"].str.startswith("load.lobe")]
+    res = 1.0 / DURATION_S
+
+    def n_explained(scale):
+        trial = base.copy()
+        _explain_skirts(trial, lobes.assign(frequency_hz=lobes["frequency_hz"] * scale), res)
+        return int(trial["also_matches"].fillna("").str.startswith("modulation skirt").sum())
+
+    true = n_explained(1.0)
+    wrong = [n_explained(s) for s in (0.73, 0.85, 1.21, 1.37)]
+    print(f"skirt peaks explained: {true} with the lobes, {wrong} with wrong offsets")
+    assert true == is_skirt.sum()
+    assert max(wrong) <= true / 3

@@ -283,13 +283,18 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
                                      harmonic=k, amplitude=amp, _level=amp,
                                      note=f"offset {off:.4f} Hz, {lev:.0f} dB re carrier "
                                           "(Hann window over the record)"))
-    lobes = {}
-    for st in sorted(modulation):
-        for off, lev in modulation[st]:
-            lobes.setdefault(round(off, 9), []).append((st, lev))
-    for k, off in enumerate(sorted(lobes), start=1):
-        lev = max(v for _, v in lobes[off])
-        who = ", ".join(st for st, _ in lobes[off] if st) or "the"
+    # one row per lobe: the stages' torques share the transient, so their lobes coincide
+    # (to well inside a hundredth of a bin); the strongest member gives offset and level
+    groups = []
+    same = 0.01 * resolution_hz if resolution_hz > 0 else 1e-9
+    for off, st, lev in sorted((o, st, v) for st in modulation for o, v in modulation[st]):
+        if groups and off - groups[-1][0][0] <= same:
+            groups[-1].append((off, st, lev))
+        else:
+            groups.append([(off, st, lev)])
+    for k, members in enumerate(groups, start=1):
+        off, _, lev = max(members, key=lambda m: m[2])
+        who = ", ".join(sorted(st for _, st, _ in members if st)) or "the"
         rows.append(dict(name=f"load.lobe{k}", kind="gust", frequency_hz=float(off),
                          excited=True,
                          source="transmitted torque: wind ramp and gust inside the record",

@@ -22,7 +22,7 @@ CHANNELS = ["gear3/acceleration/y", "stage1.sun_planet1/internal_torque",
 
 #: record length: at 60 s the resolution is 1/60 Hz and a ground-truth line explains a peak
 #: within 0.25 bin (4.2 mHz); the ground truth of this record is dense (about 5 intermodulation
-#: lines per Hz), so a shorter record lets chance explain peaks (36 % of random frequencies
+#: lines per Hz), so a shorter record lets chance explain peaks (41 % of random frequencies
 #: fall on a line at 10 s, 17 % at 60 s: see the control below)
 DURATION_S = 60.0
 
@@ -62,7 +62,7 @@ def test_confident_peaks_are_explained_far_beyond_chance(report):
     confident peaks, far more often than chance would.
 
     Control: a random frequency falls within the report's ground-truth tolerance of some
-    line with probability ``coverage`` (16 % for this record); 563 of the 565 confident peaks
+    line with probability ``coverage`` (17 % for this record); 563 of the 565 confident peaks
     (99.6 %) are explained or natural-frequency candidates when written (the modulation-skirt
     peaks among them: :func:`test_modulation_skirts_are_explained_by_the_lobes_not_by_chance`).
     Any left must lie

@@ -1,8 +1,11 @@
 """``cmtools demo``: the whole chain on shipped defaults, in about a minute.
 
 1. the kinematic table of ``zhang2017-2mw`` at its rated speed (1790 rpm);
-2. a simulated ``srikanth2016`` record (seed 003 Table 1 wind, 10 s at 1000 Hz) written
-   under ``reports/demo/``;
+2. a simulated ``srikanth2016`` record (seed 003 Table 1 wind, 60 s at 1000 Hz) written
+   under ``reports/demo/``. Seed 003 analyses 10 s; the demo takes a minute because the
+   record's ground truth is dense (a few lines per Hz): at 1/60 Hz resolution a random
+   frequency falls on one of its lines 17 % of the time, against 36 % at 1/10 Hz, so the
+   report's ground-truth matches mean something;
 3. the automated frequency report on that record, with the Campbell screening of
    ``zhang2017-2mw`` against seed 002 Table 7's natural frequencies.
 """
@@ -24,8 +27,8 @@ def register(sub) -> None:
                     "screening of zhang2017-2mw (seed 002 Table 7).")
     p.add_argument("-o", "--output", default="reports/demo", metavar="DIR",
                    help="output folder (default reports/demo)")
-    p.add_argument("--duration", type=float, default=10.0, metavar="S",
-                   help="simulated record length in s (default 10, as seed 003)")
+    p.add_argument("--duration", type=float, default=60.0, metavar="S",
+                   help="simulated record length in s (default 60; seed 003 analyses 10)")
     p.set_defaults(func=run)
 
 

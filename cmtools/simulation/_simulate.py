@@ -438,12 +438,13 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     stage_amp, mesh_lines = {}, []
     for stage in stages:
         n_h = max(10, int(math.ceil(nyq / f_mesh[stage])) + 1)
-        # harmonics up to the intermodulation order too (products such as 22 f_2 - 3 f_3
-        # fall below Nyquist although their factors do not)
+        # harmonics up to twice Nyquist and the intermodulation order too: products such
+        # as 22 f_2 - 3 f_3 or 36 f_1 - 6 f_2 fall below Nyquist although their factors do not
+        n_im = max(n_h, INTERMOD_ORDER, int(math.ceil(2 * nyq / f_mesh[stage])) + 1)
         net, own = _net_harmonic_amplitudes(
             [(tm.stiffness, inf, planet_angle.get(inf["name"]))
              for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage],
-            max(n_h, INTERMOD_ORDER), lumped=(planets == "lumped"))
+            n_im, lumped=(planets == "lumped"))
         stage_amp[stage] = np.maximum(net, own)
         for hh in range(1, n_h + 1):
             if hh > 10 and hh * f_mesh[stage] >= nyq:

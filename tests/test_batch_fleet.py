@@ -156,3 +156,26 @@ def test_a_dying_worker_costs_only_its_record(fleet, tmp_path, monkeypatch):
     bad = next(r for r in res.rows if r["status"] == "error")
     assert bad["error"].startswith("worker failed: BrokenProcessPool")
     assert res.exit_status == 1
+
+
+def test_each_input_is_read_for_its_hash_once(fleet, tmp_path, monkeypatch):
+    # the batch hashes an input to skip finished reports and hands the digest to the report
+    # (whose provenance must carry the same hash) instead of reading the file again
+    import cmtools.report._build as build
+    import cmtools.report._jsonutil as ju
+
+    folder, paths = fleet
+    seen = []
+    real = ju.sha256_file
+
+    def counting(path, *a, **k):
+        seen.append(str(path))
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(ju, "sha256_file", counting)
+    monkeypatch.setattr(build, "sha256_file", counting)
+    out = tmp_path / "once"
+    res = run_batch([str(paths[0])], "srikanth2016", out, workers=1)
+    assert res.n_errors == 0 and seen == [str(paths[0])]
+    report = json.loads(next(out.rglob("report.json")).read_text())
+    assert report["provenance"]["input_sha256"] == real(paths[0])

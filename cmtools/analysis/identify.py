@@ -571,6 +571,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         f1 = float(sh["frequency_hz"].min()) if len(sh) else f_hi
         shaft_harmonics = int(np.clip(np.ceil(f_hi / max(f1, 1e-9)), 3, 50))
     mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)]["frequency_hz"]
+    # at most 20 mesh harmonics: with 60, random tones between the lines of the zhang2017
+    # test gearbox were matched (795.42 Hz as stage1.mesh.32x; a tone on shaft3.35x as a mesh)
     mesh_harmonics = int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, 20)) if len(mesh1) else 3
     table_options = dict(shaft_harmonics=shaft_harmonics, mesh_harmonics=mesh_harmonics, bearing_harmonics=3)
     lines = _line_table(dt, speed_rpm, table_options, f_hi)

@@ -83,7 +83,8 @@ def report_one(task: dict) -> dict:
         rep = build_report(path, task["drivetrain"], speed_rpm=task.get("speed_rpm"),
                            channels=task.get("channels"), campbell=task.get("campbell", "auto"),
                            natural_frequencies_hz=task.get("natural_frequencies_hz"),
-                           read_options=task.get("read_options"), **task.get("settings", {}))
+                           source_sha256=digest, read_options=task.get("read_options"),
+                           **task.get("settings", {}))
         write_report(rep, folder)
         s = rep.summary()
         gt = s.get("ground_truth") or {}

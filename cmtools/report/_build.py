@@ -26,7 +26,7 @@ ANALYSED_QUANTITIES = ("acceleration", "angular_acceleration", "velocity", "angu
                        "transmission_error", "strain", "pressure", "voltage", "current")
 #: default settings (documented in build_report)
 DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_threshold": 0.5,
-            "tolerance_bins": 2.0, "tolerance_rel": 0.005, "natural_tolerance_rel": 0.03,
+            "tolerance_bins": 2.0, "natural_tolerance_rel": 0.03,
             "ground_truth_tolerance_rel": 0.001, "ground_truth_line_tolerance_bins": 0.25,
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
             "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
@@ -195,7 +195,8 @@ def _versions() -> dict:
 
 def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,
                  campbell="auto", natural_frequencies_hz=None, title: str | None = None,
-                 source_path=None, read_options: dict | None = None, **settings) -> Report:
+                 source_path=None, source_sha256: str | None = None,
+                 read_options: dict | None = None, **settings) -> Report:
     """Analyse a record into an automated frequency report (data only; see write_report).
 
     Parameters
@@ -223,6 +224,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         Report title (default from the record file name or the drivetrain).
     source_path : path-like, optional
         The file the record was read from, when ``record`` is a Record (for the hash).
+    source_sha256 : str, optional
+        That file's SHA-256 when the caller has it already (a batch hashes every input to
+        skip finished records): the file is then not read a second time.
     read_options : dict, optional
         Importer options for a path (e.g. ``{"fs_hz": 12000}`` for a CSV without a time
         column), see :func:`cmtools.records.read_record`.
@@ -230,9 +234,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
         detection threshold over the local median floor, 6), ``max_peaks`` per channel (200),
         ``confidence_threshold`` (0.5), ``tolerance_bins`` (2 resolution bins) and
-        ``tolerance_rel`` (0.005 = speed uncertainty) of the line match,
-        ``natural_tolerance_rel`` (0.03), ``ground_truth_tolerance_rel`` (0.001: a simulated
-        record's lines are where the ground truth says, so the comparison is tight),
+        ``ground_truth_tolerance_rel`` (0.001: a simulated record's lines are where the
+        ground truth says, so the comparison is tight) of the ground-truth comparison,
+        ``natural_tolerance_rel`` (0.03),
         ``wavelet`` ("sym8"), ``wavelet_level`` (default
         min(6, allowed)), ``wavelet_bands_shown`` (4), ``max_channels`` (12), ``sidebands`` (2),
         ``mesh_harmonics`` of the kinematic table ("auto": enough for the lowest mesh to
@@ -302,8 +306,6 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                                   min_snr=float(opts["min_snr"]),
                                   identified=identified[identified["channel"] == vib[0].name],
                                   window=opts["window"])
-    except ImportError:
-        notes.append("wavelet-packet section skipped: cmtools.analysis.wavelet is not available")
     except InputError as exc:
         notes.append(f"wavelet-packet section skipped: {exc}")
 
@@ -320,7 +322,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     record_info = {
         "file": str(path) if path is not None else None,
         "file_name": path.name if path is not None else None,
-        "sha256": sha256_file(path) if path is not None and path.is_file() else None,
+        "sha256": source_sha256 or (sha256_file(path) if path is not None and path.is_file()
+                                    else None),
         "start_time": rec.start_time, "fs_hz": rec.fs_hz, "nyquist_hz": nyq,
         "n_samples": rec.n_samples, "duration_s": rec.duration_s,
         "n_channels": len(rec.names), "source": rec.metadata.get("source"),

@@ -21,9 +21,9 @@ CHANNELS = ["gear3/acceleration/y", "stage1.sun_planet1/internal_torque",
 
 
 #: record length: at 60 s the resolution is 1/60 Hz and a ground-truth line explains a peak
-#: within 0.25 bin (4.2 mHz); the ground truth of this record is dense (about 5 intermodulation
-#: lines per Hz), so a shorter record lets chance explain peaks (41 % of random frequencies
-#: fall on a line at 10 s, 17 % at 60 s: see the control below)
+#: within 0.25 bin (4.2 mHz); the ground truth of this record is dense (about 9 intermodulation
+#: lines per Hz), so a shorter record lets chance explain peaks (54 % of random frequencies
+#: fall on a line at 10 s, 21 % at 60 s: see the control below)
 DURATION_S = 60.0
 
 
@@ -58,11 +58,11 @@ def _chance_coverage(gt, tol_hz, f_max_hz, n=20000):
 
 def test_confident_peaks_are_explained_far_beyond_chance(report):
     """No confident line is invented: the ground truth (mesh harmonics, their products up to
-    order 32, load-modulation sidebands, rotor nP, gust) and the kinematic table explain the
+    order 44, load-modulation sidebands, rotor nP, gust) and the kinematic table explain the
     confident peaks, far more often than chance would.
 
     Control: a random frequency falls within the report's ground-truth tolerance of some
-    line with probability ``coverage`` (17 % for this record); 563 of the 565 confident peaks
+    line with probability ``coverage`` (21 % for this record); 563 of the 565 confident peaks
     (99.6 %) are explained or natural-frequency candidates when written (the modulation-skirt
     peaks among them: :func:`test_modulation_skirts_are_explained_by_the_lobes_not_by_chance`).
     Any left must lie
@@ -81,7 +81,7 @@ def test_confident_peaks_are_explained_far_beyond_chance(report):
           f"({left_frac:.1%}); chance coverage {coverage:.1%}")
     assert len(conf) >= 400
     assert coverage <= 0.25                      # the ground truth is not a blanket
-    # explained by chance alone, 1 - coverage (84 %) would be left; 0.4 % is
+    # explained by chance alone, 1 - coverage (79 %) would be left; 0.4 % is
     assert left_frac <= 0.01 and left_frac <= 0.05 * (1.0 - coverage)
     skirt = []
     for r in left.itertuples():

@@ -20,8 +20,11 @@ and a relative ``amplitude``:
     (parametric excitation). Second order: ``h_i f_i +- h_j f_j`` for every pair of excited
     harmonics of two stages (any harmonic the waveform carries, also above Nyquist);
     third order: ``h_1 f_1 +- h_2 f_2 +- h_3 f_3`` up to total order :data:`INTERMOD_ORDER`
-    (32: a 60 s record of ``srikanth2016`` shows products such as ``12 f_1 + f_2 + f_3`` =
-    712.757 Hz and ``6 f_3 - 12 f_2`` = 953.087 Hz, found within 0.3 mHz).
+    (44: a 60 s record of ``srikanth2016`` shows products such as ``12 f_1 + f_2 + f_3`` =
+    712.757 Hz, ``6 f_3 - 12 f_2`` = 953.087 Hz and ``33 f_1 - f_2 - f_3`` = 421.243 Hz, found
+    within 0.3 mHz; going from order 32 to 44 takes the demo's unexplained confident peaks
+    from 10 to 3 of 2601 while the chance that a random frequency falls on a line rises
+    from 17 % to 21 %).
     Named like ``stage1.mesh.2x+stage3.mesh.1x`` or ``stage3.mesh.4x-stage2.mesh.5x``;
     ``amplitude`` is the product of the factors' relative amplitudes.
 ``sideband``
@@ -70,7 +73,7 @@ TRUTH_COLUMNS = ["name", "kind", "frequency_hz", "below_nyquist", "in_passband",
                  "source", "harmonic", "amplitude", "note"]
 
 #: highest total order sum |h_i| of the intermodulation lines listed
-INTERMOD_ORDER = 32
+INTERMOD_ORDER = 44
 #: load-modulation lobes at least this strong (dB re carrier) go on every line
 MODULATION_ALL_CARRIERS_DB = -40.0
 #: weaker lobes go on mesh harmonics where carrier x lobe is at least this, dB re fundamental

@@ -97,7 +97,7 @@ def test_modulation_skirts_are_explained_by_the_lobes_not_by_chance(report, reco
     """A peak in an explained carrier's skirt is a sideband when its offset is a lobe of the
     record's torque transient (within half a bin) and its level re the carrier is that
     lobe's level (within 3 dB). With the lobe offsets scaled by a wrong factor the same rule
-    explains far fewer peaks: the match carries information (16 with the true lobes, 0-5
+    explains far fewer peaks: the match carries information (15 with the true lobes, 0-4
     with factors 0.73 / 0.85 / 1.21 / 1.37 when written)."""
     from cmtools.report._identify import _explain_skirts
 

@@ -266,3 +266,35 @@ def test_meshes_sharing_a_vector_are_merged_exactly():
     for engine in ENGINES:
         r = integrate(M, C, K2, outputs=_all_outputs(n, m), engine=engine, **kw)
         assert (np.abs(r.data - ref).max(axis=0) / scale).max() < 1e-9, engine
+
+
+@pytest.mark.parametrize("f_mesh_hz", [84.0, 252.0])
+def test_quasi_static_mesh_force_ripple_is_r_squared_of_the_deflection_ripple(f_mesh_hz):
+    """Why stage 2 of seed 003 hides its mesh frequency in the internal torque (closed form).
+
+    One gear pair as its relative coordinate: m x'' + c x' + k(t) x = F with
+    k(t) = k0 (1 + eps cos 2 pi f t). To first order in eps the deflection ripple at f is
+    x1 = -eps k0 x0 / (k0 - m w^2 + i c w) and the mesh force k(t) x carries
+    k0 x1 + eps k0 x0, so |force ripple| / |k0 x1| = |m w^2 - i c w| / k0
+    = sqrt(r^4 + (2 zeta r)^2), r = f / f_n: far below the pair's mode the force follows the
+    load and the stiffness ripple shows as deflection. Checked within 0.5 % (eps = 0.02;
+    0.05 % when written)."""
+    m, fn, zeta, eps, load = 1.0, 700.0, 0.05, 0.02, 1000.0
+    k0 = m * (2 * np.pi * fn) ** 2
+    c = 2 * zeta * 2 * np.pi * fn * m
+    fs = 400 * 84.0
+    n = int(3 * fs)
+    mesh = TimeVaryingMesh(np.array([1.0]), fourier_mesh_stiffness(k0, [eps * k0]), f_mesh_hz)
+    res = integrate(np.array([[m]]), np.array([[c]]), np.array([[k0]]), dt_s=1 / fs, n_steps=n,
+                    meshes=[mesh], load_vectors=np.array([[1.0]]),
+                    load_samples=np.full((2, 1), load), load_fs_hz=1.0 / (n / fs),
+                    x0=np.array([load / k0]),
+                    outputs=[Output.of("x", "displacement", 0), Output.of("F", "mesh_force", 0)])
+    last = slice(n - int(fs), n)                   # the last second: an integer number of cycles
+    k_bin = int(round(f_mesh_hz))
+    x1 = np.abs(np.fft.rfft(res["x"][last]))[k_bin]
+    f1 = np.abs(np.fft.rfft(res["F"][last]))[k_bin]
+    r = f_mesh_hz / fn
+    expected = np.hypot(r ** 2, 2 * zeta * r)
+    print(f"f = {f_mesh_hz:g} Hz: force ripple / (k0 x1) = {f1 / (k0 * x1):.5f}, closed form {expected:.5f}")
+    assert f1 / (k0 * x1) == pytest.approx(expected, rel=0.005)

@@ -57,71 +57,110 @@ def _chance_coverage(gt, tol_hz, f_max_hz, n=20000):
 
 
 def test_confident_peaks_are_explained_far_beyond_chance(report):
-    """No confident line is invented: the ground truth (mesh harmonics, their products up to
-    order 44, load-modulation sidebands, rotor nP, gust) and the kinematic table explain the
-    confident peaks, far more often than chance would.
+    """No confident line is invented and none is left: the ground truth (mesh harmonics,
+    their products, load-modulation sidebands, rotor nP, gust), the kinematic table and the
+    load-modulation skirts of explained lines explain every confident peak.
 
     Control: a random frequency falls within the report's ground-truth tolerance of some
-    line with probability ``coverage`` (21 % for this record); 563 of the 565 confident peaks
-    (99.6 %) are explained or natural-frequency candidates when written (the modulation-skirt
-    peaks among them: :func:`test_modulation_skirts_are_explained_by_the_lobes_not_by_chance`).
-    Any left must lie
-    within 0.25 Hz of an explained carrier at least 10 dB stronger, with at most one
-    exception: 653.129 Hz (stage3.mesh.2x + 0.088 Hz, 0.55 bin from the 0.097 Hz lobe) is;
-    854.021 Hz, 31 mHz from the product 5 f_1 + 3 f_3 - 3 f_2 whose own peak is not
-    resolved, is not."""
+    line with probability ``coverage`` (21 % for this record); explained by chance alone,
+    79 % of the peaks would be left. 566 confident peaks, 0 left when written; the skirt
+    rule is checked against wrong modulations and injected tones below."""
     t = report.identified
     thr = report.confidence_threshold
     conf = t[t["confidence"] >= thr]
-    explained = conf[conf["category"] == "matched"]
     left = conf[(conf["category"] == "unexplained") & conf["ground_truth_name"].isna()]
     coverage = _chance_coverage(report.ground_truth, 0.25 / DURATION_S, 1024.0)
-    left_frac = len(left) / len(conf)
-    print(f"confident {len(conf)}, explained {len(explained)}, left {len(left)} "
-          f"({left_frac:.1%}); chance coverage {coverage:.1%}")
+    print(f"confident {len(conf)}, left {len(left)}; chance coverage {coverage:.1%}")
     assert len(conf) >= 400
     assert coverage <= 0.25                      # the ground truth is not a blanket
-    # explained by chance alone, 1 - coverage (79 %) would be left; 0.4 % is
-    assert left_frac <= 0.01 and left_frac <= 0.05 * (1.0 - coverage)
-    skirt = []
-    for r in left.itertuples():
-        same = explained[explained["channel"] == r.channel]
-        near = same[(same["frequency_hz"] - r.frequency_hz).abs() <= 0.25]
-        skirt.append(bool(len(near)) and near["amplitude"].max() >= 10 ** (10 / 20) * r.amplitude)
-    other = left.loc[~np.array(skirt, dtype=bool), ["channel", "frequency_hz"]]
-    print("left, not next to a stronger explained carrier:", other.to_dict("records"))
-    assert len(other) <= max(1, 0.1 * len(left)), other
+    assert left.empty, left[["channel", "frequency_hz", "amplitude"]].to_dict("records")
 
 
-def test_modulation_skirts_are_explained_by_the_lobes_not_by_chance(report, record):
-    """A peak in an explained carrier's skirt is a sideband when its offset is a lobe of the
-    record's torque transient (within half a bin) and its level re the carrier is that
-    lobe's level (within 3 dB). With the lobe offsets scaled by a wrong factor the same rule
-    explains far fewer peaks: the match carries information (15 with the true lobes, 0-4
-    with factors 0.73 / 0.85 / 1.21 / 1.37 when written)."""
-    from cmtools.report._identify import _explain_skirts
+def _skirt_rows(t):
+    return t["also_matches"].fillna("").str.contains("modulation skirt")
+
+
+def test_modulation_skirts_follow_the_torque_not_chance(report, record):
+    """A peak next to an explained carrier is its load-modulation skirt when the carriers'
+    complex spectra times the record torque's modulation spectrum W reproduce the bins
+    around it (cmtools.report._skirt). With W's frequency axis scaled by a wrong factor
+    (even by 7 %) the same rule explains nothing: 16 peaks with the true W, 0
+    with factors 0.73 / 0.85 / 0.93 / 1.07 / 1.21 / 1.37 when written."""
+    from cmtools.report._build import _modulated_lines
+    from cmtools.report._skirt import ModulationSpectrum, explain_skirts
 
     t = report.identified
-    is_skirt = t["also_matches"].fillna("").str.startswith("modulation skirt")
-    # the skirt peaks seen here: levels agree with the lobes to 3 dB by construction; check
-    # the offsets and that they are weak next to their carrier (30-60 dB)
+    is_skirt = _skirt_rows(t)
     assert is_skirt.sum() >= 10
-    rel = t.loc[is_skirt, "also_matches"].str.extract(r": (-?[\d.]+) dB re the carrier")[0]
-    assert rel.astype(float).between(-60, -30).all()
     base = t.copy()
     base.loc[is_skirt, ["category", "match_name", "match_kind", "ground_truth_name",
                         "also_matches"]] = ["unexplained", None, None, None, None]
-    gt = record.ground_truth
-    lobes = gt[gt["name"].str.startswith("load.lobe")]
-    res = 1.0 / DURATION_S
+    true_w = ModulationSpectrum.from_record(record)
 
-    def n_explained(scale):
-        trial = base.copy()
-        _explain_skirts(trial, lobes.assign(frequency_hz=lobes["frequency_hz"] * scale), res)
-        return int(trial["also_matches"].fillna("").str.startswith("modulation skirt").sum())
+    class Scaled:
+        def __init__(self, s):
+            self.s, self.reach_hz = s, true_w.reach_hz
 
-    true = n_explained(1.0)
-    wrong = [n_explained(s) for s in (0.73, 0.85, 1.21, 1.37)]
-    print(f"skirt peaks explained: {true} with the lobes, {wrong} with wrong offsets")
+        def __call__(self, nu):
+            return true_w(np.asarray(nu) * self.s)
+
+    def n_explained(w):
+        n = 0
+        for cs in report.spectra:
+            trial = base[base["channel"] == cs.channel].copy()
+            explain_skirts(trial, record.channel(cs.channel).data, cs.spectrum, w,
+                           lines=_modulated_lines(record.ground_truth))
+            n += int(_skirt_rows(trial).sum())
+        return n
+
+    true = n_explained(true_w)
+    wrong = [n_explained(Scaled(s)) for s in (0.73, 0.85, 0.93, 1.07, 1.21, 1.37)]
+    print(f"skirt peaks explained: {true} with the torque's W, {wrong} with scaled ones")
     assert true == is_skirt.sum()
-    assert max(wrong) <= true / 3
+    assert max(wrong) <= true / 5
+
+
+def test_injected_unknown_tones_stay_unexplained(record, report):
+    """Tones that the model does not make, added to a simulated channel, are reported as
+    unexplained; the ground truth explains them at its chance rate, the skirt rule never.
+    20 tones at random frequencies (300 x the local floor) and 25 in the skirts of the 25
+    strongest explained lines (0.05-0.4 Hz off, 35 dB under them). When written: 29 of
+    the 45 confident, 23 unexplained, 6 on a ground-truth line (21 %, the chance
+    coverage), 0 taken for a skirt."""
+    from cmtools.analysis.spectrum import amplitude_spectrum
+    from cmtools.records import Channel
+
+    name = "gear3/acceleration/y"
+    ch = record.channel(name)
+    x = ch.data.astype(float).copy()
+    fs = record.fs_hz
+    s = amplitude_spectrum(x, fs, window="hann")
+    rng = np.random.default_rng(7)
+    t0 = report.identified
+    car = t0[(t0["channel"] == name) & (t0["category"] == "matched")
+             & (t0["match_kind"] != "sideband")].nlargest(25, "amplitude")
+    f_rand = rng.uniform(5.0, 1000.0, 20)
+    a_rand = [300 * np.median(s.values[np.abs(s.frequency_hz - f) < 2.0]) for f in f_rand]
+    f_skirt = car["frequency_hz"].to_numpy() + rng.uniform(0.05, 0.4, 25) * rng.choice([-1, 1], 25)
+    a_skirt = car["amplitude"].to_numpy() * 10 ** (-35 / 20)
+    t = np.arange(x.size) / fs
+    for f, a in zip(np.r_[f_rand, f_skirt], np.r_[a_rand, a_skirt]):
+        x += a * np.cos(2 * np.pi * f * t + rng.uniform(0, 2 * np.pi))
+    rec2 = record._replace([Channel(name, x, quantity=ch.quantity)]
+                           + [record.channel(c) for c in record.names if c != name])
+    tb = build_report(rec2, "srikanth2016", channels=[name], campbell=None,
+                      max_peaks=600).identified
+    found, by_skirt, by_truth = 0, 0, 0
+    for f in np.r_[f_rand, f_skirt]:
+        row = tb[(tb["frequency_hz"] - f).abs() <= 0.5 * s.bin_width_hz]
+        if not len(row) or row["confidence"].iloc[0] < report.confidence_threshold:
+            continue
+        found += 1
+        note = str(row["also_matches"].iloc[0])
+        by_skirt += "modulation skirt" in note
+        by_truth += row["category"].iloc[0] != "unexplained" and "modulation skirt" not in note
+    print(f"injected: {found} of 45 confident, {by_truth} on a ground-truth line, "
+          f"{by_skirt} taken for a skirt")
+    assert found >= 20
+    assert by_skirt == 0
+    assert by_truth <= 0.35 * found            # chance coverage 21 %

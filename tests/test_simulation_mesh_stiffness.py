@@ -72,3 +72,33 @@ def test_truncated_fourier_series_of_rectangle_matches_its_fft():
     c_tr = np.fft.rfft(tr(P))[1:5]
     np.testing.assert_allclose(c_tr, c_rect, rtol=2e-3, atol=1e-4 * abs(c_rect).max())
     assert tr(P).mean() == pytest.approx(2.02e9, rel=1e-9)
+
+
+def test_step_grid_aliasing_of_the_rectangular_wave_is_sinc_squared():
+    """The integrator sees a rectangular mesh wave through the hat function of its step
+    grid: harmonic h (frequency h f) reaches the steps scaled by sinc^2(h f dt), and the
+    step grid folds it to |h f - m / dt|. For seed 003's stage 3 (326.52 Hz) at the 79.872
+    kHz step of a 2048 Hz record, harmonic 242 folds to 854.021 Hz: with the hat it arrives
+    at 1.17e-4 of its amplitude (closed form, measured to 1 %), where a plain step-window
+    average (sinc) let 1.08e-2 through and put an unexplained 0.02 m/s^2 line into gear3's
+    vibration. In-band harmonic 2 keeps sinc^2 = 1 - 2.2e-4."""
+    from cmtools.simulation.newmark import TimeVaryingMesh
+
+    f, fs = 326.5205741626794, 79872.0
+    ms = rectangular_mesh_stiffness(1.1e7, 1.5984, 1.5)
+    tvm = TimeVaryingMesh(vector=np.ones(1), stiffness=ms, frequency_hz=f)
+    n = 2**20
+    k = tvm.stiffness_at_steps(n, 1.0 / fs)
+    w = np.hanning(n)
+    t = np.arange(n) / fs
+
+    def amplitude_at(freq):
+        return 2 * abs(np.sum(w * k * np.exp(-2j * np.pi * freq * t))) / w.sum()
+
+    amps = ms.harmonic_amplitudes(242)
+    x242 = 242 * f / fs
+    alias_hz = fs - 242 * f
+    assert alias_hz == pytest.approx(854.021, abs=1e-3)
+    assert amplitude_at(alias_hz) == pytest.approx(amps[241] * np.sinc(x242) ** 2, rel=0.01)
+    assert np.sinc(x242) ** 2 / abs(np.sinc(x242)) < 0.011       # 40 dB below the box
+    assert amplitude_at(2 * f) == pytest.approx(amps[1] * np.sinc(2 * f / fs) ** 2, rel=1e-4)

@@ -81,7 +81,7 @@ def run(args) -> int:
     s = report.summary()
     gt = s.get("ground_truth") or {}
     print(f"speed {s['speed_rpm']:g} rpm; {s['n_peaks']} peaks in {len(report.spectra)} "
-          f"channels: {s['n_matched']} matched to kinematic lines, "
+          f"channels: {s['n_matched']} explained (kinematic table, ground truth, load skirts), "
           f"{s['n_natural_candidates']} natural-frequency candidates, "
           f"{s['n_unexplained']} unexplained")
     if gt:

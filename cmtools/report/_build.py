@@ -16,6 +16,7 @@ from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, explai
                                      from_identification, note_combinations)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
+from cmtools.report._skirt import ModulationSpectrum, explain_skirts
 from cmtools.report._sections import campbell_section, wavelet_section
 
 __all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
@@ -164,6 +165,19 @@ def _search_band(n_samples: int, fs_hz: float):
     return (0.0, (nbins - r - w) * fs_hz / nfft)
 
 
+def _modulated_lines(ground_truth):
+    """The ground truth's mesh and intermodulation lines in the record (they carry the load
+    modulation, as their carriers do): name, kind, frequency_hz; None without a truth."""
+    if ground_truth is None or not len(ground_truth):
+        return None
+    gt = ground_truth
+    use = gt["kind"].isin(("mesh", "intermodulation"))
+    for col in ("below_nyquist", "excited"):
+        if col in gt.columns:
+            use &= gt[col].fillna(True).astype(bool)
+    return gt.loc[use, ["name", "kind", "frequency_hz"]].reset_index(drop=True)
+
+
 def _identify_analysis(rec, dt, ch, speed, opts, nat):
     from cmtools.analysis.identify import identify
 
@@ -277,12 +291,16 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
     spectra, frames, details = [], [], {}
+    skirt = ModulationSpectrum.from_record(rec, window=opts["window"])
     for ch in chans:
         spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
         ident = explain_by_ground_truth(
             ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
             line_tolerance_bins=float(opts["ground_truth_line_tolerance_bins"]),
             natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
+        if skirt is not None:
+            explain_skirts(ident, rec.channel(ch.name).data, spec, skirt, window=opts["window"],
+                           lines=_modulated_lines(rec.ground_truth))
         details[ch.name] = det
         frames.append(ident)
         spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,

@@ -15,7 +15,7 @@ DPI = 100
 MAX_MARKERS = 40
 _COLORS = {"matched": "#1a7f37", "natural_candidate": "#d9822b", "unexplained": "#cf222e"}
 _MARKERS = {"matched": "v", "natural_candidate": "D", "unexplained": "x"}
-_LABELS = {"matched": "matched to a kinematic line", "natural_candidate":
+_LABELS = {"matched": "explained (kinematic table or ground truth)", "natural_candidate":
            "natural-frequency candidate", "unexplained": "unexplained"}
 
 
@@ -267,8 +267,8 @@ def render_figures(report, folder) -> list[dict]:
         save(spectrum_figure(cs, report.kinematics, thr), f"spectrum_{slug(cs.channel)}",
              f"Spectrum of {cs.channel}", sec,
              f"Amplitude spectrum of {cs.channel}; peaks above confidence {thr:g} labelled "
-             "(green: matched to a kinematic line, orange: natural-frequency candidate, red: "
-             "unexplained).")
+             "(green: explained by the kinematic table or ground truth, orange: natural-frequency "
+             "candidate, red: unexplained).")
     ws = report.wavelet
     if ws is not None:
         save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",

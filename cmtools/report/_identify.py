@@ -10,11 +10,8 @@ threshold) or, for a simulated record, when it lies within ``line_tolerance_bins
 resolution bins of an excited ground-truth line (any kind but ``natural``: mesh harmonic,
 mesh intermodulation, load-modulation sideband, rotor nP, gust: the simulator puts them at
 exact frequencies), or when it sits in the *modulation skirt* of an explained carrier of
-its channel: offset from the carrier within :data:`SKIRT_TOLERANCE_BINS` of a lobe of the
-record's load transient (the ground truth's ``load.lobeK`` rows) and level re the carrier
-within :data:`SKIRT_LEVEL_DB` of that lobe's level (the carrier's amplitude follows the
-transmitted torque, so its spectrum carries the torque's lobes at their levels; frequency
-alone would be a weak test, the level makes it a strong one). An unmatched peak is a
+its channel (:mod:`cmtools.report._skirt`: the record's spectrum around the peak is the
+carrier times the spectrum of the transmitted torque, bin by bin). An unmatched peak is a
 *natural-frequency candidate* when it lies within ``natural_tolerance_rel`` of a natural
 frequency (given to the report, or of the simulation's mean model) or is a broad, damped
 peak; otherwise it is *unexplained*. Sums and differences of explained lines that identify
@@ -41,13 +38,6 @@ PEAK_COLUMNS = ["channel", "frequency_hz", "amplitude", "unit", "snr_db", "confi
                 "source"]
 
 CATEGORIES = ("matched", "natural_candidate", "unexplained")
-
-#: modulation skirt: offset tolerance around a load lobe, resolution bins (a lobe is not a
-#: tone: window-kernel interpolation reads it up to about a third of a bin off)
-SKIRT_TOLERANCE_BINS = 0.5
-#: modulation skirt: level tolerance against the lobe's level re the carrier, dB
-SKIRT_LEVEL_DB = 3.0
-
 
 def confidence_from_snr(snr) -> np.ndarray:
     """Detection confidence (0-1) from the linear signal-to-floor ratio (see module doc)."""
@@ -202,55 +192,7 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
                 if out.at[i, "category"] == "unexplained":
                     out.loc[i, ["category", "natural_frequency_hz", "error_hz"]] = [
                         "natural_candidate", float(nf[j]), f - float(nf[j])]
-    lobes = gt[use & gt["name"].astype(str).str.startswith("load.lobe")]
-    if len(lobes):
-        _explain_skirts(out, lobes, resolution_hz)
     return out
-
-
-def _explain_skirts(out: pd.DataFrame, lobes: pd.DataFrame, resolution_hz: float) -> None:
-    """Mark unexplained peaks that sit in an explained carrier's modulation skirt (see the
-    module notes) as matched sidebands, in place."""
-    off = lobes["frequency_hz"].to_numpy(float)
-    lev_db = 20 * np.log10(np.maximum(lobes["amplitude"].to_numpy(float), 1e-300))
-    names = lobes["name"].astype(str).to_numpy()
-    reach = float(off.max()) + SKIRT_TOLERANCE_BINS * resolution_hz
-    carriers = out[(out["category"] == "matched") & out["amplitude"].notna()
-                   & (out["match_kind"] != "sideband")]
-    f_c = carriers["frequency_hz"].to_numpy(float)
-    a_c = carriers["amplitude"].to_numpy(float)
-    ch_c = carriers["channel"].to_numpy()
-    todo = out.index[(out["category"] == "unexplained") & (out["source"] == "peak")
-                     & out["ground_truth_name"].isna() & out["amplitude"].notna()]
-    for i in todo:
-        f, a = float(out.at[i, "frequency_hz"]), float(out.at[i, "amplitude"])
-        best = None
-        near = (np.abs(f_c - f) <= reach) & (a_c > a) & (ch_c == out.at[i, "channel"])
-        for k in np.flatnonzero(near):
-            d = abs(f - f_c[k])
-            rel_db = 20 * np.log10(a / a_c[k])
-            ok = (np.abs(off - d) <= SKIRT_TOLERANCE_BINS * resolution_hz) \
-                & (np.abs(lev_db - rel_db) <= SKIRT_LEVEL_DB)
-            for j in np.flatnonzero(ok):
-                err = abs(lev_db[j] - rel_db)
-                if best is None or err < best[0]:
-                    best = (err, k, j, rel_db)
-        if best is None:
-            continue
-        _, k, j, rel_db = best
-        car = carriers.iloc[k]
-        sign = "+" if f > f_c[k] else "-"
-        name = f"{car['match_name']}{sign}{names[j]}"
-        line_f = f_c[k] + (off[j] if sign == "+" else -off[j])
-        out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
-                    "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
-                    "ground_truth_name"]] = [
-            "matched", name, "sideband", None, line_f, f - line_f,
-            SKIRT_TOLERANCE_BINS * resolution_hz, None, name]
-        note = (f"modulation skirt of {car['match_name']} ({car['frequency_hz']:.4f} Hz): "
-                f"{rel_db:.1f} dB re the carrier, lobe {off[j]:.4f} Hz at {lev_db[j]:.1f} dB")
-        prev = out.at[i, "also_matches"]
-        out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"
 
 
 def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *,

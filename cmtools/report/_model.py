@@ -231,7 +231,7 @@ class Report:
 
     @property
     def matched(self) -> pd.DataFrame:
-        """Peaks matched to a kinematic line, at or above the confidence threshold."""
+        """Peaks explained (kinematic table, ground truth, load skirt), at or above the confidence threshold."""
         return self._category("matched")
 
     @property

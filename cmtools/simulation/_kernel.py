@@ -27,9 +27,11 @@ force, mesh stiffness, mesh deflection, load amplitudes); see :func:`flat_offset
 ``t_row[t]`` (unsigned index arrays). The mesh deflections ``U^T x`` of a new state come
 from the step's own products, ``U^T xt + h^2/4 (U^T y - G w)``, carried across blocks in
 ``uxs`` (computed directly only for the initial state).
-Mesh modes: 0 constant, 1 periodic table (linear interpolation), 2 rectangular, averaged
-over the step window centred on the step time (so a switching instant between two steps
-is not rounded to a step: second-order convergence is kept).
+Mesh modes: 0 constant, 1 periodic table (linear interpolation), 2 rectangular, weighted
+by the hat function of the neighbouring steps centred on the step time (a switching
+instant between two steps is not rounded to a step, so second-order convergence is kept,
+and the wave's harmonics near multiples of the step rate, which the step grid would alias
+into the output band, are attenuated by sinc^2).
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ except Exception:  # pragma: no cover - exercised by forcing engine="numpy"
     _numba = None
 
 __all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba",
-           "mesh_dk_numpy", "load_numpy", "flat_offsets"]
+           "mesh_dk_numpy", "rect_fraction_numpy", "load_numpy", "flat_offsets"]
 
 HAVE_NUMBA = _numba is not None
 
@@ -91,6 +93,44 @@ def _fir_push(vals, h1, r1, hist, out1, fstate):
         pos = 0
     fstate[1] = pos
     fstate[2] = cnt + 1
+
+
+def _hat_cdf(z):
+    """Integral of the unit hat ``max(0, 1 - |s|)`` from -1 to ``z`` (clipped to [-1, 1])."""
+    if z <= -1.0:
+        return 0.0
+    if z >= 1.0:
+        return 1.0
+    if z <= 0.0:
+        return 0.5 * (1.0 + z) * (1.0 + z)
+    return 1.0 - 0.5 * (1.0 - z) * (1.0 - z)
+
+
+def _rect_fraction(ph, fh, d):
+    """Weight of the high level of a rectangular mesh wave seen by a step.
+
+    The wave is high on ``[0, d)`` of each period (phase units) and the step at phase ``ph``
+    (step length ``fh`` periods) sees it through the hat function of width ``2 fh``
+    centred on ``ph``, the linear-interpolation basis of the step grid. Against the plain
+    step-window average this keeps a switching instant between two steps to second order
+    and, unlike it, attenuates the wave's harmonics near multiples of the step rate (which
+    the step grid aliases into the output band) by sinc^2 instead of sinc.
+    """
+    w = 0.0
+    for sh in range(-1, 2):
+        w += _hat_cdf((sh + d - ph) / fh) - _hat_cdf((sh - ph) / fh)
+    return w
+
+
+def rect_fraction_numpy(ph, fh, d):
+    """:func:`_rect_fraction` for an array of phases ``ph``."""
+    ph = np.asarray(ph, float)
+    w = np.zeros(ph.shape)
+    for sh in (-1.0, 0.0, 1.0):
+        for edge, sign in ((sh + d, 1.0), (sh, -1.0)):
+            z = np.clip((edge - ph) / fh, -1.0, 1.0)
+            w += sign * np.where(z <= 0.0, 0.5 * (1.0 + z) ** 2, 1.0 - 0.5 * (1.0 - z) ** 2)
+    return w
 
 
 def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
@@ -161,25 +201,17 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                         i1 = 0
                     dkm[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
                 else:
-                    # rectangle averaged over the step window [ph - fh/2, ph + fh/2):
-                    # switching instants enter to second order instead of being
-                    # rounded to the nearest step
-                    hw = 0.5 * fh[j]
-                    p0 = ph - hw
-                    p1 = ph + hw
+                    # rectangle weighted by the hat of the neighbouring steps (see
+                    # _rect_fraction); the window [ph - fh, ph + fh] is mostly inside
+                    # one level
+                    fj = fh[j]
                     d = duty[j]
-                    if p0 >= 0.0 and p1 <= d:
+                    if ph >= fj and ph + fj <= d:
                         dkm[j] = dhi[j]
-                    elif p0 >= d and p1 <= 1.0:
+                    elif ph >= d + fj and ph + fj <= 1.0:
                         dkm[j] = dlo[j]
                     else:                          # the window holds a switching instant
-                        ov = 0.0
-                        for sh in range(-1, 2):
-                            lo = p0 if p0 > sh else sh
-                            hi = p1 if p1 < sh + d else sh + d
-                            if hi > lo:
-                                ov += hi - lo
-                        dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
+                        dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * _rect_fraction(ph, fj, d)
         for j in range(m):
             dk[j] = 0.0
         for j in range(mm):
@@ -392,6 +424,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
 
 
 if HAVE_NUMBA:
+    _hat_cdf = _numba.njit(cache=True, fastmath=True, nogil=True)(_hat_cdf)
+    _rect_fraction = _numba.njit(cache=True, fastmath=True, nogil=True)(_rect_fraction)
     _fir_push = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_push)
     fir_tail_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_tail)
     step_block_numba = _numba.njit(cache=True, fastmath=True, nogil=True)(_step_block)
@@ -418,12 +452,7 @@ def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo):
             i1 = (i0 + 1) % ntab
             dk[:, j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
         elif mode[j] == 2:
-            hw = 0.5 * fh[j]
-            p0, p1 = pj - hw, pj + hw
-            ov = np.zeros(pj.shape)
-            for sh in (-1.0, 0.0, 1.0):
-                ov += np.maximum(np.minimum(p1, sh + duty[j]) - np.maximum(p0, sh), 0.0)
-            dk[:, j] = dlo[j] + (dhi[j] - dlo[j]) * (ov / fh[j])
+            dk[:, j] = dlo[j] + (dhi[j] - dlo[j]) * rect_fraction_numpy(pj, fh[j], duty[j])
     return dk[0] if np.ndim(k) == 0 else dk
 
 

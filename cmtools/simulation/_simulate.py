@@ -438,9 +438,12 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     stage_amp, mesh_lines = {}, []
     for stage in stages:
         n_h = max(10, int(math.ceil(nyq / f_mesh[stage])) + 1)
-        # harmonics up to twice Nyquist and the intermodulation order too: products such
-        # as 22 f_2 - 3 f_3 or 36 f_1 - 6 f_2 fall below Nyquist although their factors do not
-        n_im = max(n_h, INTERMOD_ORDER, int(math.ceil(2 * nyq / f_mesh[stage])) + 1)
+        # harmonics up to twice Nyquist, up to Nyquist plus the highest harmonic the step
+        # resolves (f_top) and up to the intermodulation order: products such as
+        # 22 f_2 - 3 f_3, 36 f_1 - 6 f_2 or 49 f_1 - 3 f_3 (255.24 Hz, next to a 255.1 Hz
+        # mode at fs = 1 kHz) fall below Nyquist although their factors do not
+        n_im = max(n_h, INTERMOD_ORDER, int(math.ceil(2 * nyq / f_mesh[stage])) + 1,
+                   int(math.ceil((nyq + f_top) / f_mesh[stage])) + 1)
         net, own = _net_harmonic_amplitudes(
             [(tm.stiffness, inf, planet_angle.get(inf["name"]))
              for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage],

@@ -86,8 +86,9 @@ class TimeVaryingMesh:
     def stiffness_at_steps(self, n_steps: int, dt_s: float):
         """k at steps ``0..n_steps-1`` exactly as the integrator uses it, N/m.
 
-        A rectangular wave is averaged over the window of one step centred on each step
-        time; other waveforms are sampled (table-interpolated).
+        A rectangular wave is weighted by the hat function of the neighbouring steps
+        centred on each step time (:func:`cmtools.simulation._kernel.rect_fraction_numpy`);
+        other waveforms are sampled (table-interpolated).
         """
         if self.stiffness.kind != "rectangular":
             return self.stiffness_at(np.arange(n_steps) * dt_s)
@@ -96,10 +97,7 @@ class TimeVaryingMesh:
         ph = np.arange(n_steps) * fh - self.delay_cycles
         ph = ph - np.floor(ph)
         ph[ph >= 1.0] = 0.0
-        p0, p1 = ph - fh / 2, ph + fh / 2
-        ov = sum(np.maximum(np.minimum(p1, s + st.duty) - np.maximum(p0, s), 0.0)
-                 for s in (-1.0, 0.0, 1.0))
-        return st.low_n_m + (st.high_n_m - st.low_n_m) * ov / fh
+        return st.low_n_m + (st.high_n_m - st.low_n_m) * _kernel.rect_fraction_numpy(ph, fh, st.duty)
 
 
 @dataclass

@@ -23,7 +23,7 @@ CHANNELS = ["gear3/acceleration/y", "stage1.sun_planet1/internal_torque",
 #: record length: at 60 s the resolution is 1/60 Hz and a ground-truth line explains a peak
 #: within 0.25 bin (4.2 mHz); the ground truth of this record is dense (about 9 intermodulation
 #: lines per Hz), so a shorter record lets chance explain peaks (54 % of random frequencies
-#: fall on a line at 10 s, 21 % at 60 s: see the control below)
+#: fall on a line at 10 s, 22 % at 60 s: see the control below)
 DURATION_S = 60.0
 
 
@@ -62,8 +62,8 @@ def test_confident_peaks_are_explained_far_beyond_chance(report):
     load-modulation skirts of explained lines explain every confident peak.
 
     Control: a random frequency falls within the report's ground-truth tolerance of some
-    line with probability ``coverage`` (21 % for this record); explained by chance alone,
-    79 % of the peaks would be left. 566 confident peaks, 0 left when written; the skirt
+    line with probability ``coverage`` (22 % for this record); explained by chance alone,
+    78 % of the peaks would be left. 566 confident peaks, 0 left when written; the skirt
     rule is checked against wrong modulations and injected tones below."""
     t = report.identified
     thr = report.confidence_threshold
@@ -125,7 +125,7 @@ def test_injected_unknown_tones_stay_unexplained(record, report):
     unexplained; the ground truth explains them at its chance rate, the skirt rule never.
     20 tones at random frequencies (300 x the local floor) and 25 in the skirts of the 25
     strongest explained lines (0.05-0.4 Hz off, 35 dB under them). When written: 29 of
-    the 45 confident, 23 unexplained, 6 on a ground-truth line (21 %, the chance
+    the 45 confident, 23 unexplained, 6 on a ground-truth line (21 %; the chance
     coverage), 0 taken for a skirt."""
     from cmtools.analysis.spectrum import amplitude_spectrum
     from cmtools.records import Channel
@@ -163,4 +163,4 @@ def test_injected_unknown_tones_stay_unexplained(record, report):
           f"{by_skirt} taken for a skirt")
     assert found >= 20
     assert by_skirt == 0
-    assert by_truth <= 0.35 * found            # chance coverage 21 %
+    assert by_truth <= 0.35 * found            # chance coverage 22 %

@@ -97,6 +97,42 @@ def _member_dof(model, spring, u):
     return model.dof_components[i], i, abs(u[i])
 
 
+#: highest harmonic a stage's second-order self-products fill in (see _with_self_products)
+SELF_PRODUCT_MAX_HARMONIC = 10
+
+
+def _with_self_products(rel):
+    """Relative harmonic amplitudes of a stage with its second-order self-products.
+
+    The response to a mesh's stiffness variation is second order in it as well: harmonics
+    ``h1`` and ``h2`` of one stage make ``h1 + h2`` and ``|h1 - h2|`` with amplitude
+    ``a_h1 a_h2``, the same order as the products of two stages the ground truth lists. A
+    harmonic the waveform nearly lacks (stage 3 of ``srikanth2016-geometric``: contact ratio
+    1.5984, ``a_5 = 0.005``) is then not missing from the products: ``5 f_3 - 15 f_1`` =
+    444.703 Hz, next to a 446 Hz mode, is a 66 m/s^2 line of gear3 in a 60 s record. Only
+    harmonics up to :data:`SELF_PRODUCT_MAX_HARMONIC` are filled, and only for the products
+    of two stages: above it ``a_1 a_(h-1)`` would fill every gap of the 1/h envelope (the
+    ground truth of the demo record went from 13619 to 21781 lines, and the chance of a
+    random match with it), and in the three-stage products the two filled harmonics of
+    ``srikanth2016``'s stage 3 alone added 6000. Single-mesh stages only: the planet
+    meshes' phasing would cancel part of a planetary stage's products.
+    """
+    a = np.asarray(rel, dtype=float)
+    out = a.copy()
+    n = a.size
+    for h in range(1, min(n, SELF_PRODUCT_MAX_HARMONIC) + 1):
+        best = 0.0
+        for h1 in range(1, n + 1):
+            h2 = h - h1
+            if 1 <= h2 <= h1:
+                best = max(best, a[h1 - 1] * a[h2 - 1])
+            h2 = h1 - h
+            if 1 <= h2 <= n:
+                best = max(best, a[h1 - 1] * a[h2 - 1])
+        out[h - 1] = max(out[h - 1], best)
+    return out
+
+
 def _net_harmonic_amplitudes(waves, n_h, *, lumped):
     """Relative amplitudes (to the fundamental) of mesh harmonics 1..n_h of a stage.
 
@@ -435,7 +471,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
 
     # ---------------------------------------------------------------- truth, metadata
     nyq = fs_hz / 2.0
-    stage_amp, mesh_lines = {}, []
+    stage_amp, pair_amp, mesh_lines = {}, {}, []
     for stage in stages:
         n_h = max(10, int(math.ceil(nyq / f_mesh[stage])) + 1)
         # harmonics up to twice Nyquist, up to Nyquist plus the highest harmonic the step
@@ -449,6 +485,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage],
             n_im, lumped=(planets == "lumped"))
         stage_amp[stage] = np.maximum(net, own)
+        pair_amp[stage] = (_with_self_products(stage_amp[stage]) if np.array_equal(net, own)
+                           else stage_amp[stage])   # one mesh: no planet phasing to respect
         for hh in range(1, n_h + 1):
             if hh > 10 and hh * f_mesh[stage] >= nyq:
                 break
@@ -464,6 +502,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                                    amplitude=float(net[hh - 1]), own=float(own[hh - 1]),
                                    note=note))
     intermod = intermodulation_lines({s: f_mesh[s] for s in stages}, stage_amp, max_hz=nyq,
+                                     pair_amplitudes=pair_amp,
                                      order=INTERMOD_ORDER) if len(stages) > 1 else []
     decimator = StreamingDecimator(1.0 / h, dec) if dec > 1 else None
     # load modulation: lobes of each stage's transmitted (internal) torque transient

@@ -101,7 +101,8 @@ def _combo_name(parts):
 
 def intermodulation_lines(stage_hz: dict, stage_amplitudes: dict, *, max_hz: float,
                           order: int = INTERMOD_ORDER,
-                          min_amplitude: float = MIN_RELATIVE_AMPLITUDE) -> list:
+                          min_amplitude: float = MIN_RELATIVE_AMPLITUDE,
+                          pair_amplitudes: dict | None = None) -> list:
     """Combination tones of two or three stages' mesh harmonics (see module notes).
 
     Two stages: ``h_i f_i +- h_j f_j`` for every pair of excited harmonics (second order in
@@ -119,6 +120,9 @@ def intermodulation_lines(stage_hz: dict, stage_amplitudes: dict, *, max_hz: flo
         Highest frequency listed, Hz.
     order : int
         Highest total order ``sum |h_i|`` of the three-stage products.
+    pair_amplitudes : dict, optional
+        Amplitudes for the two-stage products instead of ``stage_amplitudes`` (the
+        simulator adds a stage's second-order self-products there).
 
     Returns
     -------
@@ -128,8 +132,10 @@ def intermodulation_lines(stage_hz: dict, stage_amplitudes: dict, *, max_hz: flo
     stages = list(stage_hz)
     rows = {}
 
-    def excited(s):
-        a = np.asarray(stage_amplitudes[s], float)
+    pair = pair_amplitudes or stage_amplitudes
+
+    def excited(s, table=stage_amplitudes):
+        a = np.asarray(table[s], float)
         return [h for h in range(1, len(a) + 1) if a[h - 1] >= min_amplitude]
 
     def add(combo, hs, n_st):
@@ -138,7 +144,8 @@ def intermodulation_lines(stage_hz: dict, stage_amplitudes: dict, *, max_hz: flo
             f, hs = -f, tuple(-h for h in hs)
         if not (1e-9 < f < max_hz):
             return
-        amps = [float(stage_amplitudes[s][abs(h) - 1]) for h, s in zip(hs, combo)]
+        table = pair if n_st == 2 else stage_amplitudes
+        amps = [float(table[s][abs(h) - 1]) for h, s in zip(hs, combo)]
         parts = sorted(zip(combo, hs), key=lambda p: (p[1] < 0, p[0]))
         key = round(f, 9)
         if key not in rows:
@@ -148,8 +155,8 @@ def intermodulation_lines(stage_hz: dict, stage_amplitudes: dict, *, max_hz: flo
                              note=f"order {o}, {n_st} meshes")
 
     for a, b in itertools.combinations(stages, 2):
-        for ha in excited(a):
-            for hb in excited(b):
+        for ha in excited(a, pair):
+            for hb in excited(b, pair):
                 for sign in (1, -1):
                     add((a, b), (ha, sign * hb), 2)
     for combo in itertools.combinations(stages, 3):

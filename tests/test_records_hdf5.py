@@ -59,6 +59,44 @@ def test_layout_is_as_documented(tmp_path):
         assert f["ground_truth"]["0000"].attrs["name"] == "name"
 
 
+def test_ground_truth_text_is_compact_and_reads_back(tmp_path):
+    """Text columns are fixed-length UTF-8, gzip-compressed: 20 000 repetitive names (like a
+    simulator's ground truth) take 53 kB where variable-length strings took 1.3 MB of file
+    (measured when written); non-ASCII text and an empty table survive."""
+    n = 20000
+    gt = pd.DataFrame({"name": [f"stage{k % 3 + 1}.mesh.{k % 40}x-stage2.load.{k % 7}"
+                                for k in range(n)],
+                       "kind": ["sideband"] * (n - 1) + ["ünïcode"],
+                       "frequency_hz": np.linspace(0.1, 500.0, n)})
+    rec = Record([Channel("hss/acceleration/y", np.zeros(64))], fs_hz=64.0, ground_truth=gt)
+    back = Record.load(rec.save(tmp_path / "r.h5"))
+    pd.testing.assert_frame_equal(back.ground_truth[gt.columns], gt, check_dtype=False)
+    with h5py.File(tmp_path / "r.h5", "r") as f:
+        ds = f["ground_truth"]["0000"]
+        assert ds.dtype.kind == "S" and ds.compression == "gzip"
+        assert ds.id.get_storage_size() < 0.15 * n * ds.dtype.itemsize
+    empty = Record([Channel("hss/acceleration/y", np.zeros(64))], fs_hz=64.0,
+                   ground_truth=gt.iloc[:0])
+    assert len(Record.load(empty.save(tmp_path / "e.h5")).ground_truth) == 0
+
+
+def test_reads_variable_length_ground_truth_text(tmp_path):
+    """Files written before the fixed-length layout (variable-length UTF-8) still read."""
+    path = _rec().save(tmp_path / "r.h5")
+    with h5py.File(path, "r+") as f:
+        grp = f["ground_truth"]
+        for key in list(grp):
+            if grp[key].attrs["kind"] in ("str", "json"):
+                name, kind = grp[key].attrs["name"], grp[key].attrs["kind"]
+                vals = [v.decode() for v in grp[key][()]]
+                del grp[key]
+                ds = grp.create_dataset(key, data=np.array(vals, dtype=h5py.string_dtype()))
+                ds.attrs["name"], ds.attrs["kind"] = name, kind
+    back = read_record(path)
+    assert back.ground_truth["name"].tolist() == ["stage1.mesh", "shaft3.1x", "rotor.3p"]
+    assert back.ground_truth["carrier"].isna().tolist() == [False, True, False]
+
+
 def test_select_channels_on_load(tmp_path):
     path = _rec().save(tmp_path / "r.h5")
     r = Record.load(path, names=["generator/torque"])

@@ -110,6 +110,16 @@ def _json_cell(v):
     return v
 
 
+def _fixed_utf8(cells) -> np.ndarray:
+    """Text cells as fixed-length UTF-8 (gzip-compressed on write): a ground truth's names
+    and notes repeat a few words, so 20 k names take about 50 kB where variable-length
+    strings took 1.3 MB (tests/test_records_hdf5.py); a 60 s simulated record drops from
+    27.2 to 22.2 MB."""
+    raw = [str(c).encode("utf-8") for c in cells]
+    width = max([1] + [len(b) for b in raw])
+    return np.array(raw, dtype=h5py.string_dtype("utf-8", width))
+
+
 def _write_table(grp: h5py.Group, table: pd.DataFrame) -> None:
     grp.attrs["columns"] = json.dumps([str(c) for c in table.columns])
     grp.attrs["n_rows"] = np.int64(len(table))
@@ -122,12 +132,14 @@ def _write_table(grp: h5py.Group, table: pd.DataFrame) -> None:
             data = s.to_numpy(dtype=np.int64)
         elif kind == "float":
             data = s.to_numpy(dtype=np.float64, na_value=np.nan)
-        elif kind == "str":
-            data = np.array(s.tolist(), dtype=h5py.string_dtype())
         else:
-            data = np.array([json.dumps(_json_cell(v), default=str) for v in s.tolist()],
-                            dtype=h5py.string_dtype())
-        ds = grp.create_dataset(f"{i:04d}", data=data, track_times=False)
+            cells = (s.tolist() if kind == "str"
+                     else [json.dumps(_json_cell(v), default=str) for v in s.tolist()])
+            data = _fixed_utf8(cells)
+        packed = data.dtype.kind == "S" and len(data) > 0
+        ds = grp.create_dataset(f"{i:04d}", data=data, track_times=False,
+                                compression="gzip" if packed else None,
+                                compression_opts=9 if packed else None)
         ds.attrs["name"] = str(col)
         ds.attrs["kind"] = kind
 

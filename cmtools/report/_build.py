@@ -12,8 +12,9 @@ import pandas as pd
 
 from cmtools import __version__
 from cmtools.errors import InputError, field_error
-from cmtools.report._identify import (PEAK_COLUMNS, compare_ground_truth, explain_by_ground_truth,
-                                     from_identification, note_combinations)
+from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_ground_truth,
+                                     explain_by_ground_truth, from_identification,
+                                     ground_truth_coverage, note_combinations, note_unresolved)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
 from cmtools.report._skirt import ModulationSpectrum, explain_skirts
@@ -165,6 +166,25 @@ def _search_band(n_samples: int, fs_hz: float):
     return (0.0, (nbins - r - w) * fs_hz / nfft)
 
 
+#: the report notes a ground truth this likely to "explain" a random frequency
+GROUND_TRUTH_CHANCE_WARN = 0.3
+
+
+def _length_for_chance(ground_truth, opts, nyq) -> float:
+    """Record length (s) at which the ground-truth tolerance (bins of 1/T) covers
+    :data:`GROUND_TRUTH_CHANCE_WARN` of the band (bisection on T)."""
+    bins = float(opts["ground_truth_line_tolerance_bins"])
+    lo, hi = 1e-3, 1e6
+    for _ in range(60):
+        mid = math.sqrt(lo * hi)
+        if ground_truth_coverage(ground_truth, tolerance_hz=bins / mid,
+                                 f_max_hz=nyq) > GROUND_TRUTH_CHANCE_WARN:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
 def _modulated_lines(ground_truth):
     """The ground truth's mesh and intermodulation lines in the record (they carry the load
     modulation, as their carriers do): name, kind, frequency_hz; None without a truth."""
@@ -301,6 +321,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         if skirt is not None:
             explain_skirts(ident, rec.channel(ch.name).data, spec, skirt, window=opts["window"],
                            lines=_modulated_lines(rec.ground_truth))
+        note_unresolved(ident, rec.ground_truth, resolution_hz=spec.resolution_hz)
         details[ch.name] = det
         frames.append(ident)
         spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,
@@ -311,6 +332,18 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
 
     gt = None
     if rec.ground_truth is not None:
+        chance = ground_truth_coverage(
+            rec.ground_truth, f_max_hz=nyq,
+            tolerance_hz=float(opts["ground_truth_line_tolerance_bins"]) * resolution)
+        if chance > GROUND_TRUTH_CHANCE_WARN:
+            notes.append(
+                f"the ground truth is dense for this record's resolution ({resolution:.4g} Hz): "
+                f"a frequency picked at random lies within "
+                f"{float(opts['ground_truth_line_tolerance_bins']):g} bin of one of its lines "
+                f"{chance:.0%} of the time, so a ground-truth match is weak evidence and lines "
+                f"closer than {UNRESOLVED_BINS:g} bins show as one peak; "
+                f"{_length_for_chance(rec.ground_truth, opts, nyq):.0f} s or more of record "
+                f"would bring that under {GROUND_TRUTH_CHANCE_WARN:.0%}")
         gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
                                   tolerance_bins=float(opts["tolerance_bins"]),
                                   tolerance_rel=float(opts["ground_truth_tolerance_rel"]))

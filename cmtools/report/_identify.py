@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["confidence_from_snr", "from_identification", "note_combinations",
+           "ground_truth_coverage", "note_unresolved",
            "explain_by_ground_truth", "compare_ground_truth", "PEAK_COLUMNS"]
 
 #: columns of the identified-frequency table
@@ -138,6 +139,71 @@ def note_combinations(ident: pd.DataFrame, combinations: pd.DataFrame) -> pd.Dat
     return out
 
 
+def _in_record(gt: pd.DataFrame) -> pd.Series:
+    """Ground-truth rows below Nyquist and excited (when the table says)."""
+    use = (gt["below_nyquist"].astype(bool) if "below_nyquist" in gt.columns
+           else pd.Series(True, index=gt.index))
+    if "excited" in gt.columns:
+        use &= gt["excited"].fillna(True).astype(bool)
+    return use
+
+
+def _line_frequencies(gt: pd.DataFrame) -> np.ndarray:
+    lines = gt[_in_record(gt) & ~gt["kind"].isin(_GT_BROAD_KINDS)]
+    return np.sort(lines["frequency_hz"].to_numpy(float))
+
+
+def ground_truth_coverage(ground_truth: pd.DataFrame, *, tolerance_hz: float,
+                          f_max_hz: float) -> float:
+    """Fraction of 0 .. ``f_max_hz`` within ``tolerance_hz`` of a ground-truth line (every
+    excited kind but natural, below Nyquist): the chance that a frequency picked at random
+    is "explained" by the ground truth at that tolerance."""
+    f = _line_frequencies(ground_truth)
+    if not f.size or f_max_hz <= 0:
+        return 0.0
+    lo = np.clip(f - tolerance_hz, 0.0, f_max_hz)
+    hi = np.clip(f + tolerance_hz, 0.0, f_max_hz)
+    covered, end = 0.0, 0.0
+    for a, b in zip(lo, hi):
+        a = max(a, end)
+        if b > a:
+            covered += b - a
+            end = b
+    return covered / f_max_hz
+
+
+#: Hann window: two lines closer than this many resolution bins show as one peak
+UNRESOLVED_BINS = 2.0
+
+
+def note_unresolved(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
+                    resolution_hz: float) -> None:
+    """Note on each unexplained peak that sits between two ground-truth lines closer than
+    :data:`UNRESOLVED_BINS` (the window cannot separate them, so the peak's frequency is
+    neither's) which record length would separate them, in place. The peak stays
+    unexplained: a pair of lines a bin apart reproduces a tone anywhere between them."""
+    if ground_truth is None or not len(ground_truth) or not len(ident):
+        return
+    f = _line_frequencies(ground_truth)
+    lines = ground_truth[_in_record(ground_truth) & ~ground_truth["kind"].isin(_GT_BROAD_KINDS)]
+    names = lines.sort_values("frequency_hz")["name"].astype(str).to_numpy()
+    todo = ident.index[(ident["category"] == "unexplained") & ident["ground_truth_name"].isna()]
+    for i in todo:
+        fp = float(ident.at[i, "frequency_hz"])
+        j = int(np.searchsorted(f, fp))
+        if j == 0 or j == f.size:
+            continue
+        sep = f[j] - f[j - 1]
+        if sep >= UNRESOLVED_BINS * resolution_hz:
+            continue
+        note = (f"unresolved: ground-truth lines {names[j - 1]} ({f[j - 1]:.4f} Hz) and "
+                f"{names[j]} ({f[j]:.4f} Hz) are {sep / resolution_hz:.2f} bins apart around "
+                f"it (the window separates {UNRESOLVED_BINS:g}); a record of at least "
+                f"{UNRESOLVED_BINS / sep:.0f} s would")
+        prev = ident.at[i, "also_matches"]
+        ident.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"
+
+
 def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
                             resolution_hz: float, line_tolerance_bins: float,
                             natural_tolerance_rel: float) -> pd.DataFrame:
@@ -156,10 +222,7 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
     if ground_truth is None or not len(ground_truth) or not len(out):
         return out
     gt = ground_truth
-    use = (gt["below_nyquist"].astype(bool) if "below_nyquist" in gt.columns
-           else pd.Series(True, index=gt.index))
-    if "excited" in gt.columns:
-        use &= gt["excited"].fillna(True).astype(bool)
+    use = _in_record(gt)
     lines = gt[use & ~gt["kind"].isin(_GT_BROAD_KINDS)]
     nat = gt[use & (gt["kind"] == "natural")]
     lf, nf = lines["frequency_hz"].to_numpy(float), nat["frequency_hz"].to_numpy(float)

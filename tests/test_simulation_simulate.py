@@ -62,6 +62,28 @@ def test_mesh_frequencies_in_internal_torque_and_dte(record):
     assert np.any(np.abs(f - MESH_HZ["stage3"]) <= 3.3)        # gear2 carries the stage-3 mesh
 
 
+def test_stage2_mesh_line_cancels_in_the_quasi_static_mesh_force(record):
+    """Why 83.8 Hz is not among the top five of the stage-2 internal torque: split
+    k(t) DTE r_b into the mean-stiffness part k_mean DTE r_b and the parametric part
+    (k(t) - k_mean) DTE r_b. Each has 83.8 Hz as its largest peak above 10 Hz (22 800 and
+    22 600 N m in the 10 s record), in antiphase: below the mesh's local mode the force
+    follows the transmitted torque, so the total keeps 183 N m of them (0.8 %)."""
+    T = record.channel("stage2.mesh/internal_torque").data
+    e = record.channel("stage2.mesh/transmission_error").data
+    k_r = np.mean(T) / np.mean(e)                 # k_mean r_b, N m per m of DTE
+    mean_part, parametric = k_r * e, T - k_r * e
+    lines = []
+    for x in (mean_part, parametric, T):
+        f, A = _top_peaks(x, FS, 10.0, k=1)
+        lines.append(_line(x, FS, MESH_HZ["stage2"])[1])
+        if x is not T:
+            assert abs(f[0] - MESH_HZ["stage2"]) <= 0.01 * MESH_HZ["stage2"]
+    print("stage 2 at 83.8 Hz: mean-stiffness part, parametric part, total (N m):",
+          [f"{v:.4g}" for v in lines])
+    assert lines[1] == pytest.approx(lines[0], rel=0.05)
+    assert lines[2] < 0.02 * lines[0]
+
+
 def test_gear3_vibration_largest_peak(record):
     # seed 003 finds the largest gear3 peak below 10 Hz (5.127 Hz, near its 4.7 Hz mode).
     # Table 2 has no mode between 2 and 55 Hz (reference README D), so this model puts the

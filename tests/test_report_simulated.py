@@ -164,3 +164,23 @@ def test_injected_unknown_tones_stay_unexplained(record, report):
     assert found >= 20
     assert by_skirt == 0
     assert by_truth <= 0.35 * found            # chance coverage 22 %
+
+
+def test_broad_skirt_peaks_are_not_taken_for_modes():
+    """In a 30 s record the wind transient gives every mesh line broad shoulders at about
+    +-0.14 Hz (27 dB under it). Broad, they passed for natural-frequency candidates by their
+    width (44 in the rotor's angular acceleration, 542 over the report's channels); the skirt
+    rule reproduces them from the carrier and the torque, so they are the line's skirt:
+    42 explained, 5 broad candidates left when written."""
+    with pytest.warns(simulation.SimulationWarning, match="above the output Nyquist"):
+        rec = simulate("srikanth2016", 30.0, 1000.0, 1)
+    t = build_report(rec, "srikanth2016", channels=["rotor/angular_acceleration"],
+                     campbell=None).identified
+    skirt = _skirt_rows(t)
+    broad = (t["category"] == "natural_candidate") & t["natural_frequency_hz"].isna()
+    print(f"30 s, rotor: {int(skirt.sum())} skirt peaks, {int(broad.sum())} broad candidates")
+    assert skirt.sum() >= 30
+    assert broad.sum() <= 8
+    # the shoulders of the 25.2 Hz line are among them
+    near = t[skirt & ((t["frequency_hz"] - 25.2).abs().between(0.1, 0.2))]
+    assert len(near) == 2

@@ -9,7 +9,9 @@ function. On a 60 s record of ``srikanth2016`` this reproduces the complex spect
 the 653.04 Hz line to 0.1-0.2 % of each bin over +-0.3 Hz (the skirt is 40-65 dB under the
 carrier).
 
-:func:`explain_skirts` uses it on the peaks nothing else explains:
+:func:`explain_skirts` uses it on the peaks nothing else explains, and on broad peaks that
+only their width made natural-frequency candidates (a 30 s record gives each mesh line broad
+shoulders at +-0.14 Hz, which had passed for 542 lightly damped modes over a report):
 
 1. *skirt*: the explained carriers of the channel within :data:`SKIRT_REACH_HZ` of the peak
    get complex amplitudes by least squares on their own bins; if their skirts reproduce the
@@ -112,7 +114,10 @@ def _complex_spectrum(x, n_fft: int, window: str) -> np.ndarray:
 
 def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpectrum, *,
                    window: str = "hann", lines: pd.DataFrame | None = None) -> None:
-    """Mark unexplained peaks of one channel that are explained carriers' skirts, in place.
+    """Mark peaks of one channel that are explained carriers' skirts as matched, in place.
+
+    Candidates: unexplained peaks and broad peaks that are natural-frequency candidates by
+    their width alone (no natural frequency near them).
 
     Parameters
     ----------
@@ -134,7 +139,10 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
     f_bins = np.asarray(spectrum.frequency_hz, dtype=float)
     carriers = out[(out["category"] == "matched") & out["amplitude"].notna()
                    & (out["match_kind"] != "sideband")]
-    todo = out.index[(out["category"] == "unexplained") & (out["source"] == "peak")
+    # unexplained peaks, and broad peaks taken for modes only by their width (no natural
+    # frequency near): a strong line's skirt is broad too
+    broad = (out["category"] == "natural_candidate") & out["natural_frequency_hz"].isna()
+    todo = out.index[((out["category"] == "unexplained") | broad) & (out["source"] == "peak")
                      & out["ground_truth_name"].isna() & out["amplitude"].notna()]
     if not len(carriers) or not len(todo) or f_bins.size < 5 or df <= 0:
         return
@@ -195,7 +203,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
                     f"5 bins to {20 * np.log10(err):.0f} dB")
         out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
                     "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
-                    "ground_truth_name"]] = [
-            "matched", name, kind, None, f_match, f - f_match, tol, None, name]
+                    "ground_truth_name", "damping_ratio"]] = [
+            "matched", name, kind, None, f_match, f - f_match, tol, None, name, None]
         prev = out.at[i, "also_matches"]
         out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"

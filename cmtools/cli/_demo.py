@@ -3,8 +3,8 @@
 1. the kinematic table of ``zhang2017-2mw`` at its rated speed (1790 rpm);
 2. a simulated ``srikanth2016`` record (seed 003 Table 1 wind, 60 s at 1000 Hz) written
    under ``reports/demo/``. Seed 003 analyses 10 s; the demo takes a minute because the
-   record's ground truth is dense (15-25 lines per Hz): at 1/60 Hz resolution a random
-   frequency falls on one of its lines about 22 % of the time, against 50 % at 1/10 Hz, so the
+   record's ground truth is dense (5-9 lines per Hz): at 1/60 Hz resolution a random
+   frequency falls on one of its lines about 7 % of the time, against 42 % at 1/10 Hz, so the
    report's ground-truth matches mean something;
 3. the automated frequency report on that record, with the Campbell screening of
    ``zhang2017-2mw`` against seed 002 Table 7's natural frequencies.

@@ -8,7 +8,7 @@ compares the ground truth with the peaks (:func:`compare_ground_truth`).
 A peak is ``matched`` when identify explains it (match confidence at or above the reporting
 threshold) or, for a simulated record, when it lies within ``line_tolerance_bins``
 resolution bins of an excited ground-truth line (any kind but ``natural``: mesh harmonic,
-mesh intermodulation, load-modulation sideband, rotor nP, gust: the simulator puts them at
+mesh intermodulation, rotor nP, gust, transient lobe: the simulator puts them at
 exact frequencies), or when it sits in the *modulation skirt* of an explained carrier of
 its channel (:mod:`cmtools.report._skirt`: the record's spectrum around the peak is the
 carrier times the spectrum of the transmitted torque, bin by bin). An unmatched peak is a

@@ -22,7 +22,12 @@ shoulders at +-0.14 Hz, which had passed for 542 lightly damped modes over a rep
    same small residual. A peak is read up to half a bin off such a line by the skirt it
    sits in, beyond the ground truth's plain frequency tolerance.
 
-Both compare complex spectra bin by bin (amplitude, phase and shape), not frequencies alone.
+3. *slow load*: a peak between the main lobe of 0 Hz and :data:`SKIRT_REACH_HZ` is the
+   transmitted torque's own slow variation when ``a W + b K`` (``K`` the window's spectrum,
+   from the removed mean), fitted once over that whole band of the channel, reproduces its
+   three bins: torque channels carry ``T(t)`` itself.
+
+All compare complex spectra bin by bin (amplitude, phase and shape), not frequencies alone.
 """
 
 from __future__ import annotations
@@ -68,13 +73,16 @@ class ModulationSpectrum:
         x = np.asarray(torque, dtype=float)
         self.n = n = x.size
         self.fs_hz = float(fs_hz)
-        m = window_values(window_info(window, n)) * (x / np.mean(x))
+        w = window_values(window_info(window, n))
+        m = w * (x / np.mean(x))
         self.step_hz = fs_hz / n / _OVERSAMPLE
         npts = int(np.ceil(reach_hz / self.step_hz)) + 2
         nu = np.arange(npts) * self.step_hz
-        spec = scipy.signal.zoom_fft(m, [0.0, npts * self.step_hz], m=npts, fs=fs_hz)
-        # centred (the window's linear phase removed), so it varies slowly between samples
-        self._centred = spec / np.sum(m) * np.exp(1j * np.pi * nu * (n - 1) / fs_hz)
+        # centred (the window's linear phase removed), so they vary slowly between samples
+        shift = np.exp(1j * np.pi * nu * (n - 1) / fs_hz)
+        band = [0.0, npts * self.step_hz]
+        self._centred = scipy.signal.zoom_fft(m, band, m=npts, fs=fs_hz) / np.sum(m) * shift
+        self._window = scipy.signal.zoom_fft(w, band, m=npts, fs=fs_hz) / np.sum(w) * shift
         self.reach_hz = float(reach_hz)
         self.channel = channel
 
@@ -98,10 +106,18 @@ class ModulationSpectrum:
 
     def __call__(self, offset_hz):
         """Complex ``W`` at the offsets (Hz, either sign); 0 beyond the reach."""
+        return self._at(self._centred, offset_hz)
+
+    def window_kernel(self, offset_hz):
+        """The window's own normalised spectrum ``K`` (a steady line's shape) at the offsets."""
+        return self._at(self._window, offset_hz)
+
+    def _at(self, centred, offset_hz):
         nu = np.asarray(offset_hz, dtype=float)
         q = np.abs(nu) / self.step_hz
-        c = (np.interp(q, np.arange(self._centred.size), self._centred.real, right=0.0)
-             + 1j * np.interp(q, np.arange(self._centred.size), self._centred.imag, right=0.0))
+        grid = np.arange(centred.size)
+        c = (np.interp(q, grid, centred.real, right=0.0)
+             + 1j * np.interp(q, grid, centred.imag, right=0.0))
         c = np.where(nu < 0, np.conj(c), c)
         return c * np.exp(-1j * np.pi * nu * (self.n - 1) / self.fs_hz)
 
@@ -144,7 +160,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
     broad = (out["category"] == "natural_candidate") & out["natural_frequency_hz"].isna()
     todo = out.index[((out["category"] == "unexplained") | broad) & (out["source"] == "peak")
                      & out["ground_truth_name"].isna() & out["amplitude"].notna()]
-    if not len(carriers) or not len(todo) or f_bins.size < 5 or df <= 0:
+    if not len(todo) or f_bins.size < 5 or df <= 0:
         return
     X = _complex_spectrum(data, int(spectrum.nfft), window)[:f_bins.size]
     f_c = carriers["frequency_hz"].to_numpy(float)
@@ -157,8 +173,28 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
         k = int(np.rint((f - f_bins[0]) / df))
         return np.arange(max(k - half, 0), min(k + half, f_bins.size - 1) + 1)
 
+    # the channel's own slow part, if it follows the torque: a W + b K (K: the window's
+    # spectrum, from the removed mean) fitted over the whole 0 .. reach band beyond 0's main lobe
+    band = np.arange(int(np.ceil(_MAIN_LOBE_BINS)) + 1,
+                     min(int(modulation.reach_hz / df), f_bins.size - 1))
+    def slow_basis(k):
+        return np.stack([modulation(f_bins[k]), modulation.window_kernel(f_bins[k])], axis=1)
+
+    ab = np.linalg.lstsq(slow_basis(band), X[band], rcond=None)[0] if band.size >= 8 else None
+
     for i in todo:
         f, a = float(out.at[i, "frequency_hz"]), float(out.at[i, "amplitude"])
+        if ab is not None and band[0] * df <= f <= band[-1] * df:
+            kp = bins(f, 1)
+            mag = np.maximum(np.abs(X[kp]), 1e-300)
+            err = float(np.max(np.abs(X[kp] - slow_basis(kp) @ ab) / mag))
+            if err <= limit:
+                _mark(out, i, "load.variation", "load", float(f_bins[kp][1]), 0.5 * df,
+                      f"slow variation of the transmitted torque: the spectrum of "
+                      f"{modulation.channel} / its mean, scaled to this channel over 0-"
+                      f"{modulation.reach_hz:g} Hz, reproduces the 3 bins to "
+                      f"{20 * np.log10(err):.0f} dB", f)
+                continue
         near = np.flatnonzero((np.abs(f_c - f) <= modulation.reach_hz) & (a_c > a)
                               & (np.abs(f_c - f) > _MAIN_LOBE_BINS * df))
         near = near[np.argsort(np.abs(f_c[near] - f))][:8]
@@ -201,9 +237,13 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
             note = (f"ground-truth line at {f_match:.4f} Hz in the modulation skirt of "
                     f"{names_c[main]} ({f_c[main]:.4f} Hz): skirts plus that line reproduce the "
                     f"5 bins to {20 * np.log10(err):.0f} dB")
-        out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
-                    "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
-                    "ground_truth_name", "damping_ratio"]] = [
-            "matched", name, kind, None, f_match, f - f_match, tol, None, name, None]
-        prev = out.at[i, "also_matches"]
-        out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"
+        _mark(out, i, name, kind, f_match, tol, note, f)
+
+
+def _mark(out, i, name, kind, f_match, tol, note, f):
+    out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
+                "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
+                "ground_truth_name", "damping_ratio"]] = [
+        "matched", name, kind, None, f_match, f - f_match, tol, None, name, None]
+    prev = out.at[i, "also_matches"]
+    out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"

@@ -27,16 +27,6 @@ and a relative ``amplitude``:
     from 17 % to 21 %).
     Named like ``stage1.mesh.2x+stage3.mesh.1x`` or ``stage3.mesh.4x-stage2.mesh.5x``;
     ``amplitude`` is the product of the factors' relative amplitudes.
-``sideband``
-    Load modulation: a mesh force carries the torque it transmits, so every line is
-    amplitude-modulated by the stage's transmitted torque. The wind ramp and the 1 - cos
-    gust inside the record make that a transient whose Hann-windowed spectrum has lobes at
-    fixed offsets (about 0.51, 0.86, 1.1, 1.3 ... Hz for the 2.5-7.5 s gust of a 10 s
-    record, :func:`modulation_offsets`); each excited mesh line, and each intermodulation
-    line of relative amplitude at least :data:`MIN_RELATIVE_AMPLITUDE`, gets a sideband pair
-    at the lobes of the stages it involves (lobes weaker than
-    :data:`MODULATION_ALL_CARRIERS_DB` only on mesh harmonics whose sideband reaches
-    :data:`MODULATION_MIN_DB`). Named like ``stage3.mesh.1x-stage3.load.1``.
 ``gust``, ``rotor``, ``natural``
     The 1 - cos gust (``wind.gust``) and the lobes of the torque transient themselves
     (``load.lobeK``, carried by the torque channels), rotor nP of the rotational sampling
@@ -47,12 +37,17 @@ planet-spin frequency (the model is written in a fixed frame with constant lines
 and constant planet mesh phases: nothing in it rotates with the carrier, so no
 transfer-path or phasing modulation at the carrier frequency), and shaft-order lines (no
 eccentricity or tooth error). Intermodulation products that fall on shaft orders (e.g.
-``4 f_2 - f_3 = 2 f_shaft2``) are listed as intermodulation.
+``4 f_2 - f_3 = 2 f_shaft2``) are listed as intermodulation. Nor the load-modulation skirts
+of the lines: a mesh force carries the torque it transmits, so every line has the windowed
+spectrum of ``T(t) / mean(T)`` around it (the report tests its skirt peaks against that
+spectrum itself, :mod:`cmtools.report._skirt`). Listing the skirt's lobes as sideband lines
+(as this table did) tripled it, and with it the chance that a random frequency matches a
+line at a quarter bin (22 % against 7 % without them on a 60 s record).
 
 ``excited`` is False for a line the model excites too weakly (relative amplitude below
 :data:`MIN_RELATIVE_AMPLITUDE`) or that the output anti-alias filter removes (relative
 amplitude times the filter's gain below :data:`MIN_OUTPUT_LEVEL_DB` for mesh harmonics,
-:data:`MIN_PRODUCT_OUTPUT_LEVEL_DB` for products and sidebands, in the transition band just
+:data:`MIN_PRODUCT_OUTPUT_LEVEL_DB` for products, in the transition band just
 below Nyquist); ``note`` says which. Deterministic: the table depends only on the
 model, the settings and the simulated torque.
 """
@@ -74,16 +69,12 @@ TRUTH_COLUMNS = ["name", "kind", "frequency_hz", "below_nyquist", "in_passband",
 
 #: highest total order sum |h_i| of the intermodulation lines listed
 INTERMOD_ORDER = 44
-#: load-modulation lobes at least this strong (dB re carrier) go on every line
-MODULATION_ALL_CARRIERS_DB = -40.0
-#: weaker lobes go on mesh harmonics where carrier x lobe is at least this, dB re fundamental
-MODULATION_MIN_DB = -70.0
 #: relative excitation amplitude (to the stage's fundamental) below which a line is not excited
 MIN_RELATIVE_AMPLITUDE = 0.01
 #: relative amplitude x output anti-alias filter gain below which a line is not in the record
 #: (dB re the stage fundamental's excitation)
 MIN_OUTPUT_LEVEL_DB = -60.0
-#: the same for products and sidebands, whose ``amplitude`` (a product of relative stiffness
+#: the same for products, whose ``amplitude`` (a product of relative stiffness
 #: amplitudes) under-predicts the response: 6 f_3 - 12 f_2 = 953.09 Hz is predicted at -50 dB
 #: re the fundamental (-66 dB after the filter) and found 51 dB under the strongest line of
 #: the stage-2 internal torque
@@ -233,13 +224,10 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
         Rows of :func:`intermodulation_lines`.
     modulation : dict or list
         ``{stage: [(offset_hz, level_db)]}`` (:func:`modulation_offsets` of the stage's
-        transmitted torque) or one list for all: each excited mesh and intermodulation line
-        below Nyquist gets a sideband pair per lobe of the stages it involves (lobes weaker
-        than :data:`MODULATION_ALL_CARRIERS_DB` only on mesh harmonics whose sideband reaches
-        :data:`MODULATION_MIN_DB`); the lobes themselves are listed as kind ``gust``.
+        transmitted torque) or one list for all: the lobes of the torque transient, listed
+        once each as kind ``gust`` (``load.lobeK``).
     resolution_hz : float
-        1 / record length, Hz: modulation offsets within two of it stay inside the carrier's
-        main lobe and are not listed as sidebands.
+        1 / record length, Hz: lobes of the stages within a hundredth of it are one lobe.
     output_gain : callable, optional
         ``output_gain(frequency_hz) -> gain`` of the output anti-alias filter (linear).
     """
@@ -260,39 +248,8 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
                          _level=float(ln["amplitude"]),
                          harmonic=int(ln["harmonic"]), amplitude=float(ln["amplitude"]),
                          note=ln["note"]))
-    carriers = [r for r in rows if r["excited"] and r["frequency_hz"] < fs_hz / 2.0]
     if not isinstance(modulation, dict):
         modulation = {"": list(modulation)}
-    for r in carriers:
-        # the stages the carrier involves; their transmitted torques modulate it
-        stages = sorted({m for m in modulation if m and f"{m}.mesh." in r["name"]}) or \
-            [m for m in modulation if not m]
-        seen = set()
-        for st in stages:
-            for k, (off, lev) in enumerate(modulation[st], start=1):
-                if off < 2.0 * resolution_hz:
-                    continue                  # inside the carrier's main lobe
-                amp = r["amplitude"] * 10 ** (lev / 20)
-                if r["kind"] == "mesh":
-                    if lev < MODULATION_ALL_CARRIERS_DB and \
-                            20 * np.log10(max(amp, 1e-300)) < MODULATION_MIN_DB:
-                        continue
-                elif lev < MODULATION_ALL_CARRIERS_DB or r["amplitude"] < MIN_RELATIVE_AMPLITUDE:
-                    continue
-                for sign in (1, -1):
-                    f = r["frequency_hz"] + sign * off
-                    key = round(f, 4)
-                    if not (0 < f < fs_hz / 2.0) or key in seen:
-                        continue
-                    seen.add(key)
-                    tag = f"{st}.load.{k}" if st else f"load.{k}"
-                    rows.append(dict(name=f"{r['name']}{'+' if sign > 0 else '-'}{tag}",
-                                     kind="sideband", frequency_hz=f, excited=True,
-                                     source="amplitude modulation by the transmitted torque "
-                                            "(wind ramp and gust inside the record)",
-                                     harmonic=k, amplitude=amp, _level=amp,
-                                     note=f"offset {off:.4f} Hz, {lev:.0f} dB re carrier "
-                                          "(Hann window over the record)"))
     # one row per lobe: the stages' torques share the transient, so their lobes coincide
     # (to well inside a hundredth of a bin); the strongest member gives offset and level
     groups = []
@@ -328,7 +285,7 @@ def ground_truth_table(*, mesh_lines, rotor_np_hz, n_blades, gust_hz, gust_in_re
     df["below_nyquist"] = df["frequency_hz"] < fs_hz / 2.0
     df["in_passband"] = df["frequency_hz"] <= passband_hz
     if output_gain is not None:
-        lines = df["kind"].isin(["mesh", "intermodulation", "sideband"]) & df["below_nyquist"] \
+        lines = df["kind"].isin(["mesh", "intermodulation"]) & df["below_nyquist"] \
             & ~df["in_passband"]
         if lines.any():
             g_db = 20 * np.log10(np.maximum(np.asarray(

@@ -174,7 +174,7 @@ def test_broad_skirt_peaks_are_not_taken_for_modes():
     +-0.14 Hz (27 dB under it). Broad, they passed for natural-frequency candidates by their
     width (44 in the rotor's angular acceleration, 542 over the report's channels); the skirt
     rule reproduces them from the carrier and the torque, so they are the line's skirt:
-    65 explained, 9 broad candidates left when written."""
+    70 explained, 7 broad candidates left when written."""
     with pytest.warns(simulation.SimulationWarning, match="above the output Nyquist"):
         rec = simulate("srikanth2016", 30.0, 1000.0, 1)
     t = build_report(rec, "srikanth2016", channels=["rotor/angular_acceleration"],

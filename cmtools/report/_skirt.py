@@ -17,10 +17,12 @@ shoulders at +-0.14 Hz, which had passed for 542 lightly damped modes over a rep
    get complex amplitudes by least squares on their own bins; if their skirts reproduce the
    record's complex spectrum at the peak's bin and its two neighbours (each residual at
    least :data:`SKIRT_RESIDUAL_DB` under the bin), the peak is a skirt peak;
-2. *line in a skirt*: otherwise, a ground-truth line within one bin of the peak, itself
-   modulated (amplitude fitted to the residual of step 1 on five bins), must leave the
-   same small residual. A peak is read up to half a bin off such a line by the skirt it
-   sits in, beyond the ground truth's plain frequency tolerance.
+2. *line in a skirt*: otherwise, a ground-truth line within the main lobe (2 bins) of the
+   peak, itself modulated (amplitude fitted to the residual of step 1 on five bins), must
+   leave the same small residual. The skirt a line sits in moves its peak: half a bin in
+   a 60 s record, 1.5 bins next to the broad shoulders of a 30 s one (301.468 Hz for the
+   301.418 Hz line), beyond the ground truth's plain frequency tolerance; the five-bin fit
+   at the line's own frequency is the test (the neighbouring line 301.516 Hz leaves -6 dB).
 
 3. *slow load*: a peak between the main lobe of 0 Hz and :data:`SKIRT_REACH_HZ` is the
    transmitted torque's own slow variation when ``a W + b K`` (``K`` the window's spectrum,
@@ -154,7 +156,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
     df = float(spectrum.bin_width_hz)
     f_bins = np.asarray(spectrum.frequency_hz, dtype=float)
     carriers = out[(out["category"] == "matched") & out["amplitude"].notna()
-                   & (out["match_kind"] != "sideband")]
+                   & ~_is_skirt(out["match_name"])]
     # unexplained peaks, and broad peaks taken for modes only by their width (no natural
     # frequency near): a strong line's skirt is broad too
     broad = (out["category"] == "natural_candidate") & out["natural_frequency_hz"].isna()
@@ -215,7 +217,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
         if err <= limit:
             how = "skirt"
         else:
-            for j in np.flatnonzero(np.abs(f_l - f) <= df):
+            for j in np.flatnonzero(np.abs(f_l - f) <= _MAIN_LOBE_BINS * df):
                 g = modulation(f_bins[kp] - f_l[j])
                 b = np.vdot(g, R) / np.vdot(g, g)
                 e = float(np.max(np.abs(R - b * g) / mag))
@@ -233,11 +235,17 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
                     f"{near.size} explained line(s) reproduce the 3 bins to {20 * np.log10(err):.0f} dB")
         else:
             name, kind = str(line["name"]), str(line["kind"])
-            f_match, tol = float(line["frequency_hz"]), df
+            f_match, tol = float(line["frequency_hz"]), _MAIN_LOBE_BINS * df
             note = (f"ground-truth line at {f_match:.4f} Hz in the modulation skirt of "
                     f"{names_c[main]} ({f_c[main]:.4f} Hz): skirts plus that line reproduce the "
                     f"5 bins to {20 * np.log10(err):.0f} dB")
         _mark(out, i, name, kind, f_match, tol, note, f)
+
+
+def _is_skirt(names: pd.Series) -> pd.Series:
+    """Rows this module matched (a skirt or the slow load is not a carrier)."""
+    n = names.fillna("").astype(str)
+    return n.str.endswith("load.skirt") | (n == "load.variation")
 
 
 def _mark(out, i, name, kind, f_match, tol, note, f):

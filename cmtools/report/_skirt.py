@@ -179,6 +179,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
     # spectrum, from the removed mean) fitted over the whole 0 .. reach band beyond 0's main lobe
     band = np.arange(int(np.ceil(_MAIN_LOBE_BINS)) + 1,
                      min(int(modulation.reach_hz / df), f_bins.size - 1))
+
     def slow_basis(k):
         return np.stack([modulation(f_bins[k]), modulation.window_kernel(f_bins[k])], axis=1)
 
@@ -232,7 +233,8 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
             f_match, tol = float(f_bins[kp][len(kp) // 2]), 0.5 * df
             note = (f"modulation skirt of {names_c[main]} ({f_c[main]:.4f} Hz, offset "
                     f"{f - f_c[main]:+.4f} Hz, {rel_db:.1f} dB re the carrier): the skirts of "
-                    f"{near.size} explained line(s) reproduce the 3 bins to {20 * np.log10(err):.0f} dB")
+                    f"{near.size} explained line(s) reproduce the 3 bins to "
+                    f"{20 * np.log10(err):.0f} dB")
         else:
             name, kind = str(line["name"]), str(line["kind"])
             f_match, tol = float(line["frequency_hz"]), _MAIN_LOBE_BINS * df

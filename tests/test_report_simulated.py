@@ -86,7 +86,7 @@ def test_modulation_skirts_follow_the_torque_not_chance(report, record):
     around it (cmtools.report._skirt). With W's frequency axis scaled by a wrong factor
     (even by 7 %) the same rule explains nothing: 96 peaks with the true W, 0
     with factors 0.73 / 0.85 / 0.93 / 1.07 / 1.21 / 1.37 when written."""
-    from cmtools.report._build import _modulated_lines
+    from cmtools.report._identify import modulated_lines
     from cmtools.report._skirt import ModulationSpectrum, explain_skirts
 
     t = report.identified
@@ -112,7 +112,7 @@ def test_modulation_skirts_follow_the_torque_not_chance(report, record):
         for cs in report.spectra:
             trial = base[base["channel"] == cs.channel].copy()
             explain_skirts(trial, record.channel(cs.channel).data, cs.spectrum, w,
-                           lines=_modulated_lines(record.ground_truth))
+                           lines=modulated_lines(record.ground_truth))
             n += int(_skirt_rows(trial).sum())
         return n
 

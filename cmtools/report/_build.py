@@ -14,7 +14,8 @@ from cmtools import __version__
 from cmtools.errors import InputError, field_error
 from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_ground_truth,
                                      explain_by_ground_truth, from_identification,
-                                     ground_truth_coverage, note_combinations, note_unresolved)
+                                     ground_truth_coverage, length_for_coverage,
+                                     modulated_lines, note_combinations, note_unresolved)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
 from cmtools.report._skirt import ModulationSpectrum, explain_skirts
@@ -170,34 +171,6 @@ def _search_band(n_samples: int, fs_hz: float):
 GROUND_TRUTH_CHANCE_WARN = 0.3
 
 
-def _length_for_chance(ground_truth, opts, nyq) -> float:
-    """Record length (s) at which the ground-truth tolerance (bins of 1/T) covers
-    :data:`GROUND_TRUTH_CHANCE_WARN` of the band (bisection on T)."""
-    bins = float(opts["ground_truth_line_tolerance_bins"])
-    lo, hi = 1e-3, 1e6
-    for _ in range(60):
-        mid = math.sqrt(lo * hi)
-        if ground_truth_coverage(ground_truth, tolerance_hz=bins / mid,
-                                 f_max_hz=nyq) > GROUND_TRUTH_CHANCE_WARN:
-            lo = mid
-        else:
-            hi = mid
-    return hi
-
-
-def _modulated_lines(ground_truth):
-    """The ground truth's mesh and intermodulation lines in the record (they carry the load
-    modulation, as their carriers do): name, kind, frequency_hz; None without a truth."""
-    if ground_truth is None or not len(ground_truth):
-        return None
-    gt = ground_truth
-    use = gt["kind"].isin(("mesh", "intermodulation"))
-    for col in ("below_nyquist", "excited"):
-        if col in gt.columns:
-            use &= gt[col].fillna(True).astype(bool)
-    return gt.loc[use, ["name", "kind", "frequency_hz"]].reset_index(drop=True)
-
-
 def _identify_analysis(rec, dt, ch, speed, opts, nat):
     from cmtools.analysis.identify import identify
 
@@ -312,6 +285,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
 
     spectra, frames, details = [], [], {}
     skirt = ModulationSpectrum.from_record(rec, window=opts["window"])
+    gt_modulated = modulated_lines(rec.ground_truth) if skirt is not None else None
     for ch in chans:
         spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
         ident = explain_by_ground_truth(
@@ -320,7 +294,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
             natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
         if skirt is not None:
             explain_skirts(ident, rec.channel(ch.name).data, spec, skirt, window=opts["window"],
-                           lines=_modulated_lines(rec.ground_truth))
+                           lines=gt_modulated)
         note_unresolved(ident, rec.ground_truth, resolution_hz=spec.resolution_hz)
         details[ch.name] = det
         frames.append(ident)
@@ -332,17 +306,18 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
 
     gt = None
     if rec.ground_truth is not None:
-        chance = ground_truth_coverage(
-            rec.ground_truth, f_max_hz=nyq,
-            tolerance_hz=float(opts["ground_truth_line_tolerance_bins"]) * resolution)
+        bins = float(opts["ground_truth_line_tolerance_bins"])
+        chance = ground_truth_coverage(rec.ground_truth, f_max_hz=nyq,
+                                       tolerance_hz=bins * resolution)
         if chance > GROUND_TRUTH_CHANCE_WARN:
+            need_s = length_for_coverage(rec.ground_truth, f_max_hz=nyq, tolerance_bins=bins,
+                                         coverage=GROUND_TRUTH_CHANCE_WARN)
             notes.append(
                 f"the ground truth is dense for this record's resolution ({resolution:.4g} Hz): "
-                f"a frequency picked at random lies within "
-                f"{float(opts['ground_truth_line_tolerance_bins']):g} bin of one of its lines "
+                f"a frequency picked at random lies within {bins:g} bin of one of its lines "
                 f"{chance:.0%} of the time, so a ground-truth match is weak evidence and lines "
                 f"closer than {UNRESOLVED_BINS:g} bins show as one peak; "
-                f"{_length_for_chance(rec.ground_truth, opts, nyq):.0f} s or more of record "
+                f"{need_s:.0f} s or more of record "
                 f"would bring that under {GROUND_TRUTH_CHANCE_WARN:.0%}")
         gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
                                   tolerance_bins=float(opts["tolerance_bins"]),

@@ -7,6 +7,7 @@ import numpy as np
 
 from cmtools.report._jsonutil import slug
 from cmtools.report._labels import place_labels
+from cmtools.report._skirt import is_skirt
 
 __all__ = ["render_figures", "DPI"]
 
@@ -66,7 +67,9 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     shown_markers = []
     for cat in ("matched", "natural_candidate", "unexplained"):
         allc = pk[pk["category"] == cat]
-        sub = allc.nlargest(MAX_MARKERS, "amplitude")          # the strongest, not a carpet
+        # the strongest, not a carpet; lines before skirt peaks (only lines get labels)
+        order = allc.assign(_skirt=is_skirt(allc["match_name"]))
+        sub = order.sort_values(["_skirt", "amplitude"], ascending=[True, False]).head(MAX_MARKERS)
         if len(sub):
             shown = "" if len(sub) == len(allc) else f", {len(sub)} strongest marked"
             shown_markers.extend(zip(sub["frequency_hz"], sub["amplitude"] * 1.25))
@@ -96,7 +99,10 @@ def _peak_label(row) -> str:
 
 
 def _label_peaks(ax, pk, threshold, leg, markers, n_labels):
-    strong = pk[pk["confidence"] >= threshold].sort_values("amplitude", ascending=False)
+    # a line's load-modulation skirt and the load's slow variation are marked, not labelled:
+    # the labels go to the lines
+    strong = pk[(pk["confidence"] >= threshold) & ~is_skirt(pk["match_name"])]
+    strong = strong.sort_values("amplitude", ascending=False)
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
     renderer = ax.figure.canvas.get_renderer()

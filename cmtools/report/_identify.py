@@ -24,11 +24,14 @@ at 26 dB, 0.12 at 14 dB.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
 __all__ = ["confidence_from_snr", "from_identification", "note_combinations",
-           "ground_truth_coverage", "note_unresolved",
+           "add_note", "ground_truth_coverage", "length_for_coverage", "modulated_lines",
+           "note_unresolved",
            "explain_by_ground_truth", "compare_ground_truth", "PEAK_COLUMNS"]
 
 #: columns of the identified-frequency table
@@ -120,6 +123,15 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
 _GT_BROAD_KINDS = ("natural",)
 
 
+def add_note(table: pd.DataFrame, i, note: str, *, first: bool = True) -> None:
+    """Put ``note`` into row ``i``'s ``also_matches``, before (``first``) or after the notes
+    already there (``"; "`` between), in place."""
+    prev = table.at[i, "also_matches"]
+    if isinstance(prev, str):
+        note = f"{note}; {prev}" if first else f"{prev}; {note}"
+    table.at[i, "also_matches"] = note
+
+
 def note_combinations(ident: pd.DataFrame, combinations: pd.DataFrame) -> pd.DataFrame:
     """Note identify's sum/difference products (``Identification.combinations``) on the
     unexplained peaks they fit, as tentative (``also_matches``); categories are unchanged."""
@@ -132,10 +144,8 @@ def note_combinations(ident: pd.DataFrame, combinations: pd.DataFrame) -> pd.Dat
         if abs(pf[i] - float(c.frequency_hz)) > 1e-9 * max(1.0, pf[i]) \
                 or out.at[i, "category"] == "matched":
             continue
-        note = (f"combination (identify, tentative): {c.a}{c.operation}{c.b} "
-                f"at {float(c.combination_hz):.4f} Hz")
-        prev = out.at[i, "also_matches"]
-        out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{prev}; {note}"
+        add_note(out, i, f"combination (identify, tentative): {c.a}{c.operation}{c.b} "
+                         f"at {float(c.combination_hz):.4f} Hz", first=False)
     return out
 
 
@@ -148,21 +158,26 @@ def _in_record(gt: pd.DataFrame) -> pd.Series:
     return use
 
 
-def _line_frequencies(gt: pd.DataFrame) -> np.ndarray:
-    lines = gt[_in_record(gt) & ~gt["kind"].isin(_GT_BROAD_KINDS)]
-    return np.sort(lines["frequency_hz"].to_numpy(float))
+def _truth_lines(gt: pd.DataFrame) -> pd.DataFrame:
+    """The ground truth's lines in the record (every kind but natural), by frequency."""
+    return gt[_in_record(gt) & ~gt["kind"].isin(_GT_BROAD_KINDS)].sort_values("frequency_hz")
 
 
-def ground_truth_coverage(ground_truth: pd.DataFrame, *, tolerance_hz: float,
-                          f_max_hz: float) -> float:
-    """Fraction of 0 .. ``f_max_hz`` within ``tolerance_hz`` of a ground-truth line (every
-    excited kind but natural, below Nyquist): the chance that a frequency picked at random
-    is "explained" by the ground truth at that tolerance."""
-    f = _line_frequencies(ground_truth)
-    if not f.size or f_max_hz <= 0:
+def modulated_lines(ground_truth: pd.DataFrame | None) -> pd.DataFrame | None:
+    """The ground truth's mesh and intermodulation lines in the record (they carry the load
+    modulation, as their carriers do): name, kind, frequency_hz; None without a truth."""
+    if ground_truth is None or not len(ground_truth):
+        return None
+    gt = ground_truth
+    use = _in_record(gt) & gt["kind"].isin(("mesh", "intermodulation"))
+    return gt.loc[use, ["name", "kind", "frequency_hz"]].reset_index(drop=True)
+
+
+def _coverage(f_sorted: np.ndarray, tolerance_hz: float, f_max_hz: float) -> float:
+    if not f_sorted.size or f_max_hz <= 0:
         return 0.0
-    lo = np.clip(f - tolerance_hz, 0.0, f_max_hz)
-    hi = np.clip(f + tolerance_hz, 0.0, f_max_hz)
+    lo = np.clip(f_sorted - tolerance_hz, 0.0, f_max_hz)
+    hi = np.clip(f_sorted + tolerance_hz, 0.0, f_max_hz)
     covered, end = 0.0, 0.0
     for a, b in zip(lo, hi):
         a = max(a, end)
@@ -170,6 +185,30 @@ def ground_truth_coverage(ground_truth: pd.DataFrame, *, tolerance_hz: float,
             covered += b - a
             end = b
     return covered / f_max_hz
+
+
+def ground_truth_coverage(ground_truth: pd.DataFrame, *, tolerance_hz: float,
+                          f_max_hz: float) -> float:
+    """Fraction of 0 .. ``f_max_hz`` within ``tolerance_hz`` of a ground-truth line (every
+    excited kind but natural, below Nyquist): the chance that a frequency picked at random
+    is "explained" by the ground truth at that tolerance."""
+    return _coverage(_truth_lines(ground_truth)["frequency_hz"].to_numpy(float),
+                     tolerance_hz, f_max_hz)
+
+
+def length_for_coverage(ground_truth: pd.DataFrame, *, tolerance_bins: float,
+                        f_max_hz: float, coverage: float) -> float:
+    """Record length (s) from which a tolerance of ``tolerance_bins`` bins of 1/T covers at
+    most ``coverage`` of 0 .. ``f_max_hz`` (:func:`ground_truth_coverage`; bisection on T)."""
+    f = _truth_lines(ground_truth)["frequency_hz"].to_numpy(float)
+    lo, hi = 1e-3, 1e6
+    for _ in range(60):
+        mid = math.sqrt(lo * hi)
+        if _coverage(f, tolerance_bins / mid, f_max_hz) > coverage:
+            lo = mid
+        else:
+            hi = mid
+    return hi
 
 
 #: Hann window: two lines closer than this many resolution bins show as one peak
@@ -184,9 +223,9 @@ def note_unresolved(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
     unexplained: a pair of lines a bin apart reproduces a tone anywhere between them."""
     if ground_truth is None or not len(ground_truth) or not len(ident):
         return
-    f = _line_frequencies(ground_truth)
-    lines = ground_truth[_in_record(ground_truth) & ~ground_truth["kind"].isin(_GT_BROAD_KINDS)]
-    names = lines.sort_values("frequency_hz")["name"].astype(str).to_numpy()
+    lines = _truth_lines(ground_truth)
+    f = lines["frequency_hz"].to_numpy(float)
+    names = lines["name"].astype(str).to_numpy()
     todo = ident.index[(ident["category"] == "unexplained") & ident["ground_truth_name"].isna()]
     for i in todo:
         fp = float(ident.at[i, "frequency_hz"])
@@ -200,8 +239,7 @@ def note_unresolved(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
                 f"{names[j]} ({f[j]:.4f} Hz) are {sep / resolution_hz:.2f} bins apart around "
                 f"it (the window separates {UNRESOLVED_BINS:g}); a record of at least "
                 f"{UNRESOLVED_BINS / sep:.0f} s would")
-        prev = ident.at[i, "also_matches"]
-        ident.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"
+        add_note(ident, i, note)
 
 
 def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
@@ -242,10 +280,7 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
                         "matched", str(g["name"]), str(g["kind"]),
                         float(g["harmonic"]) if pd.notna(g.get("harmonic")) else None,
                         float(g["frequency_hz"]), f - float(g["frequency_hz"]), tol, None, det]
-                    prev = out.at[i, "also_matches"]
-                    note = "explained by the simulation's ground truth"
-                    out.at[i, "also_matches"] = note if not isinstance(prev, str) \
-                        else f"{note}; {prev}"
+                    add_note(out, i, "explained by the simulation's ground truth")
                 continue
         damping = out.at[i, "damping_ratio"]
         if nf.size and damping is not None and np.isfinite(float(damping)):

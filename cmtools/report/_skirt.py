@@ -40,8 +40,10 @@ import scipy.fft
 import scipy.signal
 
 from cmtools.analysis._windows import window_info, window_values
+from cmtools.report._identify import add_note
 
-__all__ = ["ModulationSpectrum", "explain_skirts", "SKIRT_RESIDUAL_DB", "SKIRT_REACH_HZ"]
+__all__ = ["ModulationSpectrum", "explain_skirts", "is_skirt", "SKIRT_RESIDUAL_DB",
+           "SKIRT_REACH_HZ"]
 
 #: a skirt (or a skirt plus one line) explains a bin when the residual is this far under it, dB
 SKIRT_RESIDUAL_DB = 10.0
@@ -156,7 +158,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
     df = float(spectrum.bin_width_hz)
     f_bins = np.asarray(spectrum.frequency_hz, dtype=float)
     carriers = out[(out["category"] == "matched") & out["amplitude"].notna()
-                   & ~_is_skirt(out["match_name"])]
+                   & ~is_skirt(out["match_name"])]
     # unexplained peaks, and broad peaks taken for modes only by their width (no natural
     # frequency near): a strong line's skirt is broad too
     broad = (out["category"] == "natural_candidate") & out["natural_frequency_hz"].isna()
@@ -244,7 +246,7 @@ def explain_skirts(out: pd.DataFrame, data, spectrum, modulation: ModulationSpec
         _mark(out, i, name, kind, f_match, tol, note, f)
 
 
-def _is_skirt(names: pd.Series) -> pd.Series:
+def is_skirt(names: pd.Series) -> pd.Series:
     """Rows this module matched (a skirt or the slow load is not a carrier)."""
     n = names.fillna("").astype(str)
     return n.str.endswith("load.skirt") | (n == "load.variation")
@@ -255,5 +257,4 @@ def _mark(out, i, name, kind, f_match, tol, note, f):
                 "match_frequency_hz", "error_hz", "tolerance_hz", "match_confidence",
                 "ground_truth_name", "damping_ratio"]] = [
         "matched", name, kind, None, f_match, f - f_match, tol, None, name, None]
-    prev = out.at[i, "also_matches"]
-    out.at[i, "also_matches"] = note if not isinstance(prev, str) else f"{note}; {prev}"
+    add_note(out, i, note)

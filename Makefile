@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all venv test demo bench clean
+.PHONY: all venv test demo bench validate clean
 
 all: test
 
@@ -26,6 +26,9 @@ demo: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/run.py
+
+validate: $(STAMP)
+	$(PY) benchmarks/validate.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

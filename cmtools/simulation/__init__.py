@@ -6,7 +6,10 @@ Public API::
     TimeVaryingMesh, Output, integrate(...) -> NewmarkResult, newmark_dense(...)
     propose_time_step(...) -> TimeStepChoice
     StreamingDecimator                         zero-phase block anti-alias decimation
-    simulate(drivetrain, duration_s, fs_hz, seed, wind=WindSpec, ...) -> Record
+    simulate(drivetrain, duration_s, fs_hz, seed, wind=WindSpec, ..., excitation=Excitation,
+             sensors="cms" | [Sensor]) -> Record
+    Excitation                                 broadband sources (TE, bearing noise, wind)
+    Sensor, cms_layout                         housing accelerometers (measurement chain)
 """
 
 from cmtools.simulation._decimate import StreamingDecimator
@@ -17,8 +20,11 @@ from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
                                         TimeVaryingMesh, integrate, kernel_compile_seconds,
                                         newmark_dense, propose_time_step)
 from cmtools.simulation._simulate import SimulationWarning, simulate
+from cmtools.simulation.excitation import Excitation
+from cmtools.simulation.sensors import Sensor, cms_layout
 
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
-           "kernel_compile_seconds", "simulate", "SimulationWarning"]
+           "kernel_compile_seconds", "simulate", "SimulationWarning", "Excitation", "Sensor",
+           "cms_layout"]

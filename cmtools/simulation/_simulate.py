@@ -45,6 +45,12 @@ from cmtools.simulation._truth import (INTERMOD_ORDER, MIN_RELATIVE_AMPLITUDE,
 from cmtools.simulation.mesh_stiffness import (MeshStiffness, planet_mesh_phases,
                                                rectangular_mesh_stiffness)
 from cmtools.simulation.newmark import Output, TimeVaryingMesh, integrate, propose_time_step
+from cmtools.simulation._loads import broadband_loads as _broadband_loads
+from cmtools.simulation._sensing import (carrier_motion as _carrier_motion,
+                                         force_outputs as _force_outputs,
+                                         resolve_sensors as _resolve_sensors,
+                                         sensor_signal as _sensor_signal)
+from cmtools.simulation.excitation import Excitation
 from cmtools.wind import WindSpec, aero_torque, wind_speed
 
 __all__ = ["simulate", "SimulationWarning"]
@@ -180,7 +186,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              stiffness_ratio=1.5, fourier_harmonics=3, kept_harmonics=3,
              generator="proportional", rated_slip=0.01, cp="mph", air_density_kg_m3=1.225,
              pitch_deg=2.0, wind_fs_hz=25.0, damping_hz=None, dt_s=None, period_error=5e-4,
-             engine="auto", progress=None):
+             engine="auto", progress=None, excitation: Excitation | None = None,
+             sensors=None):
     """Simulate a record of the drivetrain under stochastic wind (seed 003).
 
     Parameters
@@ -236,6 +243,21 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         Integrator engine.
     progress : callable, optional
         ``progress(steps_done, n_steps)``.
+    excitation : Excitation, optional
+        Broadband sources (:mod:`cmtools.simulation.excitation`): random per-tooth pitch
+        and profile deviations and non-repeating transmission error of every mesh,
+        optional bearing noise, and the aerodynamic torque resampled band-limited (no
+        comb at multiples of ``wind_fs_hz``). ``Excitation.field()`` gives field-like
+        levels. Default None: none of them, the torque linearly interpolated from
+        ``wind_fs_hz`` (the records of earlier versions, bit for bit).
+    sensors : "cms" or list of Sensor, optional
+        Housing accelerometers (:mod:`cmtools.simulation.sensors`): ``"cms"`` is
+        :func:`cmtools.simulation.cms_layout` (main bearing, planetary ring, intermediate
+        and high-speed shaft bearings, generator drive end), each a channel
+        ``<position>/acceleration/<direction>`` with bearing or mesh forces through a
+        housing resonance, planets passing the ring sensor, sensor noise (own random
+        stream of ``seed``) and optional ADC. ``metadata["sensors"]`` describes each
+        (component, direction, paths, housing parameters).
 
     Returns
     -------
@@ -403,6 +425,14 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             G[:, 1] = -T_R[0] / gear_ratio
             w_gen = abs(gear_ratio) * 2 * np.pi * rotor_rpm / 60.0
             C[ig, ig] += (abs(T_R[0] / gear_ratio)) / (rated_slip * w_gen)
+    load_fs = wind_fs_hz
+    te_info = []
+    if excitation is not None:
+        if not isinstance(excitation, Excitation):
+            raise field_error("excitation", "must be an Excitation", type(excitation).__name__)
+        B, G, load_fs, te_info = _broadband_loads(excitation, B, G, wind_fs_hz, fs_hz,
+                                                  duration_s, seed, model, dt, tv_meshes,
+                                                  mesh_info)
     # static equilibrium at t = 0 (rigid mode removed, M-orthogonally)
     f0 = B @ G[0]
     x0 = np.linalg.lstsq(K, f0, rcond=None)[0]
@@ -447,6 +477,12 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         add(Output.combination("generator/torque", "displacement", sg * p), "torque")
     add(Output.of("wind/wind_speed", "load", 2), "wind_speed")
     add(Output.of("rotor/torque", "load", 0), "torque")
+    # forces of the measurement chain (not channels themselves)
+    sensor_list, hidden = [], []
+    if sensors is not None:
+        sensor_list = _resolve_sensors(sensors, dt, model)
+        hidden = _force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0,
+                                gshaft)
 
     # ---------------------------------------------------------------- time step, run
     exc = [f * h for f in f_mesh.values() for h in range(1, kept_harmonics + 1)]
@@ -461,13 +497,22 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         dec, h = choice.decimation, choice.dt_s
     n_out = int(round(duration_s * fs_hz))
     res = integrate(M, C, K, dt_s=h, n_steps=n_out * dec, meshes=tv_meshes, load_vectors=B,
-                    load_samples=G, load_fs_hz=wind_fs_hz, outputs=outs, x0=x0,
+                    load_samples=G, load_fs_hz=load_fs, outputs=outs + hidden, x0=x0,
                     decimate=dec, engine=engine, progress=progress)
     data = res.data
     for col, nominal in speed_rows:
         data[:, col] += nominal
     channels = [Channel(o.name, data[:, k].copy(), quantity=q)
                 for k, (o, q) in enumerate(zip(outs, quantities))]
+    sensor_meta = []
+    if sensor_list:
+        forces = {o.name: data[:, len(outs) + k] for k, o in enumerate(hidden)}
+        carrier = _carrier_motion(dt, model, ratios, rotor_rpm)
+        for k, sen in enumerate(sensor_list):
+            acc = _sensor_signal(sen, forces, fs_hz, seed, k, carrier)
+            channels.append(Channel(sen.channel, acc, quantity="acceleration"))
+            sensor_meta.append(sen.to_dict())
+        data = data[:, :len(outs)]
 
     # ---------------------------------------------------------------- truth, metadata
     nyq = fs_hz / 2.0
@@ -539,6 +584,9 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             governing_frequency_hz=choice.governing_frequency_hz,
             period_error=period_error, kept_harmonics=kept_harmonics,
             anti_alias="zero-phase multi-stage Kaiser FIR, 100 dB",
-            passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps),
+            passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps,
+            excitation=excitation.to_dict() if excitation is not None else None,
+            load_fs_hz=load_fs, transmission_error=te_info),
+        sensors=sensor_meta,
         kinematics=frame_rows(table))
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)

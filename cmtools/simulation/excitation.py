@@ -1,0 +1,212 @@
+"""Broadband excitation of the simulator: gear transmission error, bearing noise, wind torque.
+
+:class:`Excitation` holds the documented, settable levels; ``simulate(..., excitation=...)``
+turns them into load columns of the integrator (``M a + C v + K(t) x = B g(t)``).
+
+Static transmission error (TE) per mesh ``j``
+    The mesh force is ``k_j(t) (u_j . x - e_j(t))``: a TE ``e_j`` enters as the load
+    ``k_mean,j e_j(t) u_j`` (first order in ``e``; the ``(k_j(t) - k_mean,j) e_j`` part is
+    second order, 30 % of ``e`` at most for the rectangular waves of the presets, and is
+    left out). ``e_j`` is the sum of
+
+    * **single pitch deviations** (ISO 1328-1 ``f_pt``): each tooth of each member of the
+      mesh gets an independent N(0, ``pitch_deviation_rms_m``) deviation, one set per
+      flank (a planet's sun and ring flanks are independent); the TE goes linearly from the
+      sum of the two teeth in contact in mesh cycle ``c`` to that of cycle ``c + 1``
+      (the load passes from pair to pair over the contact). Periodic over the hunting period
+      ``lcm(Z_a, Z_b)`` mesh cycles: lines at the shaft orders of both members, dense enough
+      to excite every mode the mesh frequency reaches (0.076 Hz apart on stage 2 of
+      ``srikanth2016``), spectral envelope ``sinc^2(f / f_mesh)``;
+    * **profile form deviations** (ISO 1328-1 ``f_f_alpha``): each tooth gets an N(0,
+      ``profile_deviation_rms_m``) amplitude of the zero-mean shape ``6 s (1 - s) - 1``
+      over its mesh cycle (``s`` in [0, 1) the fraction of the cycle), the same lines to
+      higher mesh harmonics;
+    * **non-repeating random TE** (surface roughness, lubricant film, load sharing),
+      ``te_noise_rms_m``: independent Gaussian samples at the load rate ``fs_L``, linearly
+      interpolated by the integrator; its one-sided PSD is exactly
+      ``2 sigma^2 / fs_L sinc^4(f / fs_L)`` (m^2/Hz), the truly broadband part that excites
+      every mode. ``fs_L = 2 fs_out`` rounded up to a multiple of the wind sample rate.
+Bearing / process noise, ``bearing_noise_rms_n``
+    Independent Gaussian forces on every translational DOF of a bearing (same sampling and
+    PSD shape as the TE noise), N.
+Aerodynamic torque, ``wind_interpolation``
+    ``"bandlimited"``: the torque computed at the wind rate is resampled to ``fs_L`` by
+    trigonometric interpolation (:func:`bandlimited_resample`): the images that linear
+    interpolation of the coarse samples puts at multiples of the wind rate (the comb that
+    excited the modes before) are gone; the integrator's own interpolation of ``fs_L``
+    samples images them only above ``fs_L - f_wind > fs_out / 2``, which the output filter
+    removes. ``"linear"``: the coarse samples linearly interpolated (previous behaviour).
+
+Random streams: each source draws from its own ``numpy.random.SeedSequence((seed, k))``,
+so enabling or scaling one never changes another, and a level of 0 draws nothing.
+
+Default levels (:meth:`Excitation.field`): pitch 3 um, profile 2 um (RMS) are about a third
+of the ISO 1328-1 grade-6 tolerances of module 5-10 mm, 100-600 mm gears (``f_pt`` 9-12
+um, ``f_f_alpha`` 7-12 um; tolerances are near 3 sigma limits); 0.3 um of non-repeating
+TE; no bearing noise. Values are assumed, not from the seed papers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from cmtools.errors import field_error
+
+__all__ = ["Excitation", "tooth_transmission_error", "load_rate_hz", "bandlimited_resample",
+           "noise_psd"]
+
+#: SeedSequence stream ids of the random sources (the wind uses the plain seed)
+STREAM_PITCH, STREAM_PROFILE, STREAM_TE_NOISE, STREAM_BEARING, STREAM_SENSOR, STREAM_FAULT = \
+    101, 102, 103, 104, 105, 106
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """Levels of the broadband excitation sources (see the module docstring).
+
+    Parameters
+    ----------
+    pitch_deviation_rms_m : float
+        RMS single pitch deviation of every tooth flank, m.
+    profile_deviation_rms_m : float
+        RMS amplitude of every tooth's profile form deviation, m.
+    te_noise_rms_m : float
+        RMS of the non-repeating random transmission error of every mesh, m.
+    bearing_noise_rms_n : float
+        RMS random force on every translational bearing DOF, N.
+    wind_interpolation : {"bandlimited", "linear"}
+        How the aerodynamic torque reaches the integrator's step.
+    """
+
+    pitch_deviation_rms_m: float = 3e-6
+    profile_deviation_rms_m: float = 2e-6
+    te_noise_rms_m: float = 0.3e-6
+    bearing_noise_rms_n: float = 0.0
+    wind_interpolation: str = "bandlimited"
+
+    def __post_init__(self):
+        for name in ("pitch_deviation_rms_m", "profile_deviation_rms_m", "te_noise_rms_m",
+                     "bearing_noise_rms_n"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or v < 0:
+                raise field_error(f"excitation.{name}", "must be a non-negative number", v)
+        if self.wind_interpolation not in ("bandlimited", "linear"):
+            raise field_error("excitation.wind_interpolation", "must be bandlimited or linear",
+                              self.wind_interpolation)
+
+    @classmethod
+    def field(cls, **changes) -> "Excitation":
+        """The default field-like levels (module docstring), with ``changes`` applied."""
+        return cls(**changes)
+
+    @classmethod
+    def none(cls, **changes) -> "Excitation":
+        """No random source (all levels 0), band-limited wind, with ``changes`` applied."""
+        base = dict(pitch_deviation_rms_m=0.0, profile_deviation_rms_m=0.0,
+                    te_noise_rms_m=0.0, bearing_noise_rms_n=0.0)
+        base.update(changes)
+        return cls(**base)
+
+    @property
+    def has_te(self) -> bool:
+        """Whether any transmission-error source is on."""
+        return (self.pitch_deviation_rms_m > 0 or self.profile_deviation_rms_m > 0
+                or self.te_noise_rms_m > 0)
+
+    def to_dict(self) -> dict:
+        """Plain dict of the settings (for metadata)."""
+        return asdict(self)
+
+
+def load_rate_hz(fs_out_hz: float, wind_fs_hz: float) -> float:
+    """Sample rate of the load columns: ``2 fs_out`` rounded up to a multiple of the wind rate, Hz."""
+    up = max(1, int(math.ceil(2.0 * fs_out_hz / wind_fs_hz - 1e-9)))
+    return up * wind_fs_hz
+
+
+def bandlimited_resample(x, up: int) -> np.ndarray:
+    """Band-limited (trigonometric) upsampling by the integer ``up``.
+
+    The samples are extended by their mirror image (an even, continuous periodic signal,
+    so the period's ends add no jump) and interpolated exactly by zero-padding their
+    spectrum (the Nyquist bin split between its two images): the result passes through
+    every input sample and has nothing above the input's Nyquist frequency. A polyphase
+    FIR would not do: the small gain differences of its phases modulate the signal at the
+    input rate and bring the comb back (Kaiser beta 10: 1.3 N m lines at 25 Hz on a
+    ~1e6 N m torque, 170x the local spectrum). Output sample ``i`` is at input time
+    ``i / up``; the length is ``up * (len(x) - 1) + 1``.
+    """
+    from scipy import fft
+
+    x = np.asarray(x, float)
+    if up == 1 or x.size < 2:
+        return x.copy()
+    n = x.size
+    xx = np.concatenate([x, x[-2:0:-1]])            # even extension, period 2 (n - 1)
+    L = xx.size
+    X = fft.rfft(xx)
+    Y = np.zeros(L * up // 2 + 1, complex)
+    Y[:X.size] = X
+    if L % 2 == 0:
+        Y[X.size - 1] *= 0.5                        # Nyquist bin: half to each image
+    y = fft.irfft(Y, L * up) * up
+    return y[: up * (n - 1) + 1]
+
+
+def noise_psd(frequency_hz, rms, fs_l_hz):
+    """One-sided PSD of linearly interpolated white samples of RMS ``rms`` at ``fs_l_hz``.
+
+    ``2 rms^2 / fs_L sinc^4(f / fs_L)`` (unit^2/Hz): the exact PSD of the piecewise-linear
+    signal through independent samples (its autocorrelation is the triangle convolved with
+    itself).
+    """
+    f = np.asarray(frequency_hz, float)
+    return 2.0 * rms**2 / fs_l_hz * np.sinc(f / fs_l_hz) ** 4
+
+
+def tooth_transmission_error(mesh_phase_cycles, teeth, pitch_m, profile_m, offsets=(0, 0)):
+    """Transmission error of one mesh from per-tooth pitch and profile deviations, m.
+
+    Parameters
+    ----------
+    mesh_phase_cycles : numpy.ndarray
+        Mesh phase (mesh cycles since tooth pair 0 of both members met), any real values.
+    teeth : (int, int)
+        Tooth numbers ``(Z_a, Z_b)`` of the two members.
+    pitch_m : (numpy.ndarray, numpy.ndarray)
+        Single pitch deviation of every tooth of each member (lengths ``Z_a``, ``Z_b``), m.
+    profile_m : (numpy.ndarray, numpy.ndarray)
+        Profile form amplitude of every tooth of each member, m (``None`` for none).
+    offsets : (int, int)
+        Tooth of each member in contact at mesh cycle 0 (planets start on different teeth).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``e(phi) = (1 - s) P(c) + s P(c + 1) + (b_a[c] + b_b[c]) (6 s (1 - s) - 1)``,
+        ``c = floor(phi)``, ``s = phi - c``, ``P(c) = p_a[c] + p_b[c]`` (teeth taken modulo
+        their numbers from the offsets).
+    """
+    phi = np.asarray(mesh_phase_cycles, float)
+    c = np.floor(phi)
+    s = phi - c
+    c = c.astype(np.int64)
+    za, zb = int(teeth[0]), int(teeth[1])
+    ia = np.mod(c + int(offsets[0]), za)
+    ib = np.mod(c + int(offsets[1]), zb)
+    pa, pb = (np.asarray(p, float) for p in pitch_m)
+    e = (1.0 - s) * (pa[ia] + pb[ib]) + s * (pa[(ia + 1) % za] + pb[(ib + 1) % zb])
+    if profile_m is not None and profile_m[0] is not None:
+        ba, bb = (np.asarray(b, float) for b in profile_m)
+        e = e + (ba[ia] + bb[ib]) * (6.0 * s * (1.0 - s) - 1.0)
+    return e
+
+
+def rng_for(seed: int, stream: int, *extra: int) -> np.random.Generator:
+    """Independent generator of one random source (module docstring)."""
+    return np.random.default_rng(np.random.SeedSequence((int(seed), int(stream)) + tuple(
+        int(v) for v in extra)))

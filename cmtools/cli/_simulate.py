@@ -32,6 +32,20 @@ def register(sub) -> None:
     p.add_argument("--mesh-waveform", choices=("rectangular", "fourier", "constant"),
                    default="rectangular")
     p.add_argument("--engine", choices=("auto", "numba", "numpy"), default="auto")
+    p.add_argument("--excitation", choices=("none", "field"), default=None,
+                   help="broadband sources: field = per-tooth pitch/profile deviations and "
+                        "random transmission error at field-like levels, band-limited wind "
+                        "torque; none = no random source, band-limited wind (default: the "
+                        "deterministic seed 003 simulator)")
+    p.add_argument("--excitation-set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="override an Excitation level, e.g. te_noise_rms_m=1e-6 (repeatable)")
+    p.add_argument("--sensors", choices=("cms",), default=None,
+                   help="add housing accelerometers at the CMS positions (main bearing, "
+                        "planetary ring, IMS/HSS bearings, generator drive end)")
+    p.add_argument("--fault", action="append", default=[], metavar="KIND:LOCATION[:OPT=V]",
+                   help="seeded fault, e.g. outer_race:gear3:severity=0.5 or "
+                        "tooth_crack:gear3:tooth=5 (repeatable; bearing and shaft faults "
+                        "need --sensors cms)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("-o", "--output", required=True, metavar="FILE.h5", help="output record")
     p.set_defaults(func=run)
@@ -83,12 +97,38 @@ class _Bar:
             sys.stderr.flush()
 
 
+def _excitation(args):
+    from cmtools.errors import InputError
+    from cmtools.simulation import Excitation
+
+    if args.excitation is None:
+        if args.excitation_set:
+            raise InputError("--excitation-set: needs --excitation none or field, got "
+                             f"{args.excitation_set[0]!r}")
+        return None
+    changes = {}
+    names = [f for f in Excitation.__dataclass_fields__ if f != "wind_interpolation"]
+    for item in args.excitation_set:
+        key, sep, value = item.partition("=")
+        if not sep or key not in names:
+            raise InputError(f"--excitation-set: must be FIELD=VALUE with FIELD one of "
+                             f"{', '.join(names)}, got {item!r}")
+        try:
+            changes[key] = float(value)
+        except ValueError:
+            raise InputError(f"--excitation-set: {key} must be a number, got {value!r}") \
+                from None
+    return (Excitation.field if args.excitation == "field" else Excitation.none)(**changes)
+
+
 def run(args) -> int:
     import warnings
 
-    from cmtools.simulation import simulate
+    from cmtools.simulation import Fault, simulate
 
     wind = _wind(args)
+    excitation = _excitation(args)
+    faults = [Fault.parse(text) for text in args.fault]
     long_run = args.duration * args.fs > 2e5 or args.duration > 30
     bar = _Bar(enabled=not args.quiet and long_run and sys.stderr.isatty())
     with warnings.catch_warnings(record=True) as caught:
@@ -96,7 +136,8 @@ def run(args) -> int:
         t0 = time.perf_counter()
         record = simulate(args.drivetrain, args.duration, args.fs, args.seed, wind=wind,
                           speed_rpm=args.speed, planets=args.planets,
-                          mesh_waveform=args.mesh_waveform, engine=args.engine, progress=bar)
+                          mesh_waveform=args.mesh_waveform, engine=args.engine, progress=bar,
+                          excitation=excitation, sensors=args.sensors, faults=faults)
     for w in caught:
         print(f"cmtools simulate: warning: {w.message}", file=sys.stderr)
     elapsed_s = time.perf_counter() - t0

@@ -10,6 +10,7 @@ Public API::
              sensors="cms" | [Sensor]) -> Record
     Excitation                                 broadband sources (TE, bearing noise, wind)
     Sensor, cms_layout                         housing accelerometers (measurement chain)
+    Fault, FAULT_KINDS                         seeded gear, bearing and shaft faults
 """
 
 from cmtools.simulation._decimate import StreamingDecimator
@@ -21,10 +22,11 @@ from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
                                         newmark_dense, propose_time_step)
 from cmtools.simulation._simulate import SimulationWarning, simulate
 from cmtools.simulation.excitation import Excitation
+from cmtools.simulation.faults import FAULT_KINDS, Fault
 from cmtools.simulation.sensors import Sensor, cms_layout
 
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
            "kernel_compile_seconds", "simulate", "SimulationWarning", "Excitation", "Sensor",
-           "cms_layout"]
+           "cms_layout", "Fault", "FAULT_KINDS"]

@@ -55,10 +55,12 @@ def tooth_te(excitation, seed, j, dt, info, stage_no, t_s):
 
 
 def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model, dt,
-                    tv_meshes, mesh_info):
+                    tv_meshes, mesh_info, fault_te=None):
     """Loads at the load rate: resampled wind columns + one TE column per mesh + bearing noise.
 
-    Returns ``(B, G, load_fs_hz, te_info)``.
+    ``fault_te(t_s) -> {mesh index: e}`` adds the tooth faults' TE. Every mesh gets its TE
+    column whatever the levels (a fault of severity 0 then changes no bit).
+    Returns ``(B, G, load_fs_hz, te_info, fault_rows)``.
     """
     fs_l = _exc.load_rate_hz(fs_hz, wind_fs_hz)
     up = int(round(fs_l / wind_fs_hz))
@@ -73,7 +75,8 @@ def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model
     n_l = G.shape[0]
     t_l = np.arange(n_l) / fs_l
     cols_b, cols_g, te_info = [], [], []
-    if excitation.has_te:
+    extra, fault_rows = (fault_te(t_l) if fault_te is not None else ({}, []))
+    if True:
         for j, (tm, info) in enumerate(zip(tv_meshes, mesh_info)):
             stage_no = int(info["stage"][5:])
             e = np.zeros(n_l)
@@ -85,6 +88,8 @@ def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model
                 e = e + _exc.rng_for(seed, _exc.STREAM_TE_NOISE, j).normal(
                     0.0, excitation.te_noise_rms_m, n_l)
             desc["rms_m"] = float(np.sqrt(np.mean(e**2)))
+            if j in extra:
+                e = e + extra[j]
             te_info.append(desc)
             cols_b.append(tm.stiffness.mean_n_m * np.asarray(tm.vector, float))
             cols_g.append(e)
@@ -107,4 +112,4 @@ def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model
     if cols_b:
         B = np.hstack([B, np.array(cols_b).T])
         G = np.hstack([G, np.array(cols_g).T])
-    return B, np.ascontiguousarray(G), fs_l, te_info
+    return B, np.ascontiguousarray(G), fs_l, te_info, fault_rows

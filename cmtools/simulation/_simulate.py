@@ -45,6 +45,9 @@ from cmtools.simulation._truth import (INTERMOD_ORDER, MIN_RELATIVE_AMPLITUDE,
 from cmtools.simulation.mesh_stiffness import (MeshStiffness, planet_mesh_phases,
                                                rectangular_mesh_stiffness)
 from cmtools.simulation.newmark import Output, TimeVaryingMesh, integrate, propose_time_step
+from cmtools.simulation._faulting import check_faults as _check_faults
+from cmtools.simulation._faulting import housing_fault_forces as _housing_fault_forces
+from cmtools.simulation._faulting import tooth_fault_te as _tooth_fault_te
 from cmtools.simulation._loads import broadband_loads as _broadband_loads
 from cmtools.simulation._sensing import (carrier_motion as _carrier_motion,
                                          force_outputs as _force_outputs,
@@ -187,7 +190,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              generator="proportional", rated_slip=0.01, cp="mph", air_density_kg_m3=1.225,
              pitch_deg=2.0, wind_fs_hz=25.0, damping_hz=None, dt_s=None, period_error=5e-4,
              engine="auto", progress=None, excitation: Excitation | None = None,
-             sensors=None):
+             sensors=None, faults=()):
     """Simulate a record of the drivetrain under stochastic wind (seed 003).
 
     Parameters
@@ -258,6 +261,14 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         housing resonance, planets passing the ring sensor, sensor noise (own random
         stream of ``seed``) and optional ADC. ``metadata["sensors"]`` describes each
         (component, direction, paths, housing parameters).
+    faults : sequence of Fault or str
+        Seeded faults (:mod:`cmtools.simulation.faults`; a string is
+        ``kind:location[:severity=S][:tooth=N]``): tooth crack or pitting on a named gear
+        and tooth, outer/inner race or rolling-element defects and imbalance or
+        misalignment on a member's bearing (these need ``sensors``). With faults and no
+        ``excitation``, ``Excitation.none()`` is used. Severity 0 gives the record of the
+        healthy run (same seed, excitation and sensors) bit for bit.
+        ``metadata["faults"]`` lists each with its defect frequency and levels.
 
     Returns
     -------
@@ -426,13 +437,23 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             w_gen = abs(gear_ratio) * 2 * np.pi * rotor_rpm / 60.0
             C[ig, ig] += (abs(T_R[0] / gear_ratio)) / (rated_slip * w_gen)
     load_fs = wind_fs_hz
-    te_info = []
+    te_info, fault_rows = [], []
+    sensor_list = _resolve_sensors(sensors, dt, model) if sensors is not None else []
+    fault_list = _check_faults(faults, model, sensor_list)
+    if fault_list and excitation is None:
+        excitation = Excitation.none()
     if excitation is not None:
         if not isinstance(excitation, Excitation):
             raise field_error("excitation", "must be an Excitation", type(excitation).__name__)
-        B, G, load_fs, te_info = _broadband_loads(excitation, B, G, wind_fs_hz, fs_hz,
-                                                  duration_s, seed, model, dt, tv_meshes,
-                                                  mesh_info)
+        x_base = np.linalg.lstsq(K, B @ G[0], rcond=None)[0]
+        delta0 = [tm.vector @ x_base for tm in tv_meshes]
+
+        def fault_te(t_s):
+            return _tooth_fault_te(fault_list, t_s, dt, model, mesh_info, delta0)
+
+        B, G, load_fs, te_info, fault_rows = _broadband_loads(
+            excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model, dt, tv_meshes,
+            mesh_info, fault_te=fault_te)
     # static equilibrium at t = 0 (rigid mode removed, M-orthogonally)
     f0 = B @ G[0]
     x0 = np.linalg.lstsq(K, f0, rcond=None)[0]
@@ -478,9 +499,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     add(Output.of("wind/wind_speed", "load", 2), "wind_speed")
     add(Output.of("rotor/torque", "load", 0), "torque")
     # forces of the measurement chain (not channels themselves)
-    sensor_list, hidden = [], []
-    if sensors is not None:
-        sensor_list = _resolve_sensors(sensors, dt, model)
+    hidden = []
+    if sensor_list:
         hidden = _force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0,
                                 gshaft)
 
@@ -507,6 +527,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     sensor_meta = []
     if sensor_list:
         forces = {o.name: data[:, len(outs) + k] for k, o in enumerate(hidden)}
+        fault_rows = fault_rows + _housing_fault_forces(fault_list, forces, fs_hz, n_out, seed,
+                                                        model, ratios, rotor_rpm, x0, dt)
         carrier = _carrier_motion(dt, model, ratios, rotor_rpm)
         for k, sen in enumerate(sensor_list):
             acc = _sensor_signal(sen, forces, fs_hz, seed, k, carrier)
@@ -587,6 +609,6 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps,
             excitation=excitation.to_dict() if excitation is not None else None,
             load_fs_hz=load_fs, transmission_error=te_info),
-        sensors=sensor_meta,
+        sensors=sensor_meta, faults=fault_rows,
         kinematics=frame_rows(table))
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)

@@ -1,0 +1,70 @@
+"""Make docs/simulated_cms.png: a simulated CMS record's housing sensor with and without a
+seeded fault (run from the repository root: python benchmarks/figure_simulated_cms.py).
+
+Prints the numbers the README quotes."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy import signal
+
+FS = 25600.0
+DURATION = 10.0
+SENSOR = "hss_bearing/acceleration/radial"
+
+
+def make(path="docs/simulated_cms.png"):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from cmtools._atomic import atomic_path
+    from cmtools.simulation import Excitation, simulate
+
+    kw = dict(excitation=Excitation.field(), sensors="cms")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        healthy = simulate("srikanth2016", DURATION, FS, 1, **kw)
+        faulty = simulate("srikanth2016", DURATION, FS, 1, faults=["outer_race:gear3:severity=1"],
+                          **kw)
+    row = faulty.metadata["faults"][0]
+    bpfo = row["defect_frequency_hz"]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.5))
+    out = {}
+    for rec, label, color in ((healthy, "healthy", "0.35"), (faulty, "outer-race defect", "C3")):
+        x = rec.channel(SENSOR).data
+        f, P = signal.welch(x, FS, nperseg=8192)
+        ax1.semilogy(f, np.sqrt(P), color=color, lw=0.7, label=label)
+        b, a = signal.butter(4, [2500.0, 4500.0], btype="band", fs=FS)
+        env = np.abs(signal.hilbert(signal.filtfilt(b, a, x)))
+        fe, Pe = signal.welch(env - env.mean(), FS, nperseg=int(4 * FS))
+        ax2.plot(fe, np.sqrt(Pe), color=color, lw=0.8, label=label)
+        band = (fe > 0.9 * bpfo) & (fe < 1.1 * bpfo)
+        out[label] = dict(rms=float(x.std()), envelope_at_bpfo=float(np.sqrt(Pe[band].max())),
+                          envelope_median=float(np.median(np.sqrt(Pe[(fe > 5) & (fe < 300)]))))
+    ax1.set_xlim(0, 10000)
+    ax1.set_xlabel("frequency (Hz)")
+    ax1.set_ylabel("amplitude spectral density (m/s$^2$/$\\sqrt{Hz}$)")
+    ax1.set_title(f"srikanth2016, HSS bearing housing sensor, {FS / 1000:g} kHz, {DURATION:g} s")
+    ax1.legend(loc="upper right")
+    for k in range(1, 5):
+        ax2.axvline(k * bpfo, color="C0", lw=0.6, ls="--",
+                    label="BPFO harmonics" if k == 1 else None)
+    ax2.set_xlim(0, 300)
+    ax2.set_xlabel("frequency (Hz)")
+    ax2.set_ylabel("envelope ASD, 2.5-4.5 kHz band (m/s$^2$/$\\sqrt{Hz}$)")
+    ax2.legend(loc="upper right")
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(Path(path)) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return dict(bpfo_hz=bpfo, **out)
+
+
+if __name__ == "__main__":
+    print(make())

@@ -42,6 +42,12 @@ def register(sub) -> None:
     p.add_argument("--sensors", choices=("cms",), default=None,
                    help="add housing accelerometers at the CMS positions (main bearing, "
                         "planetary ring, IMS/HSS bearings, generator drive end)")
+    p.add_argument("--ramp", default=None, metavar="START:STOP[:DURATION]",
+                   help="run-up or coast-down of the reference shaft from START to STOP rpm "
+                        "over DURATION s (default the record length), instead of --speed")
+    p.add_argument("--speed-profile", default=None, metavar="FILE.csv",
+                   help="prescribed speed: a CSV with columns time_s and speed_rpm (e.g. a "
+                        "measured series), instead of --speed")
     p.add_argument("--fault", action="append", default=[], metavar="KIND:LOCATION[:OPT=V]",
                    help="seeded fault, e.g. outer_race:gear3:severity=0.5 or "
                         "tooth_crack:gear3:tooth=5 (repeatable; bearing and shaft faults "
@@ -121,6 +127,37 @@ def _excitation(args):
     return (Excitation.field if args.excitation == "field" else Excitation.none)(**changes)
 
 
+def _profile(args):
+    from cmtools.errors import InputError
+    from cmtools.simulation import ramp_profile
+
+    if args.ramp is not None and args.speed_profile is not None:
+        raise InputError(f"--ramp: must not be combined with --speed-profile, got {args.ramp!r}")
+    if args.ramp is not None:
+        parts = args.ramp.split(":")
+        try:
+            vals = [float(v) for v in parts]
+        except ValueError:
+            vals = []
+        if len(vals) not in (2, 3):
+            raise InputError(f"--ramp: must be START:STOP[:DURATION] in rpm and s, got "
+                             f"{args.ramp!r}")
+        return ramp_profile(vals[0], vals[1], vals[2] if len(vals) == 3 else args.duration)
+    if args.speed_profile is not None:
+        import pandas as pd
+
+        from cmtools.analysis.orders import SpeedProfile
+
+        try:
+            df = pd.read_csv(args.speed_profile)
+            return SpeedProfile(df["time_s"].to_numpy(float), df["speed_rpm"].to_numpy(float),
+                                "given")
+        except (OSError, KeyError, ValueError) as exc:
+            raise InputError(f"--speed-profile: must be a CSV with columns time_s and "
+                             f"speed_rpm, got {args.speed_profile!r} ({exc})") from None
+    return None
+
+
 def run(args) -> int:
     import warnings
 
@@ -129,6 +166,7 @@ def run(args) -> int:
     wind = _wind(args)
     excitation = _excitation(args)
     faults = [Fault.parse(text) for text in args.fault]
+    profile = _profile(args)
     long_run = args.duration * args.fs > 2e5 or args.duration > 30
     bar = _Bar(enabled=not args.quiet and long_run and sys.stderr.isatty())
     with warnings.catch_warnings(record=True) as caught:
@@ -137,7 +175,8 @@ def run(args) -> int:
         record = simulate(args.drivetrain, args.duration, args.fs, args.seed, wind=wind,
                           speed_rpm=args.speed, planets=args.planets,
                           mesh_waveform=args.mesh_waveform, engine=args.engine, progress=bar,
-                          excitation=excitation, sensors=args.sensors, faults=faults)
+                          excitation=excitation, sensors=args.sensors, faults=faults,
+                          speed_profile=profile)
     for w in caught:
         print(f"cmtools simulate: warning: {w.message}", file=sys.stderr)
     elapsed_s = time.perf_counter() - t0

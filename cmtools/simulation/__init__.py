@@ -11,6 +11,8 @@ Public API::
     Excitation                                 broadband sources (TE, bearing noise, wind)
     Sensor, cms_layout                         housing accelerometers (measurement chain)
     Fault, FAULT_KINDS                         seeded gear, bearing and shaft faults
+    ramp_profile, step_profile                 prescribed speed profiles (speed_profile=)
+    simulate_fleet(drivetrain, out_dir, ...) -> FleetResult   records per turbine
 """
 
 from cmtools.simulation._decimate import StreamingDecimator
@@ -23,10 +25,12 @@ from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
 from cmtools.simulation._simulate import SimulationWarning, simulate
 from cmtools.simulation.excitation import Excitation
 from cmtools.simulation.faults import FAULT_KINDS, Fault
+from cmtools.simulation.speed import ramp_profile, step_profile
+from cmtools.simulation.fleet import FleetResult, simulate_fleet
 from cmtools.simulation.sensors import Sensor, cms_layout
 
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
            "kernel_compile_seconds", "simulate", "SimulationWarning", "Excitation", "Sensor",
-           "cms_layout", "Fault", "FAULT_KINDS"]
+           "cms_layout", "Fault", "FAULT_KINDS", "ramp_profile", "step_profile", "simulate_fleet", "FleetResult"]

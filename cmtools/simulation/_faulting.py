@@ -54,7 +54,7 @@ def _tooth_meshes(model, location):
     return hits
 
 
-def tooth_fault_te(faults, t_s, dt, model, mesh_info, delta0):
+def tooth_fault_te(faults, t_s, dt, model, mesh_info, delta0, angle_fn=None):
     """TE deviations of the tooth faults, ``{mesh index: e(t) (m)}``, and their rows."""
     out, rows = {}, []
     for f in faults:
@@ -73,7 +73,7 @@ def tooth_fault_te(faults, t_s, dt, model, mesh_info, delta0):
             if planet is not None and side == 0:
                 ang = planet_angles_rad(dt.stages[stage_no - 1])[planet]
                 off = int(round(z * ang / (2 * np.pi))) % z
-            phi = mesh_phase(t_s, info)
+            phi = mesh_phase(t_s, info, angle_fn)
             c = np.floor(phi)
             s = phi - c
             hit = np.mod(c.astype(np.int64) + off, z) == f.tooth
@@ -103,8 +103,14 @@ def _geometry(f, dt):
     return _f.ASSUMED_BEARING, "assumed"
 
 
-def housing_fault_forces(faults, forces, fs_hz, n, seed, model, ratios, rotor_rpm, x0, dt):
-    """Add bearing and shaft fault forces to the bearing forces (N); return their rows."""
+def housing_fault_forces(faults, forces, fs_hz, n, seed, model, ratios, rotor_rpm, x0, dt,
+                         angle_fn=None):
+    """Add bearing and shaft fault forces to the bearing forces (N); return their rows.
+
+    With a speed profile (``angle_fn``: rotor revolutions at given times) impacts and 1x/2x
+    forces follow the member's angle: impact ``k`` (with slip) at the ``k``-th crossing of
+    defect cycles, found by inverting the angle on the output grid.
+    """
     rows = []
     t = np.arange(n) / fs_hz
     duration = n / fs_hz
@@ -123,10 +129,20 @@ def housing_fault_forces(faults, forces, fs_hz, n, seed, model, ratios, rotor_rp
             key = {"outer_race": "bpfo", "inner_race": "bpfi", "rolling_element": "bsf"}[f.kind]
             rng = _exc.rng_for(seed, _exc.STREAM_FAULT, k)
             times = _f.slip_times(rng, fd[key], duration, phase_s=rng.uniform(0, 1 / fd[key]))
+            if angle_fn is not None:
+                # the same slip sequence in defect cycles, mapped through the member's angle
+                q = fr / (rotor_rpm / 60.0)                  # member turns per rotor turn
+                ang = q * angle_fn(np.arange(n + 1) / fs_hz) * (fd[key] / fr)
+                cyc = times * fd[key]
+                times = np.interp(cyc, ang, np.arange(n + 1) / fs_hz)[cyc <= ang[-1]]
             amp = np.full(times.size, f.severity * _f.IMPACT_S * f0)
             mod_hz = {"outer_race": None, "inner_race": fr, "rolling_element": fd["ftf"]}[f.kind]
             if mod_hz is not None:
-                amp = amp * 0.5 * (1.0 + np.cos(2 * np.pi * mod_hz * times))
+                if angle_fn is not None:
+                    mang = (mod_hz / (rotor_rpm / 60.0)) * angle_fn(times)
+                else:
+                    mang = mod_hz * times
+                amp = amp * 0.5 * (1.0 + np.cos(2 * np.pi * mang))
             force = _f.impulse_train(times, amp, n, fs_hz)
             row.update(defect=key, defect_frequency_hz=fd[key], modulation_hz=mod_hz,
                        impulse_n_s=f.severity * _f.IMPACT_S * f0, slip_rms=_f.SLIP_SIGMA,
@@ -137,16 +153,23 @@ def housing_fault_forces(faults, forces, fs_hz, n, seed, model, ratios, rotor_rp
             mass = float(model.M[iy, iy])
             w = 2 * np.pi * fr
             a = f.severity * mass * _f.IMBALANCE_E_OMEGA_M_S * w
-            force = a * np.cos(w * t)
+            force = a * np.cos(_member_angle(t, fr, rotor_rpm, angle_fn))
             row.update(defect_frequency_hz=fr, amplitude_n=a, orders=[1])
         else:
             a = f.severity * _f.MISALIGNMENT_FRACTION * f0
-            w = 2 * np.pi * fr
-            force = a * np.cos(2 * w * t) + 0.5 * a * np.cos(w * t)
+            th = _member_angle(t, fr, rotor_rpm, angle_fn)
+            force = a * np.cos(2 * th) + 0.5 * a * np.cos(th)
             row.update(defect_frequency_hz=fr, amplitude_n=a, orders=[2, 1])
         forces[src] = forces[src] + force
         rows.append(row)
     return rows
+
+
+def _member_angle(t, fr, rotor_rpm, angle_fn):
+    """Member angle (rad): ``2 pi f_r t``, or its share of the rotor's revolutions."""
+    if angle_fn is None:
+        return 2 * np.pi * fr * t
+    return 2 * np.pi * (fr / (rotor_rpm / 60.0)) * angle_fn(t)
 
 
 def defect_rows_before(faults):

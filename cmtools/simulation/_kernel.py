@@ -140,8 +140,8 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
 
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
-                mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
-                uxs, buf, h1, r1, ring, out1, fstate):
+                mode, fh, delay, tables, duty, dhi, dlo, phase, cyc, t_row, t_off, t_coef,
+                need_mesh, uxs, buf, h1, r1, ring, out1, fstate):
     n = x.shape[0]
     m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
     mm = mode.shape[0]       # meshes
@@ -168,6 +168,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     c = np.empty(m)
     w = np.empty(m)
     A = np.empty((m, m))
+    acol = phase[0]
+    rcol = phase[1]
     f_row = fstate[0]
     f_pos = fstate[1]
     f_cnt = fstate[2]
@@ -182,40 +184,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     n3 = 3 * n
     for s in range(nsteps + 1):
         k = k0 + s
-        # mesh stiffness variation and loads at time k h
-        for j in range(mm):
-            md = mode[j]
-            if md == 0:
-                dkm[j] = 0.0
-            else:
-                ph = k * fh[j] - delay[j]
-                ph -= math.floor(ph)
-                if ph >= 1.0:
-                    ph = 0.0
-                if md == 1:
-                    q = ph * ntab
-                    i0 = int(q)
-                    fr = q - i0
-                    i1 = i0 + 1
-                    if i1 == ntab:
-                        i1 = 0
-                    dkm[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
-                else:
-                    # rectangle weighted by the hat of the neighbouring steps (see
-                    # _rect_fraction); the window [ph - fh, ph + fh] is mostly inside
-                    # one level
-                    fj = fh[j]
-                    d = duty[j]
-                    if ph >= fj and ph + fj <= d:
-                        dkm[j] = dhi[j]
-                    elif ph >= d + fj and ph + fj <= 1.0:
-                        dkm[j] = dlo[j]
-                    else:                          # the window holds a switching instant
-                        dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * _rect_fraction(ph, fj, d)
-        for j in range(m):
-            dk[j] = 0.0
-        for j in range(mm):
-            dk[grp[j]] += dkm[j]
+        # loads at time k h
         if nl > 0:
             q = k * lstep
             i0 = int(q)
@@ -231,6 +200,46 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
         else:
             for i in range(p):
                 g[i] = 0.0
+        # mesh stiffness variation at time k h: mesh phase from the step (constant speed)
+        # or from the reference angle carried as load column phase[0] (revolutions, its
+        # rate in phase[1], rev/s; cyc = mesh cycles per revolution)
+        for j in range(mm):
+            md = mode[j]
+            if md == 0:
+                dkm[j] = 0.0
+            else:
+                if acol >= 0:
+                    ph = g[acol] * cyc[j] - delay[j]
+                    fj = g[rcol] * cyc[j] * h
+                else:
+                    ph = k * fh[j] - delay[j]
+                    fj = fh[j]
+                ph -= math.floor(ph)
+                if ph >= 1.0:
+                    ph = 0.0
+                if md == 1:
+                    q = ph * ntab
+                    i0 = int(q)
+                    fr = q - i0
+                    i1 = i0 + 1
+                    if i1 == ntab:
+                        i1 = 0
+                    dkm[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
+                else:
+                    # rectangle weighted by the hat of the neighbouring steps (see
+                    # _rect_fraction); the window [ph - fh, ph + fh] is mostly inside
+                    # one level
+                    d = duty[j]
+                    if ph >= fj and ph + fj <= d:
+                        dkm[j] = dhi[j]
+                    elif ph >= d + fj and ph + fj <= 1.0:
+                        dkm[j] = dlo[j]
+                    else:                          # the window holds a switching instant
+                        dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * _rect_fraction(ph, fj, d)
+        for j in range(m):
+            dk[j] = 0.0
+        for j in range(mm):
+            dk[grp[j]] += dkm[j]
         if s > 0:
             # ---- advance from (k-1) h to k h: y = W [xt, vt, dk * U^T xt, g]
             for i in range(n):
@@ -434,12 +443,20 @@ else:  # pragma: no cover
     fir_tail_numba = None
 
 
-def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo):
-    """Mesh stiffness variations dk_j at step(s) ``k``, N/m: shape ``(m,)`` or ``(len(k), m)``."""
+def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo, phase_fh=None):
+    """Mesh stiffness variations dk_j at step(s) ``k``, N/m: shape ``(m,)`` or ``(len(k), m)``.
+
+    ``phase_fh = (ph, fhs)``: mesh phases (cycles) and phase steps of every step and mesh
+    (``(len(k), m)`` each) instead of ``k fh - delay`` and ``fh`` (varying speed).
+    """
     kk = np.atleast_1d(np.asarray(k, dtype=float))[:, None]
     m = mode.shape[0]
     dk = np.zeros((kk.shape[0], m))
-    ph = kk * fh - delay
+    if phase_fh is None:
+        ph = kk * fh - delay
+        fhs = np.broadcast_to(fh, ph.shape)
+    else:
+        ph, fhs = phase_fh
     ph = ph - np.floor(ph)
     ph[ph >= 1.0] = 0.0
     ntab = tables.shape[1]
@@ -452,7 +469,7 @@ def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo):
             i1 = (i0 + 1) % ntab
             dk[:, j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
         elif mode[j] == 2:
-            dk[:, j] = dlo[j] + (dhi[j] - dlo[j]) * rect_fraction_numpy(pj, fh[j], duty[j])
+            dk[:, j] = dlo[j] + (dhi[j] - dlo[j]) * rect_fraction_numpy(pj, fhs[:, j], duty[j])
     return dk[0] if np.ndim(k) == 0 else dk
 
 
@@ -475,8 +492,8 @@ def load_numpy(k, loads, lstep, p):
 
 
 def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
-                     mode, fh, delay, tables, duty, dhi, dlo, t_row, t_off, t_coef, need_mesh,
-                     uxs, buf, *unused):
+                     mode, fh, delay, tables, duty, dhi, dlo, phase, cyc, t_row, t_off, t_coef,
+                     need_mesh, uxs, buf, *unused):
     """Same contract and arithmetic as the numba kernel, in numpy.
 
     Mesh stiffness and loads of the whole block are evaluated at once; the step loop keeps
@@ -487,11 +504,14 @@ def step_block_numpy(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, km
     p = W.shape[1] - 2 * n - m
     bh, gh = 0.25 * h * h, 0.5 * h
     ks = np.arange(k0, k0 + nsteps + 1)
-    dkm = mesh_dk_numpy(ks, mode, fh, delay, tables, duty, dhi, dlo)     # (nsteps+1, meshes)
+    g = load_numpy(ks, loads, lstep, p)                                   # (nsteps+1, p)
+    pf = None
+    if phase[0] >= 0:
+        pf = (g[:, phase[0], None] * cyc - delay, g[:, phase[1], None] * cyc * h)
+    dkm = mesh_dk_numpy(ks, mode, fh, delay, tables, duty, dhi, dlo, pf)  # (nsteps+1, meshes)
     dk = np.zeros((nsteps + 1, m))                                        # per rank-1 term
     for j, gj in enumerate(grp):
         dk[:, gj] += dkm[:, j]
-    g = load_numpy(ks, loads, lstep, p)                                   # (nsteps+1, p)
     states = np.empty((nsteps, 3 * n))
     states[0] = np.concatenate([a, v, x])
     eye = np.eye(m)

@@ -29,12 +29,15 @@ def planet_angles_rad(st) -> np.ndarray:
     return 2 * np.pi * np.arange(int(st.planets)) / int(st.planets)
 
 
-def mesh_phase(t_s, info) -> np.ndarray:
-    """Mesh phase in cycles ``f_mesh t - delay`` at the instants ``t_s``."""
+def mesh_phase(t_s, info, angle_fn=None) -> np.ndarray:
+    """Mesh phase in cycles at the instants ``t_s``: ``f_mesh t - delay``, or with a speed
+    profile ``cycles_per_rev * angle_fn(t) - delay`` (``angle_fn``: rotor revolutions)."""
+    if angle_fn is not None:
+        return info["cycles_per_rev"] * angle_fn(t_s) - info["delay_cycles"]
     return info["frequency_hz"] * t_s - info["delay_cycles"]
 
 
-def tooth_te(excitation, seed, j, dt, info, stage_no, t_s):
+def tooth_te(excitation, seed, j, dt, info, stage_no, t_s, angle_fn=None):
     """Pitch + profile TE of mesh ``j`` at ``t_s`` (m) and its description."""
     (za, zb), planet = mesh_teeth(dt, info["name"], stage_no)
     offsets = (0, 0)
@@ -47,7 +50,8 @@ def tooth_te(excitation, seed, j, dt, info, stage_no, t_s):
     pitch = (rng_p.normal(0.0, sp, za) if sp > 0 else np.zeros(za),
              rng_p.normal(0.0, sp, zb) if sp > 0 else np.zeros(zb))
     prof = ((rng_f.normal(0.0, sf, za), rng_f.normal(0.0, sf, zb)) if sf > 0 else None)
-    e = _exc.tooth_transmission_error(mesh_phase(t_s, info), (za, zb), pitch, prof, offsets)
+    e = _exc.tooth_transmission_error(mesh_phase(t_s, info, angle_fn), (za, zb), pitch, prof,
+                                      offsets)
     desc = dict(mesh=info["name"], teeth=[za, zb], offsets=list(offsets),
                 hunting_cycles=int(math.lcm(za, zb)),
                 hunting_frequency_hz=info["frequency_hz"] / math.lcm(za, zb))
@@ -55,7 +59,7 @@ def tooth_te(excitation, seed, j, dt, info, stage_no, t_s):
 
 
 def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model, dt,
-                    tv_meshes, mesh_info, fault_te=None):
+                    tv_meshes, mesh_info, fault_te=None, angle_fn=None):
     """Loads at the load rate: resampled wind columns + one TE column per mesh + bearing noise.
 
     ``fault_te(t_s) -> {mesh index: e}`` adds the tooth faults' TE. Every mesh gets its TE
@@ -82,7 +86,7 @@ def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model
             e = np.zeros(n_l)
             desc = dict(mesh=info["name"])
             if excitation.pitch_deviation_rms_m > 0 or excitation.profile_deviation_rms_m > 0:
-                e_t, desc = tooth_te(excitation, seed, j, dt, info, stage_no, t_l)
+                e_t, desc = tooth_te(excitation, seed, j, dt, info, stage_no, t_l, angle_fn)
                 e = e + e_t
             if excitation.te_noise_rms_m > 0:
                 e = e + _exc.rng_for(seed, _exc.STREAM_TE_NOISE, j).normal(

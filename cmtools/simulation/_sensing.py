@@ -76,8 +76,9 @@ def force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0, gshaf
     return outs
 
 
-def carrier_motion(dt, model, ratios, rotor_rpm):
-    """Carrier rotation frequency (Hz, fixed frame) and planet angles (rad), or None."""
+def carrier_motion(dt, model, ratios, rotor_rpm, angle_fn=None):
+    """Carrier rotation (frequency Hz at the table speed, fixed frame; angle function of
+    time in rad) and planet angles (rad), or None."""
     pl = [st for st in dt.stages if getattr(st, "type", "") == "planetary"]
     if not pl or ratios is None:
         return None
@@ -86,7 +87,14 @@ def carrier_motion(dt, model, ratios, rotor_rpm):
     if not i_c:
         return None
     f_c = abs(ratios[i_c[0]]) * rotor_rpm / 60.0
-    return dict(frequency_hz=f_c, planet_angles_rad=planet_angles_rad(pl[0]))
+    q = abs(ratios[i_c[0]])
+    if angle_fn is None:
+        def angle(t):
+            return 2 * np.pi * f_c * t
+    else:
+        def angle(t):
+            return 2 * np.pi * q * angle_fn(t)
+    return dict(frequency_hz=f_c, angle=angle, planet_angles_rad=planet_angles_rad(pl[0]))
 
 
 def sensor_signal(sen, forces, fs_hz, seed, index, carrier):
@@ -103,7 +111,7 @@ def sensor_signal(sen, forces, fs_hz, seed, index, carrier):
             ang = carrier["planet_angles_rad"]
             a = (math.radians(sen.window_half_width_deg) if sen.window_half_width_deg
                  else 2 * np.pi / len(ang))
-            dist = 2 * np.pi * carrier["frequency_hz"] * t + ang[p] - math.radians(sen.angle_deg)
+            dist = carrier["angle"](t) + ang[p] - math.radians(sen.angle_deg)
             x = x * _sens.planet_pass_weight(dist, a)
         groups[modes] = groups.get(modes, 0.0) + w * x
     acc = np.zeros(n)

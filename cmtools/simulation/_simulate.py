@@ -190,7 +190,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              generator="proportional", rated_slip=0.01, cp="mph", air_density_kg_m3=1.225,
              pitch_deg=2.0, wind_fs_hz=25.0, damping_hz=None, dt_s=None, period_error=5e-4,
              engine="auto", progress=None, excitation: Excitation | None = None,
-             sensors=None, faults=()):
+             sensors=None, faults=(), speed_profile=None):
     """Simulate a record of the drivetrain under stochastic wind (seed 003).
 
     Parameters
@@ -269,6 +269,18 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         ``excitation``, ``Excitation.none()`` is used. Severity 0 gives the record of the
         healthy run (same seed, excitation and sensors) bit for bit.
         ``metadata["faults"]`` lists each with its defect frequency and levels.
+    speed_profile : cmtools.analysis.orders.SpeedProfile, optional
+        Prescribed speed of the reference shaft over time (rpm;
+        :func:`cmtools.simulation.ramp_profile`, :func:`step_profile` or a measured
+        series), instead of the constant ``speed_rpm`` (then None). Mesh phases, the
+        transmission error, faults and the planets passing the ring sensor follow the
+        integrated shaft angles; the coordinates are the vibrations about the prescribed
+        rigid rotation (its inertia load applied, the generator torque taking the share
+        that makes the drivetrain follow it). The record gets every shaft's speed and a
+        once-per-revolution rotor tacho ``rotor/pulse``; ``metadata["speed_profile"]``
+        holds the knots and the crossings of the model's modes with the rotor, shaft and
+        mesh orders (1x-3x) inside the profile. Needs ``generator="proportional"``; the
+        time step and the ground-truth table are those of the profile's top speed.
 
     Returns
     -------
@@ -288,6 +300,17 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                           mesh_waveform)
     if generator not in ("proportional", "slip"):
         raise field_error("generator", "must be proportional or slip", generator)
+    prof = None
+    if speed_profile is not None:
+        from cmtools.simulation.speed import check_profile
+
+        if speed_rpm is not None:
+            raise field_error("speed_rpm", "must be None with a speed_profile", speed_rpm)
+        if generator != "proportional":
+            raise field_error("generator", "must be proportional with a speed_profile",
+                              generator)
+        prof = check_profile(speed_profile, duration_s)
+        speed_rpm = float(np.interp(np.linspace(0, duration_s, 2001), *prof).max())
     if speed_rpm is None:
         if getattr(dt, "operating", None) is None:
             raise field_error("speed_rpm", "is required (the drivetrain has no operating range)",
@@ -417,7 +440,20 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     n_w = int(math.ceil(duration_s * wind_fs_hz)) + 2
     t_w = np.arange(n_w) / wind_fs_hz
     w = wind_speed(spec, t_w, int(seed))
-    aero = aero_torque(w.speed, rotor_rpm, radius_m=spec.rotor_radius_m, pitch_deg=pitch_deg,
+    rotor_rpm_w = rotor_rpm
+    angle_fn = None
+    if prof is not None:
+        from cmtools.simulation.speed import reference_revolutions
+
+        q_rot = rotor_rpm / speed_rpm
+
+        def angle_fn(t_s):                          # rotor revolutions from t = 0
+            return q_rot * reference_revolutions(prof[0], prof[1], t_s)
+
+        rotor_rpm_w = q_rot * np.interp(t_w, *prof)
+        for info in mesh_info:
+            info["cycles_per_rev"] = info["frequency_hz"] / (rotor_rpm / 60.0)
+    aero = aero_torque(w.speed, rotor_rpm_w, radius_m=spec.rotor_radius_m, pitch_deg=pitch_deg,
                        air_density_kg_m3=air_density_kg_m3, cp=cp)
     T_R = aero.torque_n_m
     B = np.zeros((n, 3))
@@ -440,7 +476,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     te_info, fault_rows = [], []
     sensor_list = _resolve_sensors(sensors, dt, model) if sensors is not None else []
     fault_list = _check_faults(faults, model, sensor_list)
-    if fault_list and excitation is None:
+    if (fault_list or prof is not None) and excitation is None:
         excitation = Excitation.none()
     if excitation is not None:
         if not isinstance(excitation, Excitation):
@@ -449,11 +485,36 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         delta0 = [tm.vector @ x_base for tm in tv_meshes]
 
         def fault_te(t_s):
-            return _tooth_fault_te(fault_list, t_s, dt, model, mesh_info, delta0)
+            return _tooth_fault_te(fault_list, t_s, dt, model, mesh_info, delta0,
+                                   angle_fn=angle_fn)
 
         B, G, load_fs, te_info, fault_rows = _broadband_loads(
             excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model, dt, tv_meshes,
-            mesh_info, fault_te=fault_te)
+            mesh_info, fault_te=fault_te, angle_fn=angle_fn)
+    angle_load = None
+    if prof is not None:
+        if ratios is None or not i_gen:
+            raise InputError(f"drivetrain {dt.name!r}: a speed profile needs one rigid-body "
+                             "mode and a generator")
+        t_l = np.arange(G.shape[0]) / load_fs
+        rev = angle_fn(t_l)
+        tk, nk = prof
+        n_rot = q_rot * np.interp(t_l, tk, nk)
+        i_seg = np.clip(np.searchsorted(tk, t_l, side="right") - 1, 0, max(tk.size - 2, 0))
+        slope = np.zeros(t_l.size)
+        if tk.size > 1:
+            inside = (t_l >= tk[0]) & (t_l < tk[-1])
+            sl = np.diff(nk) / np.diff(tk)
+            slope[inside] = sl[i_seg[inside]]
+        alpha = q_rot * slope * 2 * np.pi / 60.0               # rotor, rad/s^2
+        j_tot = float(ratios @ M @ ratios)
+        inertia = -(M @ ratios)
+        inertia[i_gen[0]] += j_tot / ratios[i_gen[0]]          # generator keeps the profile
+        p0 = B.shape[1]
+        B = np.hstack([B, np.zeros((n, 2)), inertia[:, None]])
+        G = np.ascontiguousarray(np.hstack([G, rev[:, None], (n_rot / 60.0)[:, None],
+                                            alpha[:, None]]))
+        angle_load = (p0, p0 + 1)
     # static equilibrium at t = 0 (rigid mode removed, M-orthogonally)
     f0 = B @ G[0]
     x0 = np.linalg.lstsq(K, f0, rcond=None)[0]
@@ -484,7 +545,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             if kind == "rotation" and abs(ratios[i]) > 1e-9:
                 sgn = 1.0 if ratios[i] > 0 else -1.0
                 add(Output.of(f"{comp}/speed", "velocity", i, sgn * 60 / (2 * np.pi)), "speed")
-                speed_rows.append((len(outs) - 1, abs(ratios[i]) * rotor_rpm))
+                speed_rows.append((len(outs) - 1, abs(ratios[i])))
     for j, (tm, info) in enumerate(zip(tv_meshes, mesh_info)):
         add(Output.of(f"{info['name']}/internal_torque", "mesh_force", j,
                       signs[j] * info["base_radius_m"]), "internal_torque")
@@ -518,23 +579,44 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     n_out = int(round(duration_s * fs_hz))
     res = integrate(M, C, K, dt_s=h, n_steps=n_out * dec, meshes=tv_meshes, load_vectors=B,
                     load_samples=G, load_fs_hz=load_fs, outputs=outs + hidden, x0=x0,
+                    angle_load=angle_load, reference_hz=rotor_rpm / 60.0,
                     decimate=dec, engine=engine, progress=progress)
     data = res.data
-    for col, nominal in speed_rows:
-        data[:, col] += nominal
+    t_out = np.arange(n_out) / fs_hz
+    rotor_out = (rotor_rpm if prof is None else
+                 (rotor_rpm / speed_rpm) * np.interp(t_out, prof[0], prof[1]))
+    for col, ratio in speed_rows:
+        data[:, col] += ratio * rotor_out
     channels = [Channel(o.name, data[:, k].copy(), quantity=q)
                 for k, (o, q) in enumerate(zip(outs, quantities))]
     sensor_meta = []
     if sensor_list:
         forces = {o.name: data[:, len(outs) + k] for k, o in enumerate(hidden)}
         fault_rows = fault_rows + _housing_fault_forces(fault_list, forces, fs_hz, n_out, seed,
-                                                        model, ratios, rotor_rpm, x0, dt)
-        carrier = _carrier_motion(dt, model, ratios, rotor_rpm)
+                                                        model, ratios, rotor_rpm, x0, dt,
+                                                        angle_fn=angle_fn)
+        carrier = _carrier_motion(dt, model, ratios, rotor_rpm, angle_fn=angle_fn)
         for k, sen in enumerate(sensor_list):
             acc = _sensor_signal(sen, forces, fs_hz, seed, k, carrier)
             channels.append(Channel(sen.channel, acc, quantity="acceleration"))
             sensor_meta.append(sen.to_dict())
         data = data[:, :len(outs)]
+    profile_meta = None
+    if prof is not None:
+        from cmtools.simulation.speed import crossings
+
+        rev_out = angle_fn(t_out)
+        pulse = (rev_out - np.floor(rev_out) < 0.02).astype(float)
+        channels.append(Channel("rotor/pulse", pulse, quantity="pulse"))
+        lines = [(str(r["name"]), float(r["frequency_hz"]) / speed_rpm)
+                 for _, r in table.iterrows()
+                 if r["kind"] in ("rotor", "shaft", "mesh") and 1 <= int(r["harmonic"]) <= 3
+                 and r["frequency_hz"] > 0]
+        profile_meta = dict(time_s=[float(v) for v in prof[0]],
+                            speed_rpm=[float(v) for v in prof[1]],
+                            reference_speed_for_tables_rpm=speed_rpm,
+                            tacho="rotor/pulse: 1 during the first 2 % of every rotor turn",
+                            crossings=crossings(prof[0], prof[1], duration_s, lines, natural))
 
     # ---------------------------------------------------------------- truth, metadata
     nyq = fs_hz / 2.0
@@ -609,6 +691,6 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps,
             excitation=excitation.to_dict() if excitation is not None else None,
             load_fs_hz=load_fs, transmission_error=te_info),
-        sensors=sensor_meta, faults=fault_rows,
+        sensors=sensor_meta, faults=fault_rows, speed_profile=profile_meta,
         kinematics=frame_rows(table))
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)

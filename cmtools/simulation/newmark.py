@@ -273,7 +273,7 @@ def kernel_compile_seconds() -> float | None:
 def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samples=None,
               load_fs_hz=None, outputs=(), x0=None, v0=None, decimate=1, engine="auto",
               block_steps=32768, attenuation_db=100.0, fuse_first_stage=True,
-              progress=None) -> NewmarkResult:
+              progress=None, angle_load=None, reference_hz=None) -> NewmarkResult:
     """Integrate ``M a + C v + K(t) x = B g(t)`` with Newmark average acceleration.
 
     Parameters
@@ -311,6 +311,14 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         and filters it afterwards (same result to rounding).
     progress : callable, optional
         ``progress(steps_done, n_steps)`` after every block.
+    angle_load : (int, int), optional
+        Varying speed: the load columns holding the reference shaft's angle (revolutions)
+        and its rate (rev/s), interpolated like the loads (their load vectors are zero).
+        Mesh ``j``'s phase is then ``(frequency_hz_j / reference_hz) * angle - delay_j``
+        (its frequency follows the speed) instead of ``frequency_hz_j * t - delay_j``.
+    reference_hz : float, optional
+        Reference shaft rotation frequency at which the meshes' ``frequency_hz`` are given,
+        Hz (with ``angle_load``).
 
     Returns
     -------
@@ -366,6 +374,16 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
                               load_fs_hz)
         lstep = h * float(load_fs_hz)
     p = B.shape[1]
+    phase = np.array([-1, -1], np.int64)
+    cyc = np.zeros(m)
+    if angle_load is not None:
+        ia, ir = (int(v) for v in angle_load)
+        if not (0 <= ia < p and 0 <= ir < p):
+            raise field_error("angle_load", f"must be two load columns in [0, {p})", angle_load)
+        if not (reference_hz and reference_hz > 0):
+            raise field_error("reference_hz", "must be positive with angle_load", reference_hz)
+        phase[:] = (ia, ir)
+        cyc = np.array([ms.frequency_hz / float(reference_hz) for ms in meshes], float)
     t_row, t_src, t_idx, t_coef = _output_arrays(list(outputs), n, m, p)
     # every row gets a term (a zero one if empty); terms sorted by row, then the first
     # term of each row moved to the front: term r < nout is row r's first (assigned, no
@@ -402,8 +420,11 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     for nm, arr in (("x0", x), ("v0", v)):
         if arr.shape != (n,) or not np.all(np.isfinite(arr)):
             raise field_error(nm, f"must be {n} finite values", arr.shape)
-    dk0 = _kernel.mesh_dk_numpy(0, mode, fh, delay, tables, duty, dhi, dlo)
     g0 = _kernel.load_numpy(0, L, lstep, p)
+    pf0 = None
+    if phase[0] >= 0:
+        pf0 = ((g0[phase[0]] * cyc - delay)[None, :], (g0[phase[1]] * cyc * h)[None, :])
+    dk0 = _kernel.mesh_dk_numpy(np.array([0]), mode, fh, delay, tables, duty, dhi, dlo, pf0)[0]
     K0 = K + (U * dk0) @ U.T
     a = np.linalg.solve(M, B @ g0 - C @ v - K0 @ x)
 
@@ -417,7 +438,8 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     need_mesh = bool(np.any(t_off >= 3 * n) and m > 0)
     gabs = np.ascontiguousarray(np.abs(G).sum(axis=1)) if m else np.zeros(0)
     args = (W, Z, UT, G, gabs, L, lstep, kmean, grp, mode, fh, delay, tables, duty, dhi, dlo,
-            t_row, t_off, t_coef, need_mesh, np.zeros(UT.shape[0]))   # u.x carried across blocks
+            phase, cyc, t_row, t_off, t_coef, need_mesh,
+            np.zeros(UT.shape[0]))                                     # u.x carried across blocks
     if fused:
         st1 = dec.stages[0]
         h1, r1 = st1.h, st1.r

@@ -187,8 +187,8 @@ def aero_torque(wind_speed_m_s, rotor_speed_rpm, *, radius_m, pitch_deg=2.0,
     ----------
     wind_speed_m_s : array_like
         Effective rotor wind speed u (> 0), m/s.
-    rotor_speed_rpm : float
-        Rotor speed, rpm.
+    rotor_speed_rpm : float or array_like
+        Rotor speed, rpm (one value, or one per wind sample for a varying speed).
     radius_m : float
         Rotor radius R, m.
     pitch_deg : float
@@ -208,9 +208,10 @@ def aero_torque(wind_speed_m_s, rotor_speed_rpm, *, radius_m, pitch_deg=2.0,
     if np.any(~np.isfinite(u)) or np.any(u <= 0):
         raise field_error("wind_speed_m_s", "must be finite and positive",
                           float(np.min(u)) if u.size else u)
-    if not rotor_speed_rpm > 0:
+    rs = np.asarray(rotor_speed_rpm, dtype=float)
+    if not (rs.size and np.all(rs > 0)):
         raise field_error("rotor_speed_rpm", "must be positive", rotor_speed_rpm)
-    omega = 2.0 * math.pi * rotor_speed_rpm / 60.0
+    omega = 2.0 * math.pi * (float(rs) if rs.ndim == 0 else rs) / 60.0
     lam = omega * radius_m / u
     if isinstance(cp, str):
         raw = cp_empirical(lam, pitch_deg, reading=cp)

@@ -1,0 +1,46 @@
+"""Simulated fleet (issue 12, item 6): records per turbine with id, start time and growing
+faults."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from cmtools.errors import InputError
+from cmtools.records import Record
+from cmtools.simulation import Fault, simulate_fleet
+
+
+def test_fleet_ids_times_and_growing_fault(tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = simulate_fleet("srikanth2016", tmp_path, turbines=2, records_per_turbine=3,
+                             duration_s=0.5, fs_hz=1024.0, seed=3, interval_h=12.0,
+                             faults={"T02": [Fault("outer_race", "gear3", 0.8)]})
+    df = res.to_frame()
+    assert list(df["turbine_id"]) == ["T01"] * 3 + ["T02"] * 3
+    recs = [Record.load(p) for p in df["path"]]
+    assert [r.metadata["turbine_id"] for r in recs] == list(df["turbine_id"])
+    assert [str(r.start_time) for r in recs[:3]] == ["2026-01-01T00:00:00Z",
+                                                     "2026-01-01T12:00:00Z",
+                                                     "2026-01-02T00:00:00Z"]
+    # severity grows 0 -> 0.4 -> 0.8 on T02 only, and the records say so
+    sev = [[f["severity"] for f in r.metadata["faults"]] for r in recs]
+    assert sev[:3] == [[], [], []]
+    assert sev[3:] == [pytest.approx([0.0]), pytest.approx([0.4]), pytest.approx([0.8])]
+    # speeds drawn inside the operating range, each record its own seed
+    assert all(15.0 <= s <= 20.0 for s in df["speed_rpm"])
+    assert len(set(df["seed"])) == 6
+    # the fault grows on T02's HSS sensor: envelope energy rises with severity
+    d = [np.abs(r.channel("hss_bearing/acceleration/radial").data).max() for r in recs[3:]]
+    assert d[0] < d[1] < d[2]
+
+
+def test_fleet_bad_input(tmp_path):
+    with pytest.raises(InputError, match="turbines"):
+        simulate_fleet("srikanth2016", tmp_path, turbines=0)
+    with pytest.raises(InputError, match="faults"):
+        simulate_fleet("srikanth2016", tmp_path, turbines=2,
+                       faults={"T09": [Fault("imbalance", "gear3")]})

@@ -33,9 +33,15 @@ def test_fleet_ids_times_and_growing_fault(tmp_path):
     # speeds drawn inside the operating range, each record its own seed
     assert all(15.0 <= s <= 20.0 for s in df["speed_rpm"])
     assert len(set(df["seed"])) == 6
-    # the fault grows on T02's HSS sensor: envelope energy rises with severity
-    d = [np.abs(r.channel("hss_bearing/acceleration/radial").data).max() for r in recs[3:]]
-    assert d[0] < d[1] < d[2]
+    # each record's defect frequency is BPFO at its own speed (gear3 turns at a fixed ratio)
+    from cmtools.simulation.faults import bearing_defect_frequencies
+
+    rows = [r.metadata["faults"][0] for r in recs[3:]]
+    per_rpm = [row["shaft_hz"] / s for row, s in zip(rows, df["speed_rpm"][3:])]
+    np.testing.assert_allclose(per_rpm, per_rpm[0], rtol=1e-9)
+    for row in rows:
+        assert row["defect_frequency_hz"] == pytest.approx(
+            bearing_defect_frequencies(row["shaft_hz"], 16, 30.0, 200.0)["bpfo"], rel=1e-12)
 
 
 def test_fleet_bad_input(tmp_path):

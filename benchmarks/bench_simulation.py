@@ -124,6 +124,25 @@ def run(quick: bool = False) -> list[dict]:
                               f"{len(rec.names)} channels", steps_per_s=sps, ratio=sps / ref_sps,
                          rt_factor_80kHz=dur / wall, wall_s=wall,
                          goal="end to end incl. wind, set-up and Record"))
+        # a CMS-like record: 25.6 kHz output, every channel, field excitation, sensors
+        from cmtools.simulation import Excitation
+
+        dur = 5.0 if quick else 20.0
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            rec = simulate("srikanth2016", dur, 25600.0, 1, excitation=Excitation.field(),
+                           sensors="cms")
+            wall = time.perf_counter() - t0
+        md = rec.metadata["simulator"]
+        rt = dur / wall
+        rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s, 25.6 kHz, field "
+                              f"excitation, CMS sensors): {len(rec.names)} channels, internal "
+                              f"{md['fs_internal_hz'] / 1e3:.0f} kHz",
+                         steps_per_s=md["steps"] / wall, ratio=md["steps"] / wall / ref_sps,
+                         rt_factor_80kHz=rt, wall_s=wall,
+                         rt_ratio_vs_numpy_80kHz=rt / (ref_sps / FS),
+                         goal="issue 12: >= 50x the numpy loop's real-time factor at 80 kHz"))
     except Exception as exc:  # the dynamics/records packages may be absent
         rows.append(dict(case="simulate('srikanth2016') skipped", goal=str(exc)[:80]))
     comp = _compile_seconds()

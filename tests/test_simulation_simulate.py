@@ -117,12 +117,10 @@ def test_ground_truth_lists_the_excited_lines(record):
     rel3 = abs(np.sin(3 * np.pi * d)) / (3 * abs(np.sin(np.pi * d)))
     assert gt.loc["stage2.mesh.3x", "amplitude"] == pytest.approx(rel3, rel=1e-9)
     assert gt.loc["stage2.mesh.3x", "amplitude"] < 0.05 < gt.loc["stage2.mesh.2x", "amplitude"]
-    # every harmonic below Nyquist is listed (not capped at 10x): stage 1 up to 19x at 500 Hz
+    # harmonics up to 20x are listed (19 x 25.2 Hz is below the 500 Hz Nyquist frequency);
+    # the table holds the inputs only: no intermodulation products enumerated
     assert gt.loc["stage1.mesh.19x", "below_nyquist"]
-    # intermodulation of the stage meshes, e.g. stage3 - stage2 at 242.7 Hz
-    assert gt.loc["stage3.mesh.1x-stage2.mesh.1x", "kind"] == "intermodulation"
-    assert gt.loc["stage3.mesh.1x-stage2.mesh.1x", "frequency_hz"] == pytest.approx(
-        MESH_HZ["stage3"] - MESH_HZ["stage2"], rel=1e-4)
+    assert "intermodulation" not in set(gt["kind"]) and len(gt) <= 300
     assert record.metadata["source"] == "simulated" and record.metadata["seed"] == 1
     names = {r["name"] for r in record.metadata["kinematics"]}
     assert "stage3.mesh.1x" in names

@@ -8,6 +8,7 @@ Public API::
     StreamingDecimator                         zero-phase block anti-alias decimation
     simulate(drivetrain, duration_s, fs_hz, seed, wind=WindSpec, ..., excitation=Excitation,
              sensors="cms" | [Sensor]) -> Record
+    ground_truth(...) -> DataFrame             simulate's ground truth (its inputs), no run
     Excitation                                 broadband sources (TE, bearing noise, wind)
     Sensor, cms_layout                         housing accelerometers (measurement chain)
     Fault, FAULT_KINDS                         seeded gear, bearing and shaft faults
@@ -22,7 +23,7 @@ from cmtools.simulation.mesh_stiffness import (MeshStiffness, fourier_mesh_stiff
 from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
                                         TimeVaryingMesh, integrate, kernel_compile_seconds,
                                         newmark_dense, propose_time_step)
-from cmtools.simulation._simulate import SimulationWarning, simulate
+from cmtools.simulation._simulate import SimulationWarning, ground_truth, simulate
 from cmtools.simulation.excitation import Excitation
 from cmtools.simulation.faults import FAULT_KINDS, Fault
 from cmtools.simulation.speed import ramp_profile, step_profile
@@ -32,5 +33,5 @@ from cmtools.simulation.sensors import Sensor, cms_layout
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
-           "kernel_compile_seconds", "simulate", "SimulationWarning", "Excitation", "Sensor",
+           "kernel_compile_seconds", "simulate", "ground_truth", "SimulationWarning", "Excitation", "Sensor",
            "cms_layout", "Fault", "FAULT_KINDS", "ramp_profile", "step_profile", "simulate_fleet", "FleetResult"]

@@ -39,12 +39,10 @@ import scipy.linalg
 from cmtools._json import frame_rows
 from cmtools.errors import InputError, field_error
 from cmtools.simulation._decimate import StreamingDecimator
-from cmtools.simulation._truth import (INTERMOD_ORDER, MIN_RELATIVE_AMPLITUDE,
-                                       ground_truth_table, intermodulation_lines,
-                                       modulation_offsets)
 from cmtools.simulation.mesh_stiffness import (MeshStiffness, planet_mesh_phases,
                                                rectangular_mesh_stiffness)
 from cmtools.simulation.newmark import Output, TimeVaryingMesh, integrate, propose_time_step
+from cmtools.simulation import _input_truth
 from cmtools.simulation._faulting import check_faults as _check_faults
 from cmtools.simulation._faulting import housing_fault_forces as _housing_fault_forces
 from cmtools.simulation._faulting import tooth_fault_te as _tooth_fault_te
@@ -56,7 +54,7 @@ from cmtools.simulation._sensing import (carrier_motion as _carrier_motion,
 from cmtools.simulation.excitation import Excitation
 from cmtools.wind import WindSpec, aero_torque, wind_speed
 
-__all__ = ["simulate", "SimulationWarning"]
+__all__ = ["simulate", "ground_truth", "SimulationWarning"]
 
 
 class SimulationWarning(UserWarning):
@@ -104,42 +102,6 @@ def _member_dof(model, spring, u):
                 return member, i, abs(u[i])
     i = max(rot, key=lambda j: abs(u[j]))
     return model.dof_components[i], i, abs(u[i])
-
-
-#: highest harmonic a stage's second-order self-products fill in (see _with_self_products)
-SELF_PRODUCT_MAX_HARMONIC = 10
-
-
-def _with_self_products(rel):
-    """Relative harmonic amplitudes of a stage with its second-order self-products.
-
-    The response to a mesh's stiffness variation is second order in it as well: harmonics
-    ``h1`` and ``h2`` of one stage make ``h1 + h2`` and ``|h1 - h2|`` with amplitude
-    ``a_h1 a_h2``, the same order as the products of two stages the ground truth lists. A
-    harmonic the waveform nearly lacks (stage 3 of ``srikanth2016-geometric``: contact ratio
-    1.5984, ``a_5 = 0.005``) is then not missing from the products: ``5 f_3 - 15 f_1`` =
-    444.703 Hz, next to a 446 Hz mode, is a 66 m/s^2 line of gear3 in a 60 s record. Only
-    harmonics up to :data:`SELF_PRODUCT_MAX_HARMONIC` are filled, and only for the products
-    of two stages: above it ``a_1 a_(h-1)`` would fill every gap of the 1/h envelope (the
-    ground truth of the demo record went from 13619 to 21781 lines, and the chance of a
-    random match with it), and in the three-stage products the two filled harmonics of
-    ``srikanth2016``'s stage 3 alone added 6000. Single-mesh stages only: the planet
-    meshes' phasing would cancel part of a planetary stage's products.
-    """
-    a = np.asarray(rel, dtype=float)
-    out = a.copy()
-    n = a.size
-    for h in range(1, min(n, SELF_PRODUCT_MAX_HARMONIC) + 1):
-        best = 0.0
-        for h1 in range(1, n + 1):
-            h2 = h - h1
-            if 1 <= h2 <= h1:
-                best = max(best, a[h1 - 1] * a[h2 - 1])
-            h2 = h1 - h
-            if 1 <= h2 <= n:
-                best = max(best, a[h1 - 1] * a[h2 - 1])
-        out[h - 1] = max(out[h - 1], best)
-    return out
 
 
 def _net_harmonic_amplitudes(waves, n_h, *, lumped):
@@ -190,7 +152,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              generator="proportional", rated_slip=0.01, cp="mph", air_density_kg_m3=1.225,
              pitch_deg=2.0, wind_fs_hz=25.0, damping_hz=None, dt_s=None, period_error=5e-4,
              engine="auto", progress=None, excitation: Excitation | None = None,
-             sensors=None, faults=(), speed_profile=None):
+             sensors=None, faults=(), speed_profile=None, _truth_only=False):
     """Simulate a record of the drivetrain under stochastic wind (seed 003).
 
     Parameters
@@ -286,8 +248,13 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     -------
     cmtools.records.Record
         Channels, ``metadata`` (``source="simulated"``, every setting, the seed, the
-        kinematic table) and ``ground_truth`` (mesh harmonics, rotor nP, gust, natural
-        frequencies; ``below_nyquist`` and ``in_passband`` per line).
+        kinematic table, ``sensors``, ``faults``, ``speed_profile``) and ``ground_truth``:
+        the inputs, known before the integration (:mod:`cmtools.simulation._input_truth`:
+        mesh stiffness harmonics with complex amplitudes, transmission error, shaft, rotor
+        nP, gust and turbulence band, natural frequencies, faults, sensor housing modes,
+        crossings; ``below_nyquist`` and ``in_passband`` per row; 70-130 rows for
+        ``srikanth2016`` at any output rate). :func:`ground_truth` gives the same table
+        without integrating.
     """
     from cmtools.dynamics import torsional_lateral_model
     from cmtools.kinematics import frequency_table
@@ -577,6 +544,41 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     else:
         dec, h = choice.decimation, choice.dt_s
     n_out = int(round(duration_s * fs_hz))
+    # ---------------------------------------------------------------- truth (the inputs)
+    profile_meta = None
+    if prof is not None:
+        from cmtools.simulation.speed import crossings
+
+        lines = [(str(r["name"]), float(r["frequency_hz"]) / speed_rpm)
+                 for _, r in table.iterrows()
+                 if r["kind"] in ("rotor", "shaft", "mesh") and 1 <= int(r["harmonic"]) <= 3
+                 and r["frequency_hz"] > 0]
+        profile_meta = dict(time_s=[float(v) for v in prof[0]],
+                            speed_rpm=[float(v) for v in prof[1]],
+                            reference_speed_for_tables_rpm=speed_rpm,
+                            tacho="rotor/pulse: 1 during the first 2 % of every rotor turn",
+                            crossings=crossings(prof[0], prof[1], duration_s, lines, natural))
+    fault_forces = {f"bearing.{f.location}.y": np.zeros(n_out) for f in fault_list
+                    if f.kind not in ("tooth_crack", "pitting")}
+    fault_rows = fault_rows + _housing_fault_forces(fault_list, fault_forces, fs_hz, n_out,
+                                                    seed, model, ratios, rotor_rpm, x0, dt,
+                                                    angle_fn=angle_fn)
+    net_amp = {}
+    for stage in stages:
+        net, own = _net_harmonic_amplitudes(
+            [(tm.stiffness, inf, planet_angle.get(inf["name"]))
+             for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage],
+            _input_truth.MESH_HARMONICS, lumped=(planets == "lumped"))
+        net_amp[stage] = net
+    passband = StreamingDecimator(1.0 / h, dec).passband_hz if dec > 1 else 0.5 / h
+    truth = _input_truth.input_truth(
+        stages=stages, f_mesh=f_mesh, tv_meshes=tv_meshes, mesh_info=mesh_info,
+        net_amplitudes=net_amp, spec=spec, natural_hz=natural, fs_hz=fs_hz,
+        passband_hz=passband, te_info=te_info, table=table, excitation=excitation,
+        fault_rows=fault_rows, sensors=sensor_list,
+        crossings=profile_meta["crossings"] if profile_meta else None)
+    if _truth_only:
+        return truth
     res = integrate(M, C, K, dt_s=h, n_steps=n_out * dec, meshes=tv_meshes, load_vectors=B,
                     load_samples=G, load_fs_hz=load_fs, outputs=outs + hidden, x0=x0,
                     angle_load=angle_load, reference_hz=rotor_rpm / 60.0,
@@ -592,85 +594,20 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     sensor_meta = []
     if sensor_list:
         forces = {o.name: data[:, len(outs) + k] for k, o in enumerate(hidden)}
-        fault_rows = fault_rows + _housing_fault_forces(fault_list, forces, fs_hz, n_out, seed,
-                                                        model, ratios, rotor_rpm, x0, dt,
-                                                        angle_fn=angle_fn)
+        for src, extra in fault_forces.items():
+            forces[src] = forces[src] + extra
         carrier = _carrier_motion(dt, model, ratios, rotor_rpm, angle_fn=angle_fn)
         for k, sen in enumerate(sensor_list):
             acc = _sensor_signal(sen, forces, fs_hz, seed, k, carrier)
             channels.append(Channel(sen.channel, acc, quantity="acceleration"))
             sensor_meta.append(sen.to_dict())
         data = data[:, :len(outs)]
-    profile_meta = None
     if prof is not None:
-        from cmtools.simulation.speed import crossings
-
         rev_out = angle_fn(t_out)
         pulse = (rev_out - np.floor(rev_out) < 0.02).astype(float)
         channels.append(Channel("rotor/pulse", pulse, quantity="pulse"))
-        lines = [(str(r["name"]), float(r["frequency_hz"]) / speed_rpm)
-                 for _, r in table.iterrows()
-                 if r["kind"] in ("rotor", "shaft", "mesh") and 1 <= int(r["harmonic"]) <= 3
-                 and r["frequency_hz"] > 0]
-        profile_meta = dict(time_s=[float(v) for v in prof[0]],
-                            speed_rpm=[float(v) for v in prof[1]],
-                            reference_speed_for_tables_rpm=speed_rpm,
-                            tacho="rotor/pulse: 1 during the first 2 % of every rotor turn",
-                            crossings=crossings(prof[0], prof[1], duration_s, lines, natural))
 
-    # ---------------------------------------------------------------- truth, metadata
-    nyq = fs_hz / 2.0
-    stage_amp, pair_amp, mesh_lines = {}, {}, []
-    for stage in stages:
-        n_h = max(10, int(math.ceil(nyq / f_mesh[stage])) + 1)
-        # harmonics up to twice Nyquist, up to Nyquist plus the highest harmonic the step
-        # resolves (f_top) and up to the intermodulation order: products such as
-        # 22 f_2 - 3 f_3, 36 f_1 - 6 f_2 or 49 f_1 - 3 f_3 (255.24 Hz, next to a 255.1 Hz
-        # mode at fs = 1 kHz) fall below Nyquist although their factors do not
-        n_im = max(n_h, INTERMOD_ORDER, int(math.ceil(2 * nyq / f_mesh[stage])) + 1,
-                   int(math.ceil((nyq + f_top) / f_mesh[stage])) + 1)
-        net, own = _net_harmonic_amplitudes(
-            [(tm.stiffness, inf, planet_angle.get(inf["name"]))
-             for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage],
-            n_im, lumped=(planets == "lumped"))
-        stage_amp[stage] = np.maximum(net, own)
-        pair_amp[stage] = (_with_self_products(stage_amp[stage]) if np.array_equal(net, own)
-                           else stage_amp[stage])   # one mesh: no planet phasing to respect
-        for hh in range(1, n_h + 1):
-            if hh > 10 and hh * f_mesh[stage] >= nyq:
-                break
-            if own[hh - 1] <= 0:
-                continue
-            note = "relative amplitude of the net stiffness excitation"
-            if net[hh - 1] < MIN_RELATIVE_AMPLITUDE <= own[hh - 1]:
-                note = (f"cancelled by planet mesh phasing in the body coordinates; each planet "
-                        f"mesh's own internal torque carries it (relative {own[hh - 1]:.3f})")
-            elif own[hh - 1] < MIN_RELATIVE_AMPLITUDE:
-                note = "(nearly) absent from the stiffness waveform"
-            mesh_lines.append(dict(stage=stage, frequency_hz=f_mesh[stage], harmonic=int(hh),
-                                   amplitude=float(net[hh - 1]), own=float(own[hh - 1]),
-                                   note=note))
-    intermod = intermodulation_lines({s: f_mesh[s] for s in stages}, stage_amp, max_hz=nyq,
-                                     pair_amplitudes=pair_amp,
-                                     order=INTERMOD_ORDER) if len(stages) > 1 else []
-    decimator = StreamingDecimator(1.0 / h, dec) if dec > 1 else None
-    # load modulation: lobes of each stage's transmitted (internal) torque transient
-    modulation = {}
-    for stage in stages:
-        k = next((j for j, o in enumerate(outs) if o.name.startswith(stage + ".")
-                  and o.name.endswith("/internal_torque")), None)
-        if k is not None:
-            modulation[stage] = modulation_offsets(data[:, k], fs_hz, duration_s)
-    gust_in = (spec.gust_amplitude_m_s > 0 and spec.gust_start_s < duration_s)
-    truth = ground_truth_table(mesh_lines=mesh_lines,
-                               rotor_np_hz=spec.omega_r_rad_s / (2 * np.pi)
-                               if spec.turbulence_intensity > 0 else 0.0,
-                               n_blades=spec.n_blades, gust_hz=spec.gust_frequency_hz,
-                               gust_in_record=gust_in, natural_hz=natural, fs_hz=fs_hz,
-                               passband_hz=res.passband_hz, intermodulation=intermod,
-                               modulation=modulation,
-                               resolution_hz=1.0 / duration_s,
-                               output_gain=decimator.response if decimator is not None else None)
+    # ---------------------------------------------------------------- metadata
     metadata = dict(
         source="simulated", drivetrain=dt_name if isinstance(drivetrain, str) else dt.name,
         speed_rpm=float(speed_rpm), seed=int(seed),
@@ -694,3 +631,13 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         sensors=sensor_meta, faults=fault_rows, speed_profile=profile_meta,
         kinematics=frame_rows(table))
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)
+
+
+def ground_truth(drivetrain, duration_s, fs_hz, seed, **settings):
+    """The ground-truth table :func:`simulate` would attach, without integrating.
+
+    Same arguments as :func:`simulate`; returns the ``pandas.DataFrame`` of its inputs
+    (the set-up runs: wind, loads, transmission error and fault forces; the integration and
+    the output channels do not).
+    """
+    return simulate(drivetrain, duration_s, fs_hz, seed, _truth_only=True, **settings)

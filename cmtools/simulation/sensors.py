@@ -252,8 +252,6 @@ def cms_layout(drivetrain, model) -> list:
     out.
     """
     bearings = _bearing_members(model)
-    parallel = [i for i, st in enumerate(drivetrain.stages, start=1)
-                if getattr(st, "type", "") == "parallel"]
     planetary = [i for i, st in enumerate(drivetrain.stages, start=1)
                  if getattr(st, "type", "") == "planetary"]
     ring_meshes = [s.name for s in model.meshes if "ring_planet" in s.name

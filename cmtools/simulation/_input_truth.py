@@ -1,0 +1,143 @@
+"""Ground truth of a simulated record = its inputs, known before the integration.
+
+One row per input a line of the record comes from (columns :data:`INPUT_TRUTH_COLUMNS`):
+
+``mesh``
+    Harmonic ``h`` of every stage's mesh stiffness, ``h = 1`` .. :data:`MESH_HARMONICS`
+    (above and below Nyquist): ``amplitude`` the net relative excitation of the bodies
+    (planet mesh phasing included, Parker & Lin; as in earlier versions),
+    ``amplitude_re/_im`` the complex stiffness harmonic ``k_h`` of the stage's first mesh
+    (N/m; ``k(p) = k_mean + Re sum_h k_h exp(2 pi i h p)``, ``p`` its mesh phase), ``note``
+    the delays of the other meshes.
+``transmission_error``
+    Per mesh: the hunting frequency ``f_mesh / lcm(Z_a, Z_b)`` (the line spacing of its
+    pitch and profile TE) and its RMS (m).
+``shaft``
+    Rotation frequency (1x) of every shaft, carried by the pitch TE (only with a TE).
+``rotor``, ``gust``, ``load``
+    Rotor nP of the rotational sampling filter, the 1 - cos gust, the turbulence band's
+    upper edge (the load spectrum: von Karman/Kaimal up to it).
+``natural``
+    Elastic natural frequencies of the mean model.
+``fault``
+    Every seeded fault's defect frequency, severity in ``amplitude``, modulation in the note.
+``sensor``
+    Every housing mode of every sensor path (its resonance frequency).
+``crossing``
+    With a speed profile: every crossing of a mode with a rotor, shaft or mesh order,
+    at the mode's frequency, the speed and time in the note.
+
+Nothing here is derived from the simulated output (no FFT of it, no enumeration of
+intermodulation products): srikanth2016 gives 70-130 rows at any output rate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["INPUT_TRUTH_COLUMNS", "MESH_HARMONICS", "input_truth"]
+
+#: mesh stiffness harmonics listed per stage
+MESH_HARMONICS = 20
+#: below this net relative amplitude a mesh harmonic is marked excited=False
+MIN_RELATIVE_AMPLITUDE = 1e-3
+
+INPUT_TRUTH_COLUMNS = ["name", "kind", "frequency_hz", "below_nyquist", "in_passband",
+                       "excited", "source", "harmonic", "amplitude", "amplitude_re",
+                       "amplitude_im", "unit", "note"]
+
+
+def _row(name, kind, f, source, *, harmonic=1, amplitude=math.nan, re=math.nan, im=math.nan,
+         unit="", note="", excited=True):
+    return dict(name=name, kind=kind, frequency_hz=float(f), excited=bool(excited),
+                source=source, harmonic=int(harmonic), amplitude=float(amplitude),
+                amplitude_re=float(re), amplitude_im=float(im), unit=unit, note=note)
+
+
+def _complex_harmonic(wave, h):
+    """Complex stiffness harmonic ``k_h`` (N/m) of a waveform (phase at its own p = 0)."""
+    if wave.kind == "rectangular":
+        dk = wave.high_n_m - wave.low_n_m
+        return 2.0 * dk * math.sin(math.pi * h * wave.duty) / (math.pi * h) * \
+            np.exp(-1j * math.pi * h * wave.duty)
+    if wave.kind == "fourier" and h <= len(wave.amplitudes_n_m):
+        return wave.amplitudes_n_m[h - 1] * np.exp(1j * wave.phases_rad[h - 1])
+    return 0.0 + 0.0j
+
+
+def input_truth(*, stages, f_mesh, tv_meshes, mesh_info, net_amplitudes, spec, natural_hz,
+                fs_hz, passband_hz, te_info, table, excitation, fault_rows, sensors,
+                crossings, wind_f_max_hz=10.0) -> pd.DataFrame:
+    """The input rows (module docstring) as a DataFrame."""
+    rows = []
+    for stage in stages:
+        waves = [(tm, inf) for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage]
+        tm0, inf0 = waves[0]
+        net = net_amplitudes[stage]
+        delays = ", ".join(f"{inf['name']} {inf['delay_cycles']:.4f}" for _, inf in waves)
+        for h in range(1, MESH_HARMONICS + 1):
+            kh = _complex_harmonic(tm0.stiffness, h)
+            amp = float(net[h - 1]) if h <= len(net) and tm0.stiffness.kind != "constant" \
+                else 0.0
+            amp = 0.0 if not math.isfinite(amp) else amp
+            rows.append(_row(f"{stage}.mesh.{h}x", "mesh", f_mesh[stage] * h,
+                             "time-varying mesh stiffness", harmonic=h, amplitude=amp,
+                             re=kh.real, im=kh.imag, unit="N/m",
+                             excited=amp >= MIN_RELATIVE_AMPLITUDE and tm0.stiffness.kind
+                             != "constant",
+                             note=f"k_h of {inf0['name']}; mesh delays (cycles): {delays}"))
+    for t in te_info:
+        if "hunting_frequency_hz" not in t:
+            continue
+        rows.append(_row(f"{t['mesh']}.te", "transmission_error", t["hunting_frequency_hz"],
+                         "per-tooth pitch and profile deviations", amplitude=t["rms_m"],
+                         unit="m", note=f"teeth {t['teeth'][0]}/{t['teeth'][1]}: lines every "
+                         f"{t['hunting_frequency_hz']:.4g} Hz (shaft orders of both members)"))
+    if excitation is not None and excitation.has_te:
+        for _, r in table[(table["kind"] == "shaft") & (table["harmonic"] == 1)].iterrows():
+            rows.append(_row(str(r["name"]), "shaft", r["frequency_hz"],
+                             "pitch transmission error (once per revolution)"))
+    if spec.turbulence_intensity > 0:
+        rows.append(_row(f"rotor.{spec.n_blades}p", "rotor", spec.omega_r_rad_s / (2 * np.pi),
+                         "rotational sampling filter H2", harmonic=spec.n_blades,
+                         note="turbulence amplified around N x rotor speed"))
+        rows.append(_row("wind.turbulence", "load", wind_f_max_hz,
+                         f"{spec.spectrum} turbulence", amplitude=spec.sigma_m_s, unit="m/s",
+                         note=f"load spectrum up to this frequency, sigma {spec.sigma_m_s:.3g} "
+                              "m/s"))
+    if spec.gust_frequency_hz > 0:
+        inside = spec.gust_amplitude_m_s > 0
+        rows.append(_row("wind.gust", "gust", spec.gust_frequency_hz,
+                         "1 - cos gust (seed 003 eq 3)", amplitude=spec.gust_amplitude_m_s,
+                         unit="m/s", excited=inside))
+    for i, f in enumerate(np.asarray(natural_hz, float), start=1):
+        rows.append(_row(f"mode{i}", "natural", f, "natural frequency of the mean model"))
+    for i, fr in enumerate(fault_rows, start=1):
+        f = fr.get("defect_frequency_hz")
+        if f is None:
+            continue
+        where = fr.get("mesh") or fr["location"]
+        note = ", ".join(f"{k} {fr[k]:.4g}" for k in ("modulation_hz", "mesh_frequency_hz",
+                                                       "shaft_hz")
+                         if fr.get(k) is not None)
+        rows.append(_row(f"fault{i}.{fr['kind']}.{where}", "fault", f, "seeded fault",
+                         amplitude=fr["severity"], note=note))
+    for s in sensors:
+        modes = {tuple(s.modes)} | {tuple(p[2]) for p in s.paths if len(p) > 2}
+        for k, (fr, zeta, mass) in enumerate(sorted({m for ms in modes for m in ms}), start=1):
+            rows.append(_row(f"{s.name}.housing{k}", "sensor", fr, "housing mode of the path",
+                             amplitude=zeta, note=f"damping ratio {zeta:g}, modal mass "
+                                                  f"{mass:g} kg, {s.component}"))
+    for c in crossings or ():
+        note = f"{c['excitation']} at {c['crossing_speed_rpm']:.4f} rpm"
+        if c.get("time_s") is not None:
+            note += f" (t = {c['time_s']:.3f} s)"
+        rows.append(_row(f"crossing.{c['excitation']}.{c['natural_frequency_hz']:.1f}",
+                         "crossing", c["natural_frequency_hz"], "speed profile", note=note))
+    df = pd.DataFrame(rows)
+    df["below_nyquist"] = df["frequency_hz"] < fs_hz / 2.0
+    df["in_passband"] = df["frequency_hz"] <= passband_hz
+    return df[INPUT_TRUTH_COLUMNS]

@@ -414,8 +414,10 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
 
         q_rot = rotor_rpm / speed_rpm
 
-        def angle_fn(t_s):                          # rotor revolutions from t = 0
+        def _rotor_revolutions(t_s):                # rotor revolutions from t = 0
             return q_rot * reference_revolutions(prof[0], prof[1], t_s)
+
+        angle_fn = _rotor_revolutions
 
         rotor_rpm_w = q_rot * np.interp(t_w, *prof)
         for info in mesh_info:

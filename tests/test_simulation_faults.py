@@ -116,3 +116,29 @@ def test_bad_faults_rejected():
         warnings.simplefilter("ignore")
         with pytest.raises(InputError, match="sensors"):
             simulate("srikanth2016", 1.0, 1000.0, 1, faults=["outer_race:gear3"])
+
+
+def test_cli_fault_sensors_excitation_and_bad_input(tmp_path, capsys):
+    from cmtools.cli import main
+    from cmtools.records import Record
+
+    out = tmp_path / "f.h5"
+    assert main(["simulate", "--drivetrain", "srikanth2016", "--duration", "0.5", "--fs",
+                 "1024", "--excitation", "field", "--excitation-set", "te_noise_rms_m=1e-6",
+                 "--sensors", "cms", "--fault", "outer_race:gear3:severity=0.5",
+                 "--fault", "tooth_crack:gear3:tooth=3", "--quiet", "-o", str(out)]) == 0
+    rec = Record.load(out)
+    assert "hss_bearing/acceleration/radial" in rec.names
+    assert [f["kind"] for f in rec.metadata["faults"]] == ["tooth_crack", "outer_race"]
+    assert rec.metadata["simulator"]["excitation"]["te_noise_rms_m"] == 1e-6
+    capsys.readouterr()                                    # the good run's warnings
+    bad = tmp_path / "bad.h5"
+    for args in (["--fault", "outer_race:gear3"],                      # needs --sensors
+                 ["--fault", "crack:gear3", "--sensors", "cms"],
+                 ["--excitation-set", "te_noise_rms_m=1"],             # needs --excitation
+                 ["--ramp", "15:x"]):
+        assert main(["simulate", "--drivetrain", "srikanth2016", "--duration", "0.5",
+                     "--quiet", "-o", str(bad)] + args) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "Traceback" not in err[0]
+    assert not bad.exists()

@@ -33,10 +33,11 @@ def check_faults(faults, model, sensor_list):
             src = f"bearing.{f.location}.y"
             have = {p[0] for s in sensor_list for p in s.paths}
             if src not in have:
+                seen = sorted(h[8:-2] for h in have if h.startswith("bearing."))
                 raise field_error(f"faults[{k}].location", "must be a member whose bearing a "
-                                  "sensor sees (" + ", ".join(sorted(
-                                      h[8:-2] for h in have if h.startswith("bearing."))) +
-                                  "; pass sensors='cms')", f.location)
+                                  "sensor sees (" + (", ".join(seen) if seen else
+                                                     "no sensors: pass sensors='cms'") + ")",
+                                  f.location)
         out.append(f)
     return out
 

@@ -300,6 +300,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         raise InputError(f"{exc}, {', '.join(missing)}") from None
     if missing:
         raise InputError(f"drivetrain {dt.name!r}: the simulation needs {', '.join(missing)}")
+    sensor_list = _resolve_sensors(sensors, dt, model) if sensors is not None else []
+    fault_list = _check_faults(faults, model, sensor_list)
     meshes_sp = model.meshes
     no_eps = [s.name for s in meshes_sp if s.contact_ratio is None]
     if no_eps and mesh_waveform != "constant":
@@ -443,8 +445,6 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             C[ig, ig] += (abs(T_R[0] / gear_ratio)) / (rated_slip * w_gen)
     load_fs = wind_fs_hz
     te_info, fault_rows = [], []
-    sensor_list = _resolve_sensors(sensors, dt, model) if sensors is not None else []
-    fault_list = _check_faults(faults, model, sensor_list)
     if (fault_list or prof is not None) and excitation is None:
         excitation = Excitation.none()
     if excitation is not None:

@@ -4,7 +4,9 @@ One row per input a line of the record comes from (columns :data:`INPUT_TRUTH_CO
 
 ``mesh``
     Harmonic ``h`` of every stage's mesh stiffness, ``h = 1`` .. :data:`MESH_HARMONICS`
-    (above and below Nyquist): ``amplitude`` the net relative excitation of the bodies
+    (above and below Nyquist; ``excited=False`` below :data:`MIN_RELATIVE_AMPLITUDE` or
+    when the output anti-alias filter takes it under :data:`MIN_OUTPUT_LEVEL_DB`):
+    ``amplitude`` the net relative excitation of the bodies
     (planet mesh phasing included, Parker & Lin; as in earlier versions),
     ``amplitude_re/_im`` the complex stiffness harmonic ``k_h`` of the stage's first mesh
     (N/m; ``k(p) = k_mean + Re sum_h k_h exp(2 pi i h p)``, ``p`` its mesh phase), ``note``
@@ -42,8 +44,11 @@ __all__ = ["INPUT_TRUTH_COLUMNS", "MESH_HARMONICS", "input_truth"]
 
 #: mesh stiffness harmonics listed per stage
 MESH_HARMONICS = 20
-#: below this net relative amplitude a mesh harmonic is marked excited=False
-MIN_RELATIVE_AMPLITUDE = 1e-3
+#: below this net relative amplitude a mesh harmonic is marked excited=False (as before)
+MIN_RELATIVE_AMPLITUDE = 0.01
+#: relative amplitude x output anti-alias filter gain below which a mesh harmonic is not in
+#: the record (dB re the stage fundamental's excitation; as before)
+MIN_OUTPUT_LEVEL_DB = -60.0
 
 INPUT_TRUTH_COLUMNS = ["name", "kind", "frequency_hz", "below_nyquist", "in_passband",
                        "excited", "source", "harmonic", "amplitude", "amplitude_re",
@@ -70,7 +75,7 @@ def _complex_harmonic(wave, h):
 
 def input_truth(*, stages, f_mesh, tv_meshes, mesh_info, net_amplitudes, spec, natural_hz,
                 fs_hz, passband_hz, te_info, table, excitation, fault_rows, sensors,
-                crossings, wind_f_max_hz=10.0) -> pd.DataFrame:
+                crossings, wind_f_max_hz=10.0, output_gain=None) -> pd.DataFrame:
     """The input rows (module docstring) as a DataFrame."""
     rows = []
     for stage in stages:
@@ -140,4 +145,16 @@ def input_truth(*, stages, f_mesh, tv_meshes, mesh_info, net_amplitudes, spec, n
     df = pd.DataFrame(rows)
     df["below_nyquist"] = df["frequency_hz"] < fs_hz / 2.0
     df["in_passband"] = df["frequency_hz"] <= passband_hz
+    if output_gain is not None:
+        sel = (df["kind"] == "mesh") & df["below_nyquist"] & ~df["in_passband"] & df["excited"]
+        if sel.any():
+            g = np.asarray(output_gain(df.loc[sel, "frequency_hz"].to_numpy(float)), float)
+            lev = 20 * np.log10(np.maximum(g * df.loc[sel, "amplitude"].to_numpy(float),
+                                           1e-300))
+            for idx, gi, li in zip(df.index[sel], g, lev):
+                if li < MIN_OUTPUT_LEVEL_DB:
+                    df.at[idx, "excited"] = False
+                    df.at[idx, "note"] = (f"removed by the output anti-alias filter (gain "
+                                          f"{20 * np.log10(max(gi, 1e-300)):.0f} dB, {li:.0f} "
+                                          "dB re the fundamental)")
     return df[INPUT_TRUTH_COLUMNS]

@@ -572,13 +572,15 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              for tm, inf in zip(tv_meshes, mesh_info) if inf["stage"] == stage],
             _input_truth.MESH_HARMONICS, lumped=(planets == "lumped"))
         net_amp[stage] = net
-    passband = StreamingDecimator(1.0 / h, dec).passband_hz if dec > 1 else 0.5 / h
+    decimator = StreamingDecimator(1.0 / h, dec) if dec > 1 else None
+    passband = decimator.passband_hz if decimator is not None else 0.5 / h
     truth = _input_truth.input_truth(
         stages=stages, f_mesh=f_mesh, tv_meshes=tv_meshes, mesh_info=mesh_info,
         net_amplitudes=net_amp, spec=spec, natural_hz=natural, fs_hz=fs_hz,
         passband_hz=passband, te_info=te_info, table=table, excitation=excitation,
         fault_rows=fault_rows, sensors=sensor_list,
-        crossings=profile_meta["crossings"] if profile_meta else None)
+        crossings=profile_meta["crossings"] if profile_meta else None,
+        output_gain=decimator.response if decimator is not None else None)
     if _truth_only:
         return truth
     res = integrate(M, C, K, dt_s=h, n_steps=n_out * dec, meshes=tv_meshes, load_vectors=B,

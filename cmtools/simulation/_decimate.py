@@ -28,7 +28,9 @@ if HAVE_NUMBA:
 
     @numba.njit(cache=True, fastmath=True, nogil=True)
     def _fir_numba(buf, h, r, start, nout, out):
-        # symmetric taps (linear phase): h[i] = h[N-1-i], half the multiplications
+        # symmetric taps (linear phase): h[i] = h[N-1-i], half the multiplications; the
+        # pairs are added in order of i, four per pass over the channels (the same sums
+        # as one per pass, a quarter of the loads and stores of the output row)
         nt = h.shape[0]
         kh = (nt - 1) // 2
         nc = buf.shape[1]
@@ -37,12 +39,28 @@ if HAVE_NUMBA:
             hc = h[kh]
             for c in range(nc):
                 out[mi, c] = hc * buf[base + kh, c]
-            for i in range(kh):
+            i = 0
+            while i + 4 <= kh:
+                ha, hb, hc4, hd = h[i], h[i + 1], h[i + 2], h[i + 3]
+                a0, a1 = base + i, base + nt - 1 - i
+                b0, b1 = a0 + 1, a1 - 1
+                c0, c1 = a0 + 2, a1 - 2
+                d0, d1 = a0 + 3, a1 - 3
+                for c in range(nc):
+                    acc = out[mi, c]
+                    acc += ha * (buf[a0, c] + buf[a1, c])
+                    acc += hb * (buf[b0, c] + buf[b1, c])
+                    acc += hc4 * (buf[c0, c] + buf[c1, c])
+                    acc += hd * (buf[d0, c] + buf[d1, c])
+                    out[mi, c] = acc
+                i += 4
+            while i < kh:
                 hi = h[i]
                 r0 = base + i
                 r1 = base + nt - 1 - i
                 for c in range(nc):
                     out[mi, c] += hi * (buf[r0, c] + buf[r1, c])
+                i += 1
 else:  # pragma: no cover
     _fir_numba = None
 

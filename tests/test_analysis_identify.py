@@ -82,9 +82,13 @@ def test_families_and_tolerance(synth):
     assert fam.loc["stage2.mesh", "harmonics"] == [1, 2]
     sb = res.sideband_families.set_index("carrier")
     assert sb.loc["stage3.mesh.1x", "orders"] == [-1, 1] and sb.loc["stage3.mesh.1x", "carrier_found"]
-    # speed-locked lines matched within 0.2 % + 1 bin after refinement
+    # speed-locked lines matched within 1 bin + the refined speed's uncertainty (3 standard
+    # errors of the fit, 10 ppm .. 0.2 %), and the true speed lies within that uncertainty
+    locked = res.details["locked_tolerance"]
+    assert 1e-5 <= locked <= 0.002
+    assert abs(res.details["speed_rpm_estimated"] / RPM - 1) <= locked
     row = res.matched.set_index("match").loc["stage3.mesh.1x"]
-    assert row["tolerance_hz"] == pytest.approx(np.hypot(res.spectrum.resolution_hz, 0.002 * 626.5), rel=1e-3)
+    assert row["tolerance_hz"] == pytest.approx(np.hypot(res.spectrum.resolution_hz, locked * 626.5), rel=1e-3)
 
 
 @pytest.mark.parametrize("method", ["wavelet", "order"])

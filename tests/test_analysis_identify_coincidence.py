@@ -122,7 +122,13 @@ def test_tones_on_isolated_high_shaft_harmonics_and_orphan_sidebands_are_not_exp
         assert _matched_near(res, f).empty, f"{name} at {f:.2f} Hz reported as explained"
         row = res.peaks.iloc[int(np.argmin(np.abs(res.peaks["frequency_hz"] - f)))]
         assert abs(row["frequency_hz"] - f) < 2 * res.spectrum.resolution_hz     # it was detected
-        assert row["match"] == name and row["confidence"] < 0.5 * REPORTING_THRESHOLD
+        # its tentative name: its line, or a combination tone of a family that chance explains
+        # as well (not evident: 4 meshes and 25 tones are no evidence of intermodulation)
+        assert row["match"] == name or row["kind"] == "combination", row["match"]
+        assert row["confidence"] < 0.5 * REPORTING_THRESHOLD
+    fam = res.family_evidence
+    comb = fam[fam["family"].str.contains("*", regex=False)]
+    assert len(comb) and not comb["evident"].any(), comb
 
 
 def test_a_harmonic_comb_with_its_fundamental_is_explained():

@@ -26,9 +26,13 @@ least half the reporting threshold. A line needs support when it is
   ``h > 5``, at least half of the lower orders of the source in the table too (a harmonic
   comb, as looseness or misalignment make it, not an isolated high order);
 - a mesh harmonic of order ``h >= 4``: one of the mesh's 1x to 3x must be present (a
-  transfer path may hide the 1x of a mesh whose harmonics are strong);
+  transfer path may hide the 1x of a mesh whose harmonics are strong), or the mesh's
+  harmonic comb must be evident: so many peaks fit it that chance is ruled out
+  (:func:`cmtools.analysis._combinations.family_evidence`);
 - a bearing-defect harmonic (2x, 3x): the defect line's 1x must be present;
-- a sideband: its carrier must be present.
+- a sideband: its carrier must be present;
+- a combination tone ``m f_a +- n f_b`` (:mod:`._combinations`): its family of products
+  must be evident, and each of its two stages present (a mesh 1x-3x, or an evident comb).
 
 An unsupported line keeps :data:`UNSUPPORTED_FACTOR` of its confidence (always below the
 default threshold); every other line keeps all of it.
@@ -140,8 +144,9 @@ def family_key(name: str) -> str:
 class SupportRules:
     """Which lines need support, and from which other lines ((line, supporter) index pairs)."""
 
-    def __init__(self, names, kinds, harmonics, carriers):
+    def __init__(self, names, kinds, harmonics, carriers, modulations=None):
         n = len(names)
+        modulations = carriers if modulations is None else modulations
         self.n = n
         harm = np.array([_order(h) for h in harmonics], dtype=int)
         index = {nm: j for j, nm in enumerate(names)}
@@ -155,6 +160,8 @@ class SupportRules:
         self.n_comb = np.zeros(n)
         self.is_mesh = np.zeros(n, dtype=bool)
         req, any_of, comb = ([], []), ([], []), ([], [])   # (row, column) pairs
+        any_b = ([], [])            # a combination's second stage: one of its 1x-3x
+        self.is_combination = np.zeros(n, dtype=bool)
 
         def add(rel, j, cols):
             rel[0].extend([j] * len(cols))
@@ -162,6 +169,13 @@ class SupportRules:
 
         for j, (nm, k) in enumerate(zip(names, kinds)):
             h = harm[j]
+            if k == "combination":   # both stages: one of their mesh 1x-3x present
+                self.needs[j] = True
+                self.is_combination[j] = True
+                for rel, parent in ((any_of, carriers[j]), (any_b, modulations[j])):
+                    fam = by_family.get((family_key(str(parent)), "mesh"), {})
+                    add(rel, j, [i for o, i in fam.items() if o <= 3])
+                continue
             if k == "sideband":
                 c = index.get(carriers[j]) if isinstance(carriers[j], str) else None
                 self.needs[j] = True
@@ -191,16 +205,20 @@ class SupportRules:
                     self.n_comb[j] = len(lower)
 
         self._rel = [(np.asarray(r, dtype=np.intp), np.asarray(c, dtype=np.intp))
-                     for r, c in (req, any_of, comb)]
+                     for r, c in (req, any_of, comb, any_b)]
 
     def _count(self, which: int, x: np.ndarray) -> np.ndarray:
         rows, cols = self._rel[which]
         return np.bincount(rows, weights=x[cols], minlength=self.n)
 
-    def factor(self, present: np.ndarray) -> np.ndarray:
-        """Gate factor per line (1 or :data:`UNSUPPORTED_FACTOR`) given the present lines."""
+    def factor(self, present: np.ndarray, evident: np.ndarray | None = None) -> np.ndarray:
+        """Gate factor per line (1 or :data:`UNSUPPORTED_FACTOR`) given the present lines and
+        the lines whose family is evident (its collective chance probability is small)."""
         x = np.asarray(present, float)
+        e = np.zeros(self.n, dtype=bool) if evident is None else np.asarray(evident, bool)
+        xe = np.maximum(x, e.astype(float))
         ok = ~self.missing & (self._count(0, x) >= self.n_required)
-        ok &= ~self.is_mesh | (self._count(1, x) > 0)
+        ok &= ~self.is_mesh | (self._count(1, x) > 0) | e
+        ok &= ~self.is_combination | (e & (self._count(1, xe) > 0) & (self._count(3, xe) > 0))
         ok &= self._count(2, x) >= 0.5 * self.n_comb
         return np.where(self.needs & ~ok, UNSUPPORTED_FACTOR, 1.0)

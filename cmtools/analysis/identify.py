@@ -88,13 +88,16 @@ from ._checks import as_positive, as_signal
 from ._coincidence import (UNSUPPORTED_FACTOR, SupportRules, aliases, coincidence_probability,
                            family_support)
 from ._plot import axes, unit_label
+from ._combinations import (COMBINATION_PRIOR, combination_lines, family_evidence, family_keys)
+from ._speed import (MIN_REVOLUTIONS, TRACKING_GOOD_FRACTION, slowest_shaft_hz, speed_evidence,
+                     warning)
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
 from .peaks import DEFAULT_MIN_SNR, find_peaks
 from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum, psd
 from .wavelet import node_spectra
 
-__all__ = ["Identification", "identify", "match_peaks", "refine_speed", "combination_products",
+__all__ = ["Identification", "identify", "match_peaks", "line_tolerance", "refine_speed", "combination_products",
            "natural_frequency_candidates", "REPORTING_THRESHOLD", "UNSUPPORTED_FACTOR",
            "REFINED_SPEED_TOLERANCE", "METHODS"]
 
@@ -103,11 +106,23 @@ REPORTING_THRESHOLD = 0.5
 METHODS = ("fft", "wavelet", "envelope", "order")
 #: prior weight of a line kind when several lines fit one peak (shaft and mesh lines are
 #: always present in drivetrain vibration; bearing-defect lines need more evidence)
-_PRIOR = {"shaft": 1.0, "rotor": 1.0, "mesh": 1.0, "planet": 0.8, "bearing": 0.7, "sideband": 0.5}
+_PRIOR = {"shaft": 1.0, "rotor": 1.0, "mesh": 1.0, "planet": 0.8, "bearing": 0.7, "sideband": 0.5,
+          "combination": COMBINATION_PRIOR}
 #: kinds locked to the shaft speed (no slip): tolerance shrinks once the speed is refined
-_LOCKED = ("shaft", "rotor", "mesh", "planet")
+_LOCKED = ("shaft", "rotor", "mesh", "planet", "combination")
 #: relative tolerance of speed-locked lines after the speed was refined from the peaks
 REFINED_SPEED_TOLERANCE = 0.002
+#: smallest relative tolerance of speed-locked lines (a line's frequency is the record's mean
+#: speed times its order; 10 ppm is 0.01 Hz at 1 kHz)
+MIN_LOCKED_TOLERANCE = 1e-5
+#: mesh harmonics searched at most (enough for a 25 Hz mesh to reach 1 kHz)
+MAX_MESH_HARMONICS = 50
+#: drivetrain_mismatch when the best speed off the speed channel explains this many times
+#: (plus 2) the peaks the channel's speed does
+MISMATCH_RATIO = 1.5
+#: drivetrain_mismatch when a geared drivetrain explains less than this fraction of the 30
+#: strongest peaks
+MISMATCH_MIN_FRACTION = 1.0 / 3.0
 _HARM = re.compile(r"\.(\d+)[xp]$")
 
 PEAK_COLUMNS = ["frequency_hz", "amplitude", "snr", "match", "kind", "harmonic", "line_frequency_hz",
@@ -173,6 +188,8 @@ class Identification:
 
     natural_frequency_candidates: pd.DataFrame = field(default_factory=pd.DataFrame)
     combinations: pd.DataFrame = field(default_factory=pd.DataFrame)
+    warnings: list = field(default_factory=list)
+    family_evidence: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def lines_found(self, name_pattern: str) -> pd.DataFrame:
         """Explained peaks whose line name matches a regular expression."""
@@ -191,7 +208,9 @@ class Identification:
                 "peaks": frame_rows(self.peaks), "harmonic_families": frame_rows(self.harmonic_families),
                 "natural_frequency_candidates": frame_rows(self.natural_frequency_candidates),
                 "combinations": frame_rows(self.combinations),
-                "sideband_families": frame_rows(self.sideband_families), **{
+                "sideband_families": frame_rows(self.sideband_families),
+                "family_evidence": frame_rows(self.family_evidence),
+                "warnings": [dict(w) for w in self.warnings], **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):
@@ -234,16 +253,40 @@ def _prior(kind: str, harmonic) -> float:
     return p
 
 
-def _family(name: str, kind: str, carrier) -> str:
+def _family(name: str, kind: str, carrier, source=None) -> str:
+    if kind == "combination" and isinstance(source, str):
+        return source
     if kind == "sideband" and isinstance(carrier, str):
         return _HARM.sub("", carrier)
     return _HARM.sub("", name)
 
 
+def line_tolerance(lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float,
+                   resolution_tolerance_bins: float = 1.0,
+                   locked_tolerance: float | None = None) -> np.ndarray:
+    """Matching tolerance of every line, Hz: ``hypot(bins * resolution, rel * f)`` with ``rel``
+    the speed tolerance, or ``locked_tolerance`` for speed-locked lines once it is known."""
+    lf = lines["frequency_hz"].to_numpy(float)
+    kinds = lines["kind"].to_numpy()
+    names = lines["name"].to_numpy()
+    carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(lines), None)
+    rel = np.full(len(lf), float(speed_tolerance))
+    if locked_tolerance is not None:
+        locked = np.isin(kinds, _LOCKED)
+        if "carrier" in lines:  # sidebands of locked carriers by locked modulations
+            kind_of = dict(zip(names, kinds))
+            mods = lines["modulation"].to_numpy() if "modulation" in lines else carriers
+            locked |= np.array([k == "sideband" and kind_of.get(c) in _LOCKED and kind_of.get(m) in _LOCKED
+                                for k, c, m in zip(kinds, carriers, mods)])
+        rel[locked] = locked_tolerance
+    tol = np.hypot(resolution_tolerance_bins * resolution_hz, rel * lf)
+    return tol
+
+
 def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float = 0.02,
                 resolution_tolerance_bins: float = 1.0, min_snr: float = DEFAULT_MIN_SNR,
                 reporting_threshold: float = REPORTING_THRESHOLD,
-                locked_tolerance: float | None = None) -> pd.DataFrame:
+                locked_tolerance: float | None = None, band_hz=None) -> pd.DataFrame:
     """Match detected peaks to kinematic lines (see the module notes for the rules).
 
     Parameters
@@ -275,20 +318,17 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     harm = lines["harmonic"].to_numpy()
     names = lines["name"].to_numpy()
     carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(lines), None)
-    rel = np.full(len(lf), float(speed_tolerance))
-    if locked_tolerance is not None:
-        locked = np.isin(kinds, _LOCKED)
-        if "carrier" in lines:  # sidebands of locked carriers by locked modulations
-            kind_of = dict(zip(names, kinds))
-            mods = lines["modulation"].to_numpy() if "modulation" in lines else carriers
-            locked |= np.array([k == "sideband" and kind_of.get(c) in _LOCKED and kind_of.get(m) in _LOCKED
-                                for k, c, m in zip(kinds, carriers, mods)])
-        rel[locked] = locked_tolerance
-    tol = np.hypot(resolution_tolerance_bins * resolution_hz, rel * lf)
+    modulations = lines["modulation"].to_numpy() if "modulation" in lines else carriers
+    sources = lines["source"].to_numpy() if "source" in lines else np.full(len(lines), None)
+    tol = line_tolerance(lines, resolution_hz=resolution_hz, speed_tolerance=speed_tolerance,
+                         resolution_tolerance_bins=resolution_tolerance_bins,
+                         locked_tolerance=locked_tolerance)
     prior = np.array([_prior(k, h) for k, h in zip(kinds, harm)])
     alias = aliases(lf, prior)
     pco = coincidence_probability(lf, tol, kinds, counted=~alias)
-    rules = SupportRules(names, kinds, harm, carriers)
+    rules = SupportRules(names, kinds, harm, carriers, modulations)
+    band = (0.0, float(lf.max()) if lf.size else 1.0) if band_hz is None else band_hz
+    _, evident = family_evidence(fpk, lf, tol, family_keys(lines), band_hz=band, exclude=alias)
     err = fpk[:, None] - lf[None, :]
     fits = np.abs(err) <= tol[None, :]
     fits[:, alias] = False
@@ -297,7 +337,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     base = close * (prior * (1.0 - pco))[None, :]
     present_from = 0.5 * reporting_threshold
     # start from "nothing supported" and grow the support until the assignment settles
-    gate = rules.factor(np.zeros(len(lf), dtype=bool))
+    gate = rules.factor(np.zeros(len(lf), dtype=bool), evident)
     for _ in range(6):
         score = base * gate[None, :]
         choice = _assign(score)
@@ -309,7 +349,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
                     * score[ci, cj] / total[ci])
         present = np.zeros(len(lf), dtype=bool)
         present[cj[conf[ci] >= present_from]] = True
-        new_gate = rules.factor(present)
+        new_gate = rules.factor(present, evident)
         if np.array_equal(new_gate, gate):
             break
         gate = new_gate
@@ -326,7 +366,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
             continue
         rows.append({**base_row, "match": names[j], "kind": kinds[j], "harmonic": int(harm[j]),
                      "line_frequency_hz": lf[j], "error_hz": fpk[i] - lf[j], "tolerance_hz": tol[j],
-                     "confidence": conf[i], "family": _family(names[j], kinds[j], carriers[j]),
+                     "confidence": conf[i], "family": _family(names[j], kinds[j], carriers[j], sources[j]),
                      "p_coincidence": pco[j], "family_support": 0, "_gate": gate[j]})
     df = pd.DataFrame(rows)
     if len(df):
@@ -415,25 +455,38 @@ def _drop_packet_images(pk, spec, fs, level, ratio: float = 1.2, keep: int | Non
     return dataclasses.replace(pk, **fields), n_images
 
 
-def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float):
+def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float,
+                 bound: tuple[float, float] | None = None):
     """Relative speed correction that best aligns the peaks with the speed-locked lines.
 
     Every (peak, line) pair within ``speed_tolerance`` (lines: shaft and rotor 1-3X, mesh
     1-3X; never the dense comb of high shaft harmonics) proposes a factor
     ``f_peak / f_line``; the factor supported by the most peaks (Gaussian weights of width
-    one resolution bin, weighted by log SNR) wins. Returns ``(factor, support)``; factor 1.0
-    and support 0 when fewer than two peaks agree.
+    one resolution bin, weighted by log SNR) wins. ``bound = (lo, hi)`` keeps only factors
+    in that range (a speed channel's ``mean +- 3 sd``). Returns ``(factor, support)``;
+    factor 1.0 and support 0 when fewer than two peaks agree.
     """
+    factor, support, _ = _refine(peaks, lines, resolution_hz, speed_tolerance, bound)
+    return factor, support
+
+
+def _refine(peaks, lines, resolution_hz, speed_tolerance, bound=None):
+    """:func:`refine_speed` plus the standard error of the factor (relative, from the scatter
+    of the agreeing pairs, at least one resolution bin over the highest line used / the
+    number of pairs)."""
     use = lines[lines["kind"].isin(("shaft", "rotor", "mesh")) & (lines["harmonic"] <= 3)]
     fl = use["frequency_hz"].to_numpy(float)
     fp = np.asarray(peaks.frequency_hz, float)
     if len(fl) == 0 or len(fp) < 2:
-        return 1.0, 0
+        return 1.0, 0, np.inf
     w = np.log(np.maximum(np.asarray(peaks.snr, float), 1.0 + 1e-9))
     ratio = fp[:, None] / fl[None, :]
-    ip, il = np.nonzero(np.abs(ratio - 1.0) <= speed_tolerance)
+    ok = np.abs(ratio - 1.0) <= speed_tolerance
+    if bound is not None:
+        ok &= (ratio >= bound[0]) & (ratio <= bound[1])
+    ip, il = np.nonzero(ok)
     if len(ip) < 2:
-        return 1.0, 0
+        return 1.0, 0, np.inf
     cand = ratio[ip, il]
     sig = resolution_hz / fl[il]                       # width in factor units per pair
     d = (cand[:, None] - cand[None, :]) / sig[None, :]
@@ -445,10 +498,14 @@ def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tole
     best = int(np.argmax(score))
     support = int(np.count_nonzero(votes[best] > np.exp(-0.5) * w.min()))
     if support < 2:
-        return 1.0, 0
+        return 1.0, 0, np.inf
     near = np.abs(d[best]) <= 1.0
-    factor = float(np.average(cand[near], weights=w[ip][near] / sig[near] ** 2))
-    return factor, support
+    wt = w[ip][near] / sig[near] ** 2
+    factor = float(np.average(cand[near], weights=wt))
+    n = int(np.count_nonzero(near))
+    scatter = float(np.sqrt(np.average((cand[near] - factor) ** 2, weights=wt)))
+    se = max(scatter, float(np.min(sig[near]))) / np.sqrt(max(n - 1, 1))
+    return factor, support, se
 
 
 def _pick_channel(record, channel):
@@ -481,7 +538,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
              reporting_threshold: float = REPORTING_THRESHOLD, window: str = "hann",
              level: int | None = None, wavelet: str = "sym8", envelope_band_hz="kurtogram",
              max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
-             resolution_tolerance_bins: float = 1.0, refine: bool = True) -> Identification:
+             resolution_tolerance_bins: float = 1.0, refine: bool = True,
+             combinations: bool = True, order_when_speed_varies: bool = True) -> Identification:
     """Identify the frequencies in one channel of a record.
 
     Parameters
@@ -538,15 +596,47 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         raise field_error("method", f"must be one of {', '.join(METHODS)}", method)
     speed_tolerance = as_positive(speed_tolerance, "speed_tolerance")
     ch = _pick_channel(record, channel)
-    if speed_rpm is None:
+    ev = speed_evidence(record, dt)
+    details: dict = {}
+    warns: list[dict] = []
+    if speed_rpm is not None:
+        details["speed_source"] = "argument"
+    else:
         speed_rpm = record.metadata.get("speed_rpm") if record.metadata else None
-        if speed_rpm is None:
-            raise field_error("speed_rpm", "must be given (the record's metadata has no speed_rpm)", None)
+        if speed_rpm is not None:
+            details["speed_source"] = "record metadata speed_rpm"
+        elif ev is not None:
+            speed_rpm = ev.mean_rpm
+            details["speed_source"] = f"mean of channel {ev.channel}"
+        else:
+            raise field_error("speed_rpm", "must be given (the record has no speed_rpm metadata "
+                              "and no speed channel)", None)
     speed_rpm = as_positive(speed_rpm, "speed_rpm")
+    if ev is not None:
+        details.update(speed_channel=ev.channel, speed_channel_mean_rpm=ev.mean_rpm,
+                       speed_channel_sd_rpm=ev.sd_rpm)
     fs = float(record.fs_hz)
     x = as_signal(ch.data, f"channel {ch.name!r}")
-    details: dict = {}
+    duration = x.size / fs
     base_lines = frequency_table(dt, speed_rpm, bearing_harmonics=3)
+    slow = slowest_shaft_hz(base_lines)
+    if slow is not None and slow * duration < MIN_REVOLUTIONS:
+        warns.append(warning("short_record", f"the record ({duration:.3g} s) spans "
+                             f"{slow * duration:.3g} revolutions of its slowest shaft ({slow:.4g} Hz), "
+                             f"fewer than {MIN_REVOLUTIONS:g}: slow-shaft lines and sidebands are "
+                             "not resolved"))
+    mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)
+                       & base_lines["name"].str.endswith(".mesh.1x")]["frequency_hz"]
+    if method == "fft" and ev is not None and order_when_speed_varies:
+        top = mesh1[mesh1 < (fs / 2 if band_hz is None else band_hz[1])]
+        f_top = float(top.max()) if len(top) else (slow or 0.0)
+        smear = ev.spread_rel * f_top
+        if smear > fs / x.size:
+            method = "order"
+            warns.append(warning("speed_varies", f"the speed of {ev.channel} varies by "
+                                 f"{100 * ev.spread_rel:.3g} % (10-90 %), {smear:.3g} Hz at "
+                                 f"{f_top:.4g} Hz, more than the {fs / x.size:.3g} Hz resolution: "
+                                 "analysed in the order domain"))
     if method == "fft":
         spec = amplitude_spectrum(x, fs, window=window, unit=ch.unit, quantity=ch.quantity)
     elif method == "wavelet":
@@ -563,17 +653,17 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         spec = es.spectrum
         details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis)
     else:
-        spec, speed_rpm = _order_method(record, x, fs, dt, base_lines, speed_rpm, speed_tolerance, details)
+        spec, speed_rpm = _order_method(record, x, fs, dt, base_lines, speed_rpm, speed_tolerance,
+                                        details, warns)
         base_lines = frequency_table(dt, speed_rpm, bearing_harmonics=3)
+    details["method_used"] = method
     f_hi = float(spec.frequency_hz[-1]) if band_hz is None else float(band_hz[1])
     if shaft_harmonics is None:
         sh = base_lines[(base_lines["kind"].isin(["shaft", "rotor"])) & (base_lines["harmonic"] == 1)]
         f1 = float(sh["frequency_hz"].min()) if len(sh) else f_hi
         shaft_harmonics = int(np.clip(np.ceil(f_hi / max(f1, 1e-9)), 3, 50))
-    mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)]["frequency_hz"]
-    # at most 20 mesh harmonics: with 60, random tones between the lines of the zhang2017
-    # test gearbox were matched (795.42 Hz as stage1.mesh.32x; a tone on shaft3.35x as a mesh)
-    mesh_harmonics = int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, 20)) if len(mesh1) else 3
+    mesh_harmonics = (int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, MAX_MESH_HARMONICS))
+                      if len(mesh1) else 3)
     table_options = dict(shaft_harmonics=shaft_harmonics, mesh_harmonics=mesh_harmonics, bearing_harmonics=3)
     lines = _line_table(dt, speed_rpm, table_options, f_hi)
     search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
@@ -583,25 +673,103 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         details["packet_images_dropped"] = n_images
     else:
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
-    locked = None
-    if refine:
-        factor, support = refine_speed(pk, lines, resolution_hz=spec.resolution_hz,
-                                       speed_tolerance=speed_tolerance)
-        details.update(nominal_speed_rpm=speed_rpm, speed_support=support)
+    locked, alt = None, None
+    if refine and method != "envelope":
+        details["nominal_speed_rpm"] = speed_rpm
+        bound = None
+        if ev is not None:
+            b = ev.bound_rel
+            bound = (ev.mean_rpm * (1 - b) / speed_rpm, ev.mean_rpm * (1 + b) / speed_rpm)
+        free = _refine(pk, lines, spec.resolution_hz, speed_tolerance)
+        factor, support, se = free if bound is None else _refine(pk, lines, spec.resolution_hz,
+                                                                 speed_tolerance, bound)
+        details["speed_support"] = support
+        if bound is not None and free[1] >= 2 and not bound[0] <= free[0] <= bound[1]:
+            alt = (speed_rpm * free[0], free[1], free[2])   # compared after matching
         if support >= 2:
             speed_rpm = speed_rpm * factor
             lines = _line_table(dt, speed_rpm, table_options, f_hi)
-            locked = REFINED_SPEED_TOLERANCE
+            locked = float(np.clip(3.0 * se, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
+        elif ev is not None:
+            locked = float(np.clip(ev.bound_rel, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
         details["speed_rpm_estimated"] = speed_rpm
+        details["locked_tolerance"] = locked
+    elif ev is not None and method != "envelope":
+        locked = float(np.clip(ev.bound_rel, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
+    if combinations and method != "envelope":
+        lines = pd.concat([lines, combination_lines(lines, f_hi)], ignore_index=True)
     table = match_peaks(pk, lines, resolution_hz=spec.resolution_hz, speed_tolerance=speed_tolerance,
                         resolution_tolerance_bins=resolution_tolerance_bins, min_snr=min_snr,
-                        reporting_threshold=reporting_threshold, locked_tolerance=locked)
+                        reporting_threshold=reporting_threshold, locked_tolerance=locked,
+                        band_hz=search)
+    tol_lines = line_tolerance(lines, resolution_hz=spec.resolution_hz, speed_tolerance=speed_tolerance,
+                               resolution_tolerance_bins=resolution_tolerance_bins,
+                               locked_tolerance=locked)
+    prior = np.array([_prior(k, h) for k, h in zip(lines["kind"], lines["harmonic"])])
+    fams, _ = family_evidence(pk.frequency_hz, lines["frequency_hz"].to_numpy(float), tol_lines,
+                              family_keys(lines), band_hz=search,
+                              exclude=aliases(lines["frequency_hz"].to_numpy(float), prior))
+    if alt is not None:
+        n_here = int(table["explained"].sum())
+        n_alt = _explained_at(pk, dt, alt[0], table_options, f_hi, combinations, spec.resolution_hz,
+                              speed_tolerance, resolution_tolerance_bins, min_snr,
+                              reporting_threshold, alt[2], search)
+        details["best_free_speed_rpm"] = alt[0]
+        if n_alt >= MISMATCH_RATIO * n_here + 2:
+            warns.append(warning("drivetrain_mismatch", f"the declared lines explain {n_alt} peaks at "
+                                 f"{alt[0]:.6g} rpm but {n_here} at {ev.channel}'s "
+                                 f"{ev.mean_rpm:.6g} +- {3 * ev.sd_rpm:.3g} rpm: the declared teeth "
+                                 "do not fit the record; the channel's speed is used"))
+    if method != "envelope":
+        msg = _stage_check(table, lines)
+        if msg and not any(w["code"] == "drivetrain_mismatch" for w in warns):
+            warns.append(warning("drivetrain_mismatch", msg))
     hf, sf = _families(table, lines)
     nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
                                        band_hz=search if method in ("fft", "wavelet") else None)
     combos = combination_products(table, lines, resolution_hz=spec.resolution_hz)
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
-                          details, nat, combos)
+                          details, nat, combos, warnings=warns, family_evidence=fams)
+
+
+def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resolution_hz,
+                  speed_tolerance, resolution_tolerance_bins, min_snr, reporting_threshold, se,
+                  search) -> int:
+    """Peaks explained when the lines are put at another speed (the drivetrain check)."""
+    lines = _line_table(dt, speed_rpm, table_options, f_hi)
+    if combinations:
+        lines = pd.concat([lines, combination_lines(lines, f_hi)], ignore_index=True)
+    locked = float(np.clip(3.0 * se, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
+    t = match_peaks(pk, lines, resolution_hz=resolution_hz, speed_tolerance=speed_tolerance,
+                    resolution_tolerance_bins=resolution_tolerance_bins, min_snr=min_snr,
+                    reporting_threshold=reporting_threshold, locked_tolerance=locked, band_hz=search)
+    return int(t["explained"].sum())
+
+
+def _stage_check(table: pd.DataFrame, lines: pd.DataFrame) -> str | None:
+    """drivetrain_mismatch message when a drivetrain with gear stages explains fewer than
+    :data:`MISMATCH_MIN_FRACTION` of the strongest (at most 30, by SNR; at least 10) peaks,
+    naming the stages no explained peak belongs to (a mesh harmonic of the stage or a
+    combination tone of it); None otherwise."""
+    from ._combinations import stage_of
+
+    mesh = lines[lines["kind"] == "mesh"]
+    stages = sorted({s for s in map(stage_of, mesh["name"]) if s})
+    if not stages or len(table) < 10:
+        return None
+    top = table.nlargest(30, "snr")
+    frac = float(top["explained"].mean())
+    if frac >= MISMATCH_MIN_FRACTION:
+        return None
+    ex = table[table["explained"]]
+    found = {stage_of(m) for m in ex.loc[ex["kind"] == "mesh", "match"].dropna()} - {None}
+    for fam in ex.loc[ex["kind"] == "combination", "family"].dropna():
+        found |= {part.removesuffix(".mesh") for part in str(fam).split("*")}
+    lost = [s for s in stages if s not in found]
+    return (f"the declared drivetrain explains {100 * frac:.0f} % of the {len(top)} strongest peaks "
+            f"(less than {100 * MISMATCH_MIN_FRACTION:.0f} %) at the record's speed; stages with no "
+            f"explained mesh harmonic or combination tone: {', '.join(lost) or 'none'}: the "
+            "declared teeth do not fit the record")
 
 
 def combination_products(peaks_table: pd.DataFrame, lines: pd.DataFrame, *, resolution_hz: float,
@@ -718,10 +886,12 @@ def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.Dat
     return pd.DataFrame(rows, columns=cols)
 
 
-def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details):
+def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details, warns):
     kind, ch = _speed_channel(record)
     if kind == "speed":
-        o = order_spectrum(x, fs, speed_rpm=np.asarray(ch.data, float))
+        ev = speed_evidence(record, dt)
+        factor = ev.to_reference if ev is not None and ev.channel == ch.name else 1.0
+        o = order_spectrum(x, fs, speed_rpm=np.abs(np.asarray(ch.data, float)) * factor)
         details["speed_source"] = f"channel {ch.name}"
     elif kind == "tacho":
         o = order_spectrum(x, fs, tacho=np.asarray(ch.data, float))
@@ -743,6 +913,13 @@ def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details):
         o = order_spectrum(x, fs, track={"order": order, "speed_range_rpm":
                                          (speed_rpm * (1 - 3 * tol), speed_rpm * (1 + 3 * tol))})
         details["speed_source"] = f"tracked line {best['name']} (order {order:.6g})"
+        quality = _tracking_quality(x, fs, best["frequency_hz"], 3 * tol)
+        details["speed_tracking_quality"] = quality
+        if quality < TRACKING_GOOD_FRACTION:
+            warns.append(warning("speed_tracking_poor", f"the tracked line {best['name']} is "
+                                 f"unambiguous over {100 * quality:.0f} % of the record (less than "
+                                 f"{100 * TRACKING_GOOD_FRACTION:.0f} %): the order spectrum may "
+                                 "follow another line; give a speed or tacho channel"))
     mean_rpm = float(o.angle_signal.n_revolutions * 60.0 / (o.angle_signal.time_s[-1] - o.angle_signal.time_s[0]))
     details["mean_speed_rpm"] = mean_rpm
     s = o.spectrum
@@ -751,3 +928,24 @@ def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details):
                   s.bin_width_hz * mean_rpm / 60.0, s.enbw_hz * mean_rpm / 60.0,
                   metadata={"from_orders": True})
     return hz, mean_rpm
+
+
+def _tracking_quality(x, fs, f_line_hz, rel_range):
+    """Fraction of spectrogram frames (about 0.5 s) in which the strongest bin of the tracking
+    band ``f_line_hz * (1 +- rel_range)`` stands at least 3 dB above every bin of the band
+    farther than 3 bins from it (the tracked line is unambiguous there)."""
+    from .timefreq import spectrogram
+
+    nper = int(min(len(x) // 4, 1 << int(np.round(np.log2(fs / 2)))))
+    sg = spectrogram(x, fs, nperseg=nper, overlap=0.75, window="hann", nfft=4 * nper)
+    f = sg.frequency_hz
+    band = np.flatnonzero((f >= f_line_hz * (1 - rel_range)) & (f <= f_line_hz * (1 + rel_range)))
+    if band.size < 8:
+        return 1.0
+    a = sg.amplitude[:, band]
+    k = np.argmax(a, axis=1)
+    idx = np.arange(band.size)[None, :]
+    away = np.abs(idx - k[:, None]) > 12           # 3 bins of the unpadded frame (nfft 4x)
+    second = np.max(np.where(away, a, 0.0), axis=1)
+    best = a[np.arange(a.shape[0]), k]
+    return float(np.mean(best >= np.sqrt(2.0) * second))

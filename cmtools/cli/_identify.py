@@ -15,7 +15,8 @@ def register(sub) -> None:
     add_drivetrain_argument(p)
     p.add_argument("--channel", help="channel name (default: the only / first acceleration channel)")
     p.add_argument("--speed", type=float, metavar="RPM",
-                   help="speed of the reference shaft in rpm (default: the record's metadata)")
+                   help="speed of the reference shaft in rpm (default: the record's metadata, else "
+                        "the mean of its speed channel)")
     p.add_argument("--method", choices=("fft", "wavelet", "envelope", "order"), default="fft")
     p.add_argument("--fs", type=float, metavar="HZ",
                    help="sample rate in Hz for files that do not store it (CSV without a time "
@@ -54,6 +55,8 @@ def run(args) -> int:
     print(f"# {args.record}: channel {res.channel}, method {res.method}, "
           f"resolution {res.spectrum.resolution_hz:.4g} Hz, speed {res.speed_rpm:.6g} rpm "
           f"(given {res.details.get('nominal_speed_rpm', est):.6g})")
+    for w in res.warnings:
+        print(f"# warning {w['code']}: {w['message']}")
     print(f"# explained peaks (confidence >= {res.reporting_threshold:g}): {len(res.matched)}")
     if len(res.matched):
         print_frame(res.matched[cols].sort_values("frequency_hz"), "table")

@@ -49,3 +49,12 @@ def demo_run(tmp_path_factory):
     res = subprocess.run([sys.executable, "-m", "cmtools", "demo", "-o", str(out)],
                          capture_output=True, text=True, timeout=300)
     return res, out
+
+
+@pytest.fixture(scope="session")
+def srikanth_60s():
+    """One 60 s, 2048 Hz simulation of ``srikanth2016`` (seed 1), shared by the report and
+    the field-like identification tests (it takes about a minute on one core)."""
+    from cmtools.simulation import simulate
+
+    return simulate("srikanth2016", 60.0, 2048.0, 1)

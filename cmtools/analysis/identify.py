@@ -89,6 +89,7 @@ from ._coincidence import (UNSUPPORTED_FACTOR, SupportRules, aliases, coincidenc
                            family_support)
 from ._plot import axes, unit_label
 from ._combinations import (COMBINATION_PRIOR, combination_lines, family_evidence, family_keys)
+from ._skirt import ModulationSpectrum, explain_skirts
 from ._speed import (MIN_REVOLUTIONS, TRACKING_GOOD_FRACTION, slowest_shaft_hz, speed_evidence,
                      warning)
 from .envelope import envelope_spectrum
@@ -539,7 +540,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
              level: int | None = None, wavelet: str = "sym8", envelope_band_hz="kurtogram",
              max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
              resolution_tolerance_bins: float = 1.0, refine: bool = True,
-             combinations: bool = True, order_when_speed_varies: bool = True) -> Identification:
+             combinations: bool = True, order_when_speed_varies: bool = True,
+             load_modulation: bool = True) -> Identification:
     """Identify the frequencies in one channel of a record.
 
     Parameters
@@ -709,6 +711,13 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     fams, _ = family_evidence(pk.frequency_hz, lines["frequency_hz"].to_numpy(float), tol_lines,
                               family_keys(lines), band_hz=search,
                               exclude=aliases(lines["frequency_hz"].to_numpy(float), prior))
+    if load_modulation and method == "fft" and len(table):
+        mod = ModulationSpectrum.from_record(record, window=window)
+        if mod is not None:
+            details["load_channel"] = mod.channel
+            details["load_skirt_peaks"] = explain_skirts(table, x, spec, mod, window=window,
+                                                         min_snr=min_snr,
+                                                         reporting_threshold=reporting_threshold)
     if alt is not None:
         n_here = int(table["explained"].sum())
         n_alt = _explained_at(pk, dt, alt[0], table_options, f_hi, combinations, spec.resolution_hz,

@@ -13,12 +13,11 @@ import pandas as pd
 from cmtools import __version__
 from cmtools.errors import InputError, field_error
 from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_ground_truth,
-                                     explain_by_ground_truth, from_identification,
-                                     ground_truth_coverage, length_for_coverage,
-                                     modulated_lines, note_combinations, note_unresolved)
+                                     from_identification, ground_truth_coverage,
+                                     length_for_coverage, name_ground_truth, note_combinations,
+                                     note_unresolved, score_identification)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
-from cmtools.report._skirt import ModulationSpectrum, explain_skirts
 from cmtools.report._sections import campbell_section, wavelet_section
 
 __all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
@@ -172,13 +171,16 @@ GROUND_TRUTH_CHANCE_WARN = 0.3
 
 
 def _identify_analysis(rec, dt, ch, speed, opts, nat):
+    """identify() on one channel -- the report's only matcher: its explained peaks, names and
+    confidences are the report's; the report adds natural-frequency candidates among the
+    rest and notes."""
     from cmtools.analysis.identify import identify
 
     res = identify(rec, dt, channel=ch.name, speed_rpm=speed, method="fft",
-               speed_tolerance=float(opts["speed_tolerance"]), min_snr=float(opts["min_snr"]),
-               max_peaks=int(opts["max_peaks"]), window=opts["window"],
-               reporting_threshold=float(opts["confidence_threshold"]),
-               band_hz=_search_band(rec.n_samples, rec.fs_hz))
+                   speed_tolerance=float(opts["speed_tolerance"]), min_snr=float(opts["min_snr"]),
+                   max_peaks=int(opts["max_peaks"]), window=opts["window"],
+                   reporting_threshold=float(opts["confidence_threshold"]),
+                   band_hz=_search_band(rec.n_samples, rec.fs_hz))
     ident = from_identification(res, channel=ch.name, unit=ch.unit,
                                 natural_frequencies_hz=nat or (),
                                 natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
@@ -187,7 +189,9 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
     det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
     det["speed_rpm_used"] = float(res.speed_rpm)
     det["combinations"] = int(len(res.combinations))
-    return res.spectrum, ident, det
+    det["method_used"] = res.method
+    warns = [{**w, "channel": ch.name} for w in res.warnings]
+    return res.spectrum, ident, det, warns
 
 
 def _versions() -> dict:
@@ -283,20 +287,17 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                             mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
-    spectra, frames, details = [], [], {}
-    skirt = ModulationSpectrum.from_record(rec, window=opts["window"])
-    gt_modulated = modulated_lines(rec.ground_truth) if skirt is not None else None
+    spectra, frames, details, warns = [], [], {}, []
     for ch in chans:
-        spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
-        ident = explain_by_ground_truth(
+        spec, ident, det, w = _identify_analysis(rec, dt, ch, speed_rpm, opts, nat)
+        # the ground truth only scores: it names no peak and changes no confidence
+        ident = name_ground_truth(
             ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
             line_tolerance_bins=float(opts["ground_truth_line_tolerance_bins"]),
             natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
-        if skirt is not None:
-            explain_skirts(ident, rec.channel(ch.name).data, spec, skirt, window=opts["window"],
-                           lines=gt_modulated)
         note_unresolved(ident, rec.ground_truth, resolution_hz=spec.resolution_hz)
         details[ch.name] = det
+        warns.extend(w)
         frames.append(ident)
         spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,
                                        _is_internal(ch)))
@@ -304,7 +305,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   else pd.DataFrame(columns=PEAK_COLUMNS))
     resolution = min(s.spectrum.resolution_hz for s in spectra)
 
-    gt = None
+    gt, score = None, None
     if rec.ground_truth is not None:
         bins = float(opts["ground_truth_line_tolerance_bins"])
         chance = ground_truth_coverage(rec.ground_truth, f_max_hz=nyq,
@@ -322,6 +323,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
                                   tolerance_bins=float(opts["tolerance_bins"]),
                                   tolerance_rel=float(opts["ground_truth_tolerance_rel"]))
+        score = score_identification(identified, gt, chance_rate=chance,
+                                     threshold=float(opts["confidence_threshold"]))
 
     wavelet = None
     vib = [c for c in chans if not _is_internal(c)] or chans
@@ -373,7 +376,18 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   drivetrain=clean(dt_info), speed_rpm=speed, speed_source=speed_source,
                   kinematics=table, spectra=spectra, identified=identified, wavelet=wavelet,
                   ground_truth=gt, campbell=camp, settings=settings_out,
-                  provenance=clean(provenance), notes=notes)
+                  provenance=clean(provenance), notes=notes, warnings=_unique_warnings(warns),
+                  identification_score=clean(score) if score is not None else None)
+
+
+def _unique_warnings(warns: list) -> list:
+    """One row per warning code and message (``channels``: where identify raised it)."""
+    out: dict = {}
+    for w in warns:
+        key = (w["code"], w["message"])
+        out.setdefault(key, {"code": w["code"], "message": w["message"], "channels": []})
+        out[key]["channels"].append(w["channel"])
+    return list(out.values())
 
 
 def _describe_campbell(spec):

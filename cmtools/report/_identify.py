@@ -1,21 +1,18 @@
 """Peak tables of the report (private): :func:`cmtools.analysis.identify` results as rows.
 
-The report has one matcher, :func:`cmtools.analysis.identify`; this module only turns its
-result into the report's identified-frequency table (:func:`from_identification`), adds the
-explanations of a simulated record's ground truth (:func:`explain_by_ground_truth`) and
-compares the ground truth with the peaks (:func:`compare_ground_truth`).
+The report has one matcher, :func:`cmtools.analysis.identify` (kinematic lines, their
+harmonic and combination families, load-modulation skirts against the record's own load
+channel); this module only turns its result into the report's identified-frequency table
+(:func:`from_identification`): a peak is ``matched`` exactly when identify explains it, with
+identify's name and confidence. An unmatched peak is a *natural-frequency candidate* when it
+lies within ``natural_tolerance_rel`` of a natural frequency (given to the report) or is a
+broad, damped peak; otherwise it is *unexplained*. Sums and differences of explained lines
+that identify lists (``Identification.combinations``) are noted on the peak as tentative.
 
-A peak is ``matched`` when identify explains it (match confidence at or above the reporting
-threshold) or, for a simulated record, when it lies within ``line_tolerance_bins``
-resolution bins of an excited ground-truth line (any kind but ``natural``: mesh harmonic,
-mesh intermodulation, rotor nP, gust, transient lobe: the simulator puts them at
-exact frequencies), or when it sits in the *modulation skirt* of an explained carrier of
-its channel (:mod:`cmtools.report._skirt`: the record's spectrum around the peak is the
-carrier times the spectrum of the transmitted torque, bin by bin). An unmatched peak is a
-*natural-frequency candidate* when it lies within ``natural_tolerance_rel`` of a natural
-frequency (given to the report, or of the simulation's mean model) or is a broad, damped
-peak; otherwise it is *unexplained*. Sums and differences of explained lines that identify
-lists (``Identification.combinations``) are noted on the peak as tentative.
+A simulated record's ground truth only scores: :func:`name_ground_truth` notes each peak's
+ground-truth line (``ground_truth_name``) without changing any category, name or confidence,
+:func:`compare_ground_truth` lists the lines found and :func:`score_identification` gives
+precision, recall and the chance rate.
 
 The detection confidence of a peak is a logistic function of its signal-to-floor ratio in
 dB, ``1 / (1 + exp(-(snr_db - 20) / 3))``: 0.5 at 20 dB (10x the local median floor), 0.88
@@ -30,9 +27,8 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["confidence_from_snr", "from_identification", "note_combinations",
-           "add_note", "ground_truth_coverage", "length_for_coverage", "modulated_lines",
-           "note_unresolved",
-           "explain_by_ground_truth", "compare_ground_truth", "PEAK_COLUMNS"]
+           "add_note", "ground_truth_coverage", "length_for_coverage", "note_unresolved",
+           "name_ground_truth", "score_identification", "compare_ground_truth", "PEAK_COLUMNS"]
 
 #: columns of the identified-frequency table
 PEAK_COLUMNS = ["channel", "frequency_hz", "amplitude", "unit", "snr_db", "confidence",
@@ -87,7 +83,9 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
         has_match = isinstance(p.match, str) and p.match
         if has_match and bool(p.explained):
             row.update(category="matched", confidence=mc, match_name=str(p.match),
-                       match_kind=str(p.kind), match_harmonic=float(p.harmonic),
+                       match_kind=str(p.kind),
+                       match_harmonic=None if p.harmonic is None or pd.isna(p.harmonic)
+                       else float(p.harmonic),
                        match_frequency_hz=float(p.line_frequency_hz), error_hz=float(p.error_hz))
         else:
             if has_match:
@@ -163,16 +161,6 @@ def _truth_lines(gt: pd.DataFrame) -> pd.DataFrame:
     return gt[_in_record(gt) & ~gt["kind"].isin(_GT_BROAD_KINDS)].sort_values("frequency_hz")
 
 
-def modulated_lines(ground_truth: pd.DataFrame | None) -> pd.DataFrame | None:
-    """The ground truth's mesh and intermodulation lines in the record (they carry the load
-    modulation, as their carriers do): name, kind, frequency_hz; None without a truth."""
-    if ground_truth is None or not len(ground_truth):
-        return None
-    gt = ground_truth
-    use = _in_record(gt) & gt["kind"].isin(("mesh", "intermodulation"))
-    return gt.loc[use, ["name", "kind", "frequency_hz"]].reset_index(drop=True)
-
-
 def _coverage(f_sorted: np.ndarray, tolerance_hz: float, f_max_hz: float) -> float:
     if not f_sorted.size or f_max_hz <= 0:
         return 0.0
@@ -242,17 +230,15 @@ def note_unresolved(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
         add_note(ident, i, note)
 
 
-def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
-                            resolution_hz: float, line_tolerance_bins: float,
-                            natural_tolerance_rel: float) -> pd.DataFrame:
-    """Name every peak's ground-truth line and let the ground truth explain peaks.
+def name_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
+                      resolution_hz: float, line_tolerance_bins: float,
+                      natural_tolerance_rel: float) -> pd.DataFrame:
+    """Put each peak's ground-truth line into ``ground_truth_name``, for scoring only.
 
     ``ground_truth_name`` is the nearest excited line below Nyquist within
-    ``line_tolerance_bins * resolution_hz`` (every kind but ``natural``: mesh,
-    intermodulation, sideband, rotor, gust, shaft ... lines sit at exact frequencies) or within ``natural_tolerance_rel`` of a natural frequency (kind natural).
-    A peak identify did not explain and that a line names becomes ``matched``
-    (``match_kind`` = the line's kind, ``match_confidence`` None, ``confidence`` = detection
-    confidence); one that only a natural frequency names becomes ``natural_candidate``.
+    ``line_tolerance_bins * resolution_hz`` (every kind but ``natural``), or, for a damped
+    peak, a natural frequency within ``natural_tolerance_rel``. No category, name or
+    confidence changes: the ground truth scores the identification, it never labels a peak.
     Without a ground truth the column is None throughout.
     """
     out = ident.copy()
@@ -270,27 +256,54 @@ def explain_by_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | No
         if lf.size:
             j = int(np.argmin(np.abs(lf - f)))
             if abs(lf[j] - f) <= tol:
-                g = lines.iloc[j]
-                out.at[i, "ground_truth_name"] = str(g["name"])
-                if out.at[i, "category"] != "matched" and out.at[i, "source"] == "peak":
-                    det = out.at[i, "detection_confidence"]
-                    out.loc[i, ["category", "match_name", "match_kind", "match_harmonic",
-                                "match_frequency_hz", "error_hz", "tolerance_hz",
-                                "match_confidence", "confidence"]] = [
-                        "matched", str(g["name"]), str(g["kind"]),
-                        float(g["harmonic"]) if pd.notna(g.get("harmonic")) else None,
-                        float(g["frequency_hz"]), f - float(g["frequency_hz"]), tol, None, det]
-                    add_note(out, i, "explained by the simulation's ground truth")
+                out.at[i, "ground_truth_name"] = str(lines["name"].iloc[j])
                 continue
         damping = out.at[i, "damping_ratio"]
         if nf.size and damping is not None and np.isfinite(float(damping)):
             j = int(np.argmin(np.abs(nf - f)))
             if abs(nf[j] - f) <= natural_tolerance_rel * nf[j]:
                 out.at[i, "ground_truth_name"] = str(nat["name"].iloc[j])
-                if out.at[i, "category"] == "unexplained":
-                    out.loc[i, ["category", "natural_frequency_hz", "error_hz"]] = [
-                        "natural_candidate", float(nf[j]), f - float(nf[j])]
     return out
+
+
+def score_identification(identified: pd.DataFrame, compared: pd.DataFrame, *,
+                         chance_rate: float, threshold: float) -> dict:
+    """Precision, recall and chance rate of the identification against a ground truth.
+
+    - ``precision``: of the explained peaks (``category`` matched, confidence at or above
+      ``threshold``) that claim a line (``line_claims``: every kind but ``load``; the
+      ground truth lists no load-modulation skirt, ``load_explained`` counts those), the
+      fraction with a ground-truth line (``ground_truth_name``);
+    - ``recall``: of the excited ground-truth lines below Nyquist of the input kinds
+      (:data:`INPUT_KINDS`: the mesh stiffness harmonics, rotor and shaft lines the
+      simulator is driven by), the fraction found by an explained peak
+      (:func:`compare_ground_truth`'s ``found``, restricted to explained peaks);
+      ``recall_all``: the same over every line kind but natural;
+    - ``chance_rate``: the fraction of 0 .. Nyquist within the tolerance of a ground-truth
+      line, i.e. the precision a random peak would reach.
+    """
+    ex = identified[(identified["category"] == "matched")
+                    & (identified["confidence"] >= threshold)]
+    n_ex = int(len(ex))
+    claims = ex[ex["match_kind"] != "load"]
+    precision = float(claims["ground_truth_name"].notna().mean()) if len(claims) else float("nan")
+    use = compared[compared["below_nyquist"].astype(bool) & compared["excited"].astype(bool)
+                   & (compared["kind"] != "natural")]
+    pf = ex["frequency_hz"].to_numpy(float)
+    det = use["detected_frequency_hz"].to_numpy(object)
+    found = np.array([d is not None and not pd.isna(d) and bool(np.any(np.abs(pf - float(d)) < 1e-9))
+                      for d in det], dtype=bool)
+    inputs = use["kind"].isin(INPUT_KINDS).to_numpy()
+    return {"explained_peaks": n_ex, "line_claims": int(len(claims)),
+            "load_explained": n_ex - int(len(claims)), "precision": precision,
+            "recall": float(found[inputs].mean()) if inputs.any() else float("nan"),
+            "input_lines": int(inputs.sum()),
+            "recall_all": float(found.mean()) if found.size else float("nan"),
+            "lines": int(found.size), "chance_rate": float(chance_rate)}
+
+
+#: ground-truth kinds that are inputs of the simulation (recall is reported over these)
+INPUT_KINDS = ("mesh", "rotor", "shaft")
 
 
 def compare_ground_truth(ground_truth: pd.DataFrame, identified: pd.DataFrame, *,

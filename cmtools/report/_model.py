@@ -198,6 +198,12 @@ class Report:
         cmtools version, library versions, input SHA-256, identification method.
     notes : list of str
         Remarks (sections skipped and why).
+    warnings : list of dict
+        identify's warnings ``{code, message, channels}`` (codes in
+        :data:`cmtools.analysis.WARNING_CODES`).
+    identification_score : dict or None
+        For a record with a ground truth: precision, recall and chance rate of the
+        identification against it (it scores, it never names a peak).
     """
 
     title: str
@@ -215,6 +221,8 @@ class Report:
     settings: dict
     provenance: dict
     notes: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+    identification_score: dict | None = None
 
     # ---- views -------------------------------------------------------------------------
     @property
@@ -231,7 +239,7 @@ class Report:
 
     @property
     def matched(self) -> pd.DataFrame:
-        """Peaks explained (kinematic table, ground truth, load skirt), at or above the confidence threshold."""
+        """Peaks identify explains (kinematic lines, their families, load skirts), at or above the confidence threshold."""
         return self._category("matched")
 
     @property
@@ -287,4 +295,6 @@ class Report:
             "ground_truth": frame_rows(self.ground_truth) if self.ground_truth is not None else None,
             "campbell": self.campbell.to_dict() if self.campbell is not None else None,
             "settings": self.settings, "provenance": self.provenance, "notes": list(self.notes),
+            "warnings": [dict(w) for w in self.warnings],
+            "identification_score": self.identification_score,
         })

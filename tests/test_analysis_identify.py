@@ -198,10 +198,15 @@ def test_cwru_faults_are_matched_to_the_right_bearing_line(rigs, record, fs, cha
     rec = read_record(base / "cwru_bearing" / record, fs_hz=fs)
     res = identify(rec, cwru, channel=channel, method="envelope")
     top = strongest_bearing_match(res)
-    assert top is not None and top["match"] == line
-    assert abs(top["error_hz"]) / top["line_frequency_hz"] < 0.01
-    assert top["confidence"] > 0.9
-    assert f"{line}.2x" in set(res.matched["match"])
+    # the strongest bearing line belongs to the fault's family (in the squared envelope the
+    # 2x of an outer-race fault can top its 1x); its 1x and 2x are both explained
+    assert top is not None and top["family"] == line
+    m = res.matched.set_index("match")
+    assert abs(m.loc[line, "error_hz"]) / m.loc[line, "line_frequency_hz"] < 0.01
+    assert m.loc[line, "confidence"] > 0.9
+    assert f"{line}.2x" in m.index
+    fam = res.bearing_families.set_index("family")
+    assert {1, 2} <= set(fam.loc[line, "harmonics"]) and abs(fam.loc[line, "slip"]) < 0.02
 
 
 def test_cwru_healthy_record_gives_no_bearing_match(rigs):
@@ -222,8 +227,9 @@ def test_mfpt_faults_are_matched_at_the_nominal_speed(rigs, record, line):
     assert rec.metadata["speed_rpm"] == 1500.0        # nominal 25 Hz; the true rate is ~24.8 Hz
     res = identify(rec, mfpt, method="envelope")
     top = strongest_bearing_match(res)
-    assert top is not None and top["match"] == line
-    assert abs(top["error_hz"]) / top["line_frequency_hz"] < 0.015
+    assert top is not None and top["family"] == line
+    m = res.matched.set_index("match")
+    assert abs(m.loc[line, "error_hz"]) / m.loc[line, "line_frequency_hz"] < 0.015
 
 
 # -- CLI ---------------------------------------------------------------------------------

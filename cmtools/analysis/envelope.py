@@ -17,7 +17,7 @@ from cmtools.errors import field_error
 
 from ._checks import as_band, as_fs, as_positive, as_signal
 from ._plot import axes, unit_label
-from .kurtogram import Kurtogram, _kurtogram, _spectrum, band_envelope
+from .kurtogram import TAPER, Kurtogram, _kurtogram, _spectrum, band_envelope
 from .spectrum import Spectrum, amplitude_spectrum
 
 __all__ = ["EnvelopeSpectrum", "envelope_spectrum"]
@@ -81,7 +81,8 @@ class EnvelopeSpectrum:
 
 def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | None = None,
                       window: str = "hann", unit: str = "", quantity: str = "",
-                      kurtogram_options: dict | None = None) -> EnvelopeSpectrum:
+                      kurtogram_options: dict | None = None, prewhiten: bool = False,
+                      squared: bool = False) -> EnvelopeSpectrum:
     """Envelope spectrum of a record.
 
     Parameters
@@ -98,6 +99,16 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
         twice this and twice the band width). Default: the band width.
     window : str
         Window of the envelope's amplitude spectrum (default ``"hann"``).
+    prewhiten : bool
+        Cepstral pre-whitening (unit magnitude spectrum, phase kept) before the kurtogram
+        and the demodulation: gear lines and the transfer path's colour go, impacts stay.
+        The envelope is then in relative units.
+    squared : bool
+        Spectrum of the squared envelope ``|c|^2`` (unit squared) instead of ``|c|``: the
+        squared envelope spectrum, which has no rectification harmonics of noise.
+
+    The kurtogram analyses the record Tukey-tapered, band kurtoses without the record's ends
+    (:func:`cmtools.analysis.fast_kurtogram`); the envelope itself is of the whole record.
 
     Returns
     -------
@@ -109,21 +120,23 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
     if isinstance(band_hz, str):
         if band_hz != "kurtogram":
             raise field_error("band_hz", "must be (low_hz, high_hz) or 'kurtogram'", band_hz)
-        spec, nfft = _spectrum(x)  # one FFT of the record serves the kurtogram and the envelope
-        kg = _kurtogram(x, fs, (spec, nfft), **(kurtogram_options or {}))
+        kg = _kurtogram(x, fs, _spectrum(x, taper=TAPER, prewhiten=prewhiten),
+                        **(kurtogram_options or {}))
         band = kg.best_band_hz
     else:
         band = as_band(band_hz, fs)
     rate = 0.0 if max_frequency_hz is None else as_positive(max_frequency_hz, "max_frequency_hz")
-    if kg is None:
-        spec, nfft = _spectrum(x)
+    spec, nfft = _spectrum(x, prewhiten=prewhiten)
     c, fs_env = band_envelope(spec, nfft, len(x), fs, band, min_rate_hz=max(rate, band[1] - band[0]))
     p = c.real ** 2 + c.imag ** 2
     kurt = float(np.mean(p * p) / np.mean(p) ** 2 - 2.0)
     env = np.sqrt(p)
-    es = amplitude_spectrum(env, fs_env, window=window, unit=unit, quantity=quantity or "envelope")
+    es = amplitude_spectrum(p if squared else env, fs_env, window=window,
+                            unit=(f"({unit})^2" if unit else "") if squared else unit,
+                            quantity=quantity or ("squared envelope" if squared else "envelope"))
     if max_frequency_hz is not None:
         keep = es.frequency_hz <= max_frequency_hz
         es.frequency_hz, es.values = es.frequency_hz[keep], es.values[keep]
-    es.metadata.update({"band_hz": band, "kurtosis": kurt})
+    es.metadata.update({"band_hz": band, "kurtosis": kurt, "prewhitened": bool(prewhiten),
+                        "squared": bool(squared)})
     return EnvelopeSpectrum(es, band, env, fs_env, kg, kurt)

@@ -98,7 +98,7 @@ from .peaks import DEFAULT_MIN_SNR, find_peaks
 from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum, psd
 from .wavelet import node_spectra
 
-__all__ = ["Identification", "identify", "match_peaks", "line_tolerance", "refine_speed", "combination_products",
+__all__ = ["Identification", "identify", "match_peaks", "line_tolerance", "bearing_families", "refine_speed", "combination_products",
            "natural_frequency_candidates", "REPORTING_THRESHOLD", "UNSUPPORTED_FACTOR",
            "REFINED_SPEED_TOLERANCE", "METHODS"]
 
@@ -191,6 +191,7 @@ class Identification:
     combinations: pd.DataFrame = field(default_factory=pd.DataFrame)
     warnings: list = field(default_factory=list)
     family_evidence: pd.DataFrame = field(default_factory=pd.DataFrame)
+    bearing_families: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def lines_found(self, name_pattern: str) -> pd.DataFrame:
         """Explained peaks whose line name matches a regular expression."""
@@ -211,6 +212,7 @@ class Identification:
                 "combinations": frame_rows(self.combinations),
                 "sideband_families": frame_rows(self.sideband_families),
                 "family_evidence": frame_rows(self.family_evidence),
+                "bearing_families": frame_rows(self.bearing_families),
                 "warnings": [dict(w) for w in self.warnings], **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
@@ -284,6 +286,65 @@ def line_tolerance(lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance
     return tol
 
 
+#: relative tolerance of a bearing family's lines once its slip factor is fitted (the slip
+#: varies with load over a record; the family support test uses the same 0.2 %)
+FAMILY_SLIP_TOLERANCE = 0.002
+#: rolling slip lowers a defect family's frequencies by at most this (1-2 % is typical)
+MAX_ROLLING_SLIP = 0.02
+#: speed uncertainty allowed on top of the slip when a family's factor is fitted
+SLIP_SPEED_UNCERTAINTY = 0.005
+
+
+def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance):
+    """One slip factor per bearing defect family (``de.bpfi``: its 1x-3x, and its sidebands
+    ``f_c c +- k f_shaft``): the factor ``c`` within ``[1 - MAX_ROLLING_SLIP - u, 1 + u]``
+    (``u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)``: slip only lowers them) that puts the
+    most of the family's harmonics within ``hypot(bins * res, FAMILY_SLIP_TOLERANCE * f)``
+    of a peak; with at least two, the family's lines move to ``c f`` and take that
+    tolerance. Returns the line frequencies and tolerances (Hz) to match against."""
+    lf_m, tol_m = lf.copy(), tol.copy()
+    kinds = lines["kind"].to_numpy()
+    if fpk.size < 2 or not np.any(kinds == "bearing"):
+        return lf_m, tol_m
+    names = lines["name"].astype(str).to_numpy()
+    index = {n: j for j, n in enumerate(names)}
+    carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(names), None)
+    mods = lines["modulation"].to_numpy() if "modulation" in lines else np.full(len(names), None)
+    orders = lines["order"].to_numpy() if "order" in lines else np.full(len(names), None)
+    fam = np.array([_HARM.sub("", n) if k == "bearing" else None for n, k in zip(names, kinds)],
+                   dtype=object)
+
+    def tight(f):
+        return np.hypot(bins * resolution_hz, FAMILY_SLIP_TOLERANCE * f)
+
+    for F in pd.unique(fam[fam != None]):  # noqa: E711  (object array)
+        idx = np.flatnonzero(fam == F)
+        cands = [fp / lf[j] for j in idx for fp in fpk[np.abs(fpk - lf[j]) <= tol[j]]]
+        best_n, best_c = 0, None
+        u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)
+        for c in cands:
+            if not 1.0 - MAX_ROLLING_SLIP - u <= c <= 1.0 + u:
+                continue
+            n = sum(bool(np.any(np.abs(fpk - c * lf[j]) <= tight(c * lf[j]))) for j in idx)
+            if n > best_n or (n == best_n and best_c is not None and abs(c - 1) < abs(best_c - 1)):
+                best_n, best_c = n, c
+        if best_n < 2:
+            continue
+        pairs = [(fpk[np.argmin(np.abs(fpk - best_c * lf[j]))], lf[j]) for j in idx
+                 if np.any(np.abs(fpk - best_c * lf[j]) <= tight(best_c * lf[j]))]
+        c = float(np.sum([p * f for p, f in pairs]) / np.sum([f * f for _, f in pairs]))
+        lf_m[idx] = c * lf[idx]
+        tol_m[idx] = tight(lf_m[idx])
+        members = set(names[idx])
+        for j in np.flatnonzero((kinds == "sideband") & np.isin(carriers.astype(str), list(members))):
+            jc, jm = index.get(str(carriers[j])), index.get(str(mods[j]))
+            if jc is None or jm is None or orders[j] is None or pd.isna(orders[j]):
+                continue
+            lf_m[j] = c * lf[jc] + float(orders[j]) * lf[jm]
+            tol_m[j] = np.hypot(tight(lf_m[j]), tol[jm] * abs(float(orders[j])))
+    return lf_m, tol_m
+
+
 def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float = 0.02,
                 resolution_tolerance_bins: float = 1.0, min_snr: float = DEFAULT_MIN_SNR,
                 reporting_threshold: float = REPORTING_THRESHOLD,
@@ -327,6 +388,10 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     prior = np.array([_prior(k, h) for k, h in zip(kinds, harm)])
     alias = aliases(lf, prior)
     pco = coincidence_probability(lf, tol, kinds, counted=~alias)
+    # slip-aware bearing families: the lines of a family move together by one fitted factor
+    # and are then matched within a tight tolerance (the chance p keeps the wide window)
+    lf, tol = _fit_slips(fpk, lines, lf, tol, resolution_hz, resolution_tolerance_bins,
+                         speed_tolerance)
     rules = SupportRules(names, kinds, harm, carriers, modulations)
     band = (0.0, float(lf.max()) if lf.size else 1.0) if band_hz is None else band_hz
     _, evident = family_evidence(fpk, lf, tol, family_keys(lines), band_hz=band, exclude=alias)
@@ -541,7 +606,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
              max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
              resolution_tolerance_bins: float = 1.0, refine: bool = True,
              combinations: bool = True, order_when_speed_varies: bool = True,
-             load_modulation: bool = True) -> Identification:
+             load_modulation: bool = True, prewhiten: bool = False) -> Identification:
     """Identify the frequencies in one channel of a record.
 
     Parameters
@@ -647,13 +712,20 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         spec = ns.as_spectrum()
         details["wavelet_level"] = ns.level
     elif method == "envelope":
+        bl = base_lines[base_lines["kind"] == "bearing"]
         if max_envelope_hz is None:
-            bl = base_lines[base_lines["kind"] == "bearing"]["frequency_hz"]
-            max_envelope_hz = min(fs / 4, 3.5 * float(bl.max()) if len(bl) else 1000.0)
+            max_envelope_hz = min(fs / 4, 3.5 * float(bl["frequency_hz"].max()) if len(bl) else 1000.0)
+        k_opts = {}
+        if isinstance(envelope_band_hz, str) and len(bl):
+            k_opts["min_band_width_hz"] = min(_defect_band_hz(base_lines), fs / 8)
         es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, max_frequency_hz=max_envelope_hz,
-                               unit=ch.unit, quantity=ch.quantity)
+                               unit=ch.unit, quantity=ch.quantity, kurtogram_options=k_opts,
+                               prewhiten=prewhiten, squared=SQUARED_ENVELOPE)
         spec = es.spectrum
-        details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis)
+        details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis,
+                       envelope="squared" if SQUARED_ENVELOPE else "plain",
+                       prewhitened=bool(prewhiten),
+                       envelope_min_band_hz=k_opts.get("min_band_width_hz"))
     else:
         spec, speed_rpm = _order_method(record, x, fs, dt, base_lines, speed_rpm, speed_tolerance,
                                         details, warns)
@@ -668,6 +740,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
                       if len(mesh1) else 3)
     table_options = dict(shaft_harmonics=shaft_harmonics, mesh_harmonics=mesh_harmonics, bearing_harmonics=3)
     lines = _line_table(dt, speed_rpm, table_options, f_hi)
+    if method == "envelope":
+        lines = _envelope_lines(lines)
     search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
     if method == "wavelet":  # images removed before keeping the strongest max_peaks
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=4 * max_peaks, band_hz=search)
@@ -676,7 +750,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     else:
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
     locked, alt = None, None
-    if refine and method != "envelope":
+    if refine and method != "envelope":   # envelope peaks never move the speed
         details["nominal_speed_rpm"] = speed_rpm
         bound = None
         if ev is not None:
@@ -734,11 +808,13 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         if msg and not any(w["code"] == "drivetrain_mismatch" for w in warns):
             warns.append(warning("drivetrain_mismatch", msg))
     hf, sf = _families(table, lines)
+    bearings = bearing_families(table, lines)
     nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
                                        band_hz=search if method in ("fft", "wavelet") else None)
     combos = combination_products(table, lines, resolution_hz=spec.resolution_hz)
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
-                          details, nat, combos, warnings=warns, family_evidence=fams)
+                          details, nat, combos, warnings=warns, family_evidence=fams,
+                          bearing_families=bearings)
 
 
 def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resolution_hz,
@@ -753,6 +829,68 @@ def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resoluti
                     resolution_tolerance_bins=resolution_tolerance_bins, min_snr=min_snr,
                     reporting_threshold=reporting_threshold, locked_tolerance=locked, band_hz=search)
     return int(t["explained"].sum())
+
+
+#: the envelope band must carry a defect family up to this harmonic (plus a shaft sideband)
+ENVELOPE_HARMONICS = 3
+#: identify searches the plain envelope spectrum: the squared one (an option of
+#: envelope_spectrum) made cross-family claims on real records (fe.bpfi and de.ftf next to
+#: the CWRU drive-end outer-race fault, test.bpfo on an MFPT inner-race record)
+SQUARED_ENVELOPE = False
+
+
+def _defect_band_hz(lines: pd.DataFrame) -> float:
+    """Narrowest envelope band that carries the highest race defect line (BPFO/BPFI 1x, else
+    any bearing line) up to :data:`ENVELOPE_HARMONICS` plus one shaft 1x sideband, Hz."""
+    bl = lines[lines["kind"] == "bearing"]
+    race = bl[bl["name"].str.contains(r"\.bpf[oi]$", regex=True)]["frequency_hz"]
+    f_def = float(race.max()) if len(race) else float(bl["frequency_hz"].max())
+    sh = lines[lines["kind"].isin(["shaft", "rotor"]) & (lines["harmonic"] == 1)]["frequency_hz"]
+    return ENVELOPE_HARMONICS * f_def + (float(sh.max()) if len(sh) else 0.0)
+
+
+def _envelope_lines(lines: pd.DataFrame) -> pd.DataFrame:
+    """The lines an envelope spectrum can hold: bearing defect families, shaft and rotor
+    orders, and the sidebands of bearing lines (no mesh, planet or gear sideband lines)."""
+    kinds = lines["kind"]
+    bearing_names = set(lines.loc[kinds == "bearing", "name"])
+    keep = kinds.isin(["bearing", "shaft", "rotor"]) | (
+        (kinds == "sideband") & lines["carrier"].isin(bearing_names))
+    return lines[keep].reset_index(drop=True)
+
+
+def bearing_families(table: pd.DataFrame, lines: pd.DataFrame) -> pd.DataFrame:
+    """Per bearing defect family (``de.bpfi`` ...) with an explained line: the harmonics and
+    sidebands explained, their frequencies, the best confidence and the family's slip (mean
+    relative shortfall of its peaks under the nominal lines: one rolling slip per family,
+    fitted by the matcher within the speed tolerance, 2 %).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``bearing, defect, family, harmonics, sidebands, frequency_hz, confidence, slip``.
+    """
+    cols = ["bearing", "defect", "family", "harmonics", "sidebands", "frequency_hz", "confidence",
+            "slip"]
+    ex = table[table["explained"]] if len(table) else table
+    if not len(ex):
+        return pd.DataFrame(columns=cols)
+    rows = []
+    b = ex[ex["kind"] == "bearing"]
+    sb = ex[ex["kind"] == "sideband"]
+    for fam, g in b.groupby("family"):
+        fam = str(fam)
+        mine = sb[sb["family"] == fam]
+        nominal = g["match"].map(dict(zip(lines["name"], lines["frequency_hz"]))).to_numpy(float)
+        rel = (g["frequency_hz"].to_numpy(float) - nominal) / nominal
+        bearing, _, defect = fam.rpartition(".")
+        rows.append({"bearing": bearing, "defect": defect, "family": fam,
+                     "harmonics": sorted(int(h) for h in g["harmonic"]),
+                     "sidebands": sorted(str(m) for m in mine["match"]),
+                     "frequency_hz": g.sort_values("harmonic")["frequency_hz"].round(4).tolist(),
+                     "confidence": float(g["confidence"].max()),
+                     "slip": float(-np.mean(rel))})
+    return pd.DataFrame(rows, columns=cols)
 
 
 def _stage_check(table: pd.DataFrame, lines: pd.DataFrame) -> str | None:

@@ -25,6 +25,12 @@ from ._plot import axes
 
 __all__ = ["Kurtogram", "fast_kurtogram", "band_envelope", "EMPTY_BAND_RATIO"]
 
+#: fraction of the record cut from each end of a band's envelope before its kurtosis (the
+#: frequency-domain band-pass wraps around: an untapered record's ends make filter
+#: transients, kurtosis 94 where the record itself has -0.5)
+END_TRIM = 0.05
+#: Tukey taper (total tapered fraction) of the record the kurtogram analyses
+TAPER = 0.1
 #: a band whose mean power is below this fraction of the median band power of its level is
 #: "empty" (e.g. above the anti-alias filter) and never chosen as the best band
 EMPTY_BAND_RATIO = 1e-2
@@ -87,9 +93,21 @@ class Kurtogram:
         return ax
 
 
-def _spectrum(x):
+def _spectrum(x, *, taper: float = 0.0, prewhiten: bool = False):
+    """rfft of the record (mean removed; Tukey-tapered by ``taper``; with ``prewhiten`` its
+    magnitude set to 1, phase kept: cepstral pre-whitening, which removes the discrete gear
+    lines and the transfer path's colour and keeps impulsive content)."""
+    import scipy.signal
+
     nfft = scipy.fft.next_fast_len(len(x), real=True)
-    return scipy.fft.rfft(x - np.mean(x), nfft), nfft
+    y = x - np.mean(x)
+    if taper > 0:
+        y = y * scipy.signal.windows.tukey(len(y), taper)
+    spec = scipy.fft.rfft(y, nfft)
+    if prewhiten:
+        mag = np.abs(spec)
+        spec = np.where(mag > 1e-300 * max(float(mag.max()), 1e-300), spec / np.maximum(mag, 1e-300), 0.0)
+    return spec, nfft
 
 
 def band_envelope(spec, nfft, n, fs, band_hz, *, min_rate_hz: float = 0.0):
@@ -113,15 +131,19 @@ def band_envelope(spec, nfft, n, fs, band_hz, *, min_rate_hz: float = 0.0):
     return c[:max(keep, 2)], fs_env
 
 
-def _kurt(c):
-    """Spectral kurtosis of a complex envelope and its mean power ``E|c|^2``."""
+def _kurt(c, trim: float = END_TRIM):
+    """Spectral kurtosis of a complex envelope and its mean power ``E|c|^2``, the first and
+    last ``trim`` of the record left out."""
+    k = int(trim * len(c))
+    if k and len(c) - 2 * k >= 8:
+        c = c[k:len(c) - k]
     p = c.real ** 2 + c.imag ** 2
     m2 = np.mean(p)
     return (float(np.mean(p * p) / (m2 * m2) - 2.0) if m2 > 0 else 0.0), m2
 
 
 def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
-                   min_band_width_hz: float | None = None) -> Kurtogram:
+                   min_band_width_hz: float | None = None, prewhiten: bool = False) -> Kurtogram:
     """Fast kurtogram of a record.
 
     Parameters
@@ -138,6 +160,11 @@ def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
     min_band_width_hz : float, optional
         Only bands at least this wide are candidates, Hz (e.g. twice the highest fault
         frequency wanted in the envelope spectrum).
+    prewhiten : bool
+        Cepstral pre-whitening of the record first (unit magnitude spectrum).
+
+    The record is Tukey-tapered (:data:`TAPER`) and each band's kurtosis leaves out the
+    first and last :data:`END_TRIM` of its envelope (filter transients at the ends).
 
     Returns
     -------
@@ -145,8 +172,8 @@ def fast_kurtogram(x, fs, *, max_level: int | None = None, band_hz=None,
     """
     x = as_signal(x)
     fs = as_fs(fs)
-    return _kurtogram(x, fs, None, max_level=max_level, band_hz=band_hz,
-                      min_band_width_hz=min_band_width_hz)
+    return _kurtogram(x, fs, _spectrum(x, taper=TAPER, prewhiten=prewhiten), max_level=max_level,
+                      band_hz=band_hz, min_band_width_hz=min_band_width_hz)
 
 
 def _kurtogram(x, fs, spectrum, *, max_level=None, band_hz=None, min_band_width_hz=None) -> Kurtogram:
@@ -159,7 +186,7 @@ def _kurtogram(x, fs, spectrum, *, max_level=None, band_hz=None, min_band_width_
     if max_level < 1 or (n >> (max_level + 1)) < 16:
         raise field_error("max_level", f"must be between 1 and {int(np.log2(n / 16)) - 1} for "
                           f"a record of {n} samples", max_level)
-    spec, nfft = _spectrum(x) if spectrum is None else spectrum
+    spec, nfft = _spectrum(x, taper=TAPER) if spectrum is None else spectrum
     levels, widths, kurt = [0.0], [fs / 2], []
     for k in range(1, max_level + 1):
         levels += [float(k), k + np.log2(3) - 1]

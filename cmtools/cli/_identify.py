@@ -27,6 +27,10 @@ def register(sub) -> None:
     p.add_argument("--threshold", type=float, default=0.5,
                    help="confidence from which a match is reported as explained (default 0.5)")
     p.add_argument("--max-peaks", type=int, default=100)
+    p.add_argument("--envelope-band", metavar="LO:HI",
+                   help="envelope method: demodulation band in Hz (default: the kurtogram's)")
+    p.add_argument("--prewhiten", action="store_true",
+                   help="envelope method: cepstral pre-whitening first (removes gear lines)")
     p.add_argument("--all", action="store_true", help="table: list every peak, not only explained "
                                                      "and the 20 strongest unexplained")
     p.add_argument("--format", choices=("table", "json"), default="table")
@@ -41,11 +45,21 @@ def run(args) -> int:
     from cmtools.cli._common import print_frame
     from cmtools.records import read_record
 
+    from cmtools.errors import field_error
+
+    band = "kurtogram"
+    if args.envelope_band is not None:
+        try:
+            lo, hi = (float(v) for v in args.envelope_band.split(":"))
+        except ValueError:
+            raise field_error("--envelope-band", "must be LO:HI in Hz", args.envelope_band) from None
+        band = (lo, hi)
     options = {} if args.fs is None else {"fs_hz": args.fs}
     record = read_record(args.record, **options)
     res = identify(record, args.drivetrain, channel=args.channel, speed_rpm=args.speed,
                    method=args.method, speed_tolerance=args.speed_tolerance, min_snr=args.min_snr,
-                   reporting_threshold=args.threshold, max_peaks=args.max_peaks)
+                   reporting_threshold=args.threshold, max_peaks=args.max_peaks,
+                   envelope_band_hz=band, prewhiten=args.prewhiten)
     if args.format == "json":
         json.dump(res.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")

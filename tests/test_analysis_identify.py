@@ -279,7 +279,7 @@ def test_seed003_mesh_frequencies_found(seed003_record, channel, method):
         assert m.loc[name, "confidence"] > 0.8
     assert res.details["speed_rpm_estimated"] == pytest.approx(18.0, rel=1e-3)
     if method == "wavelet":
-        assert res.details["packet_images_dropped"] > 0
+        assert res.details["packet_images_named"] > 0
         assert "stage1.mesh.10x" in m.index        # 252.0 Hz: not mistaken for stage2.mesh.3x
 
 
@@ -299,3 +299,32 @@ def test_intermodulation_products_are_named_as_combinations():
     assert {c.loc["+", "a"], c.loc["+", "b"]} == {"stage1.mesh.1x", "stage3.mesh.1x"}
     assert c.loc["-", "a"] == "stage3.mesh.1x" and c.loc["-", "b"] == "stage1.mesh.1x"
     assert abs(c.loc["-", "error_hz"]) < 0.5 * res.spectrum.resolution_hz
+
+
+@pytest.mark.parametrize("level", [2, 3, 4])
+def test_wavelet_node_spectra_name_every_folded_image_after_its_tone(level):
+    """Two tones (50 and 123 Hz): the decimated packets fold them into other nodes
+    (127, 75, 200, 373, 377, 12.5 Hz ... : +-f mod fs / 2^level). Every node-spectrum peak at
+    a frequency the signal does not hold is named as the image of one of the two tones."""
+    fs, n = 1000.0, 20000
+    t = np.arange(n) / fs
+    x = np.sin(2 * np.pi * 50 * t) + 0.7 * np.sin(2 * np.pi * 123 * t)
+    x += 0.001 * np.random.default_rng(0).standard_normal(n)
+    rec = Record([Channel("hss/acceleration/y", x, "acceleration", "m/s^2")], fs_hz=fs,
+                 metadata={"speed_rpm": RPM})
+    res = identify(rec, "zhang2017-2mw", method="wavelet", level=level)
+    p = res.peaks
+    tone = (np.abs(p["frequency_hz"] - 50) < 0.2) | (np.abs(p["frequency_hz"] - 123) < 0.2)
+    assert tone.sum() == 2
+    others = p[~tone]
+    assert len(others) >= 3
+    period = fs / 2 ** level
+    names = {50.0: set(res.matched.loc[np.abs(res.matched["frequency_hz"] - 50) < 0.2, "match"])}
+    for r in others.itertuples():
+        assert r.kind == "image" and r.explained, (r.frequency_hz, r.match)
+        src = r.match.removeprefix("image:")
+        f_src = 123.0 if src == "123.0000Hz" else 50.0
+        assert src == "123.0000Hz" or src in names[50.0] | {"50.0000Hz"}
+        folded = min(abs((r.frequency_hz - s * f_src) / period - round((r.frequency_hz - s * f_src) / period))
+                     for s in (1, -1)) * period
+        assert folded < 0.1, (r.frequency_hz, src)

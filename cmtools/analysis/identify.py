@@ -494,31 +494,78 @@ def _families(df: pd.DataFrame, lines: pd.DataFrame):
             pd.DataFrame(side_rows, columns=["carrier", "modulation", "carrier_found", "orders", "frequency_hz"]))
 
 
-def _drop_packet_images(pk, spec, fs, level, ratio: float = 1.2, keep: int | None = None):
-    """Remove mirror images that the decimated packets make of strong lines in a neighbouring
-    node: a peak at ``f`` whose mirror ``2 e - f`` about its node's edge ``e`` holds at least
-    ``ratio`` times its amplitude in the node spectra is an image, not a line."""
+#: a node-spectrum peak is absent from the record when the record's own spectrum holds less
+#: than this fraction of its amplitude there
+IMAGE_ABSENT_RATIO = 0.5
+
+
+def _subset_peaks(pk, keep):
     import dataclasses
 
-    limit = keep
-    width = fs / 2 / (1 << level)
-    f = np.asarray(pk.frequency_hz, float)
-    keep = np.ones(len(f), dtype=bool)
-    for i, fi in enumerate(f):
-        b = np.floor(fi / width)
-        for edge in (b * width, (b + 1) * width):
-            fm = 2 * edge - fi
-            if 0 < fm < fs / 2:  # uniform grid: index directly
-                j0 = max(0, int(np.floor((fm - 2 * spec.resolution_hz) / spec.bin_width_hz)))
-                j1 = min(len(spec.values), int(np.ceil((fm + 2 * spec.resolution_hz) / spec.bin_width_hz)) + 1)
-                if j1 > j0 and np.max(spec.values[j0:j1]) >= ratio * pk.amplitude[i]:
-                    keep[i] = False
-    n_images = int(np.count_nonzero(~keep))
-    if limit is not None:
-        keep &= np.cumsum(keep) <= limit
     fields = {k: (v[keep] if isinstance(v, np.ndarray) and v.shape == keep.shape else v)
               for k, v in vars(pk).items()}
-    return dataclasses.replace(pk, **fields), n_images
+    return dataclasses.replace(pk, **fields)
+
+
+def _packet_images(pk, ref: Spectrum, fs: float, level: int) -> dict:
+    """Node-spectrum peaks that are folded images of lines outside their node:
+    ``{peak frequency: (source frequency, confidence)}`` (Hz).
+
+    A node of level ``L`` is decimated to ``2 W = fs / 2^L`` (``W`` its width), so a line
+    at ``f_s`` leaks into node ``k`` at every ``f`` with ``f = +-f_s (mod 2 W)``. A peak at
+    ``f`` is such an image when the record's own amplitude spectrum ``ref`` holds less than
+    :data:`IMAGE_ABSENT_RATIO` of its amplitude within two bins of ``f`` (the signal has no
+    line there) and a line of ``ref`` at least as strong as the peak sits at a congruent
+    ``f_s`` outside the node; confidence ``1 - ref(f) / amplitude``."""
+    width = fs / 2 / (1 << level)
+    period = 2 * width
+    fr, ar = ref.frequency_hz, ref.values
+    tol = 2 * max(ref.resolution_hz, float(fr[1] - fr[0]))
+
+    def ref_max(f):
+        j0, j1 = np.searchsorted(fr, [f - tol, f + tol])
+        return float(ar[j0:j1].max()) if j1 > j0 else 0.0
+
+    out = {}
+    for f, a in zip(np.asarray(pk.frequency_hz, float), np.asarray(pk.amplitude, float)):
+        here = ref_max(f)
+        if here >= IMAGE_ABSENT_RATIO * a:
+            continue
+        node = np.floor(f / width)
+        lo, hi = node * width, (node + 1) * width
+        best, best_a = None, a
+        for sign in (1.0, -1.0):
+            for k in range(-(1 << level) - 1, (1 << level) + 2):
+                f_s = sign * f + k * period
+                if not 0 < f_s < fs / 2 or lo - tol <= f_s <= hi + tol:
+                    continue
+                a_s = ref_max(f_s)
+                if a_s >= best_a:
+                    best, best_a = f_s, a_s
+        if best is not None:
+            out[float(f)] = (best, float(np.clip(1.0 - here / a, 0.0, 1.0)), tol)
+    return out
+
+
+def _name_packet_images(table: pd.DataFrame, images: dict, ref: Spectrum, threshold: float) -> int:
+    """Name the image rows of the peaks table (:func:`_packet_images`) after their source:
+    ``match = image:<the source peak's identified name, else its frequency>``, kind
+    ``image``; in place. Returns how many."""
+    named = {float(f): str(m) for f, m, e in zip(table["frequency_hz"], table["match"],
+                                                  table["explained"]) if e and isinstance(m, str)
+             and float(f) not in images}
+    n = 0
+    for i in table.index:
+        f = float(table.at[i, "frequency_hz"])
+        if f not in images:
+            continue
+        src_f, conf, tol = images[f]
+        src = next((nm for fq, nm in named.items() if abs(fq - src_f) <= tol), f"{src_f:.4f}Hz")
+        table.loc[i, ["match", "kind", "harmonic", "line_frequency_hz", "error_hz", "tolerance_hz",
+                      "confidence", "explained", "family", "p_coincidence", "family_support"]] = [
+            f"image:{src}", "image", 1, f, 0.0, tol, conf, conf >= threshold, "image", np.nan, 0]
+        n += 1
+    return n
 
 
 def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float,
@@ -743,10 +790,13 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     if method == "envelope":
         lines = _envelope_lines(lines)
     search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
-    if method == "wavelet":  # images removed before keeping the strongest max_peaks
+    if method == "wavelet":   # folded images are named, and do not take the lines' places
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=4 * max_peaks, band_hz=search)
-        pk, n_images = _drop_packet_images(pk, spec, fs, details["wavelet_level"], keep=max_peaks)
-        details["packet_images_dropped"] = n_images
+        ref = amplitude_spectrum(x, fs, window=window, unit=ch.unit, quantity=ch.quantity)
+        images = _packet_images(pk, ref, fs, details["wavelet_level"])
+        img = np.array([f in images for f in pk.frequency_hz], dtype=bool)
+        keep = ((~img) & (np.cumsum(~img) <= max_peaks)) | (img & (np.cumsum(img) <= max_peaks))
+        pk = _subset_peaks(pk, keep)
     else:
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
     locked, alt = None, None
@@ -785,6 +835,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     fams, _ = family_evidence(pk.frequency_hz, lines["frequency_hz"].to_numpy(float), tol_lines,
                               family_keys(lines), band_hz=search,
                               exclude=aliases(lines["frequency_hz"].to_numpy(float), prior))
+    if method == "wavelet" and len(table):
+        details["packet_images_named"] = _name_packet_images(table, images, ref, reporting_threshold)
     if load_modulation and method == "fft" and len(table):
         mod = ModulationSpectrum.from_record(record, window=window)
         if mod is not None:

@@ -26,8 +26,12 @@ def register(sub) -> None:
     p.add_argument("--fs", type=float, metavar="HZ",
                    help="sample rate for files that do not carry it (CSV without time column, "
                         "some MAT files)")
-    p.add_argument("--confidence-threshold", type=float, default=None, metavar="C",
-                   help="confidence (0-1) from which peaks are reported (default 0.5)")
+    p.add_argument("--threshold", "--confidence-threshold", dest="confidence_threshold",
+                   type=float, default=None, metavar="C",
+                   help="confidence (0-1) from which peaks are reported, as cmtools identify's "
+                        "--threshold (default 0.5)")
+    p.add_argument("--max-peaks", type=int, default=None, metavar="N",
+                   help="strongest peaks kept per channel (default 200)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     p.set_defaults(func=run)
 
@@ -40,6 +44,8 @@ def run(args) -> int:
     settings = {}
     if args.confidence_threshold is not None:
         settings["confidence_threshold"] = args.confidence_threshold
+    if args.max_peaks is not None:
+        settings["max_peaks"] = args.max_peaks
     channels = args.channels.split(",") if args.channels else None
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
@@ -49,4 +55,6 @@ def run(args) -> int:
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "
           f"candidates, {s['n_unexplained']} unexplained, {len(s['risk_flags'])} risk flags")
+    for w in report.warnings:
+        print(f"  warning {w['code']} ({', '.join(w['channels'])}): {w['message']}")
     return 0

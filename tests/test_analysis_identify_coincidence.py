@@ -216,6 +216,8 @@ def test_table1_explanations_are_ground_truth_low_orders_or_supported(table1, ch
             continue
         if r.kind == "mesh" and re.sub(r"\.\d+x$", "", r.match) in mesh_families:
             continue
+        if r.kind == "image":   # a packet artefact the record's own spectrum lacks, named
+            continue            # after its source (test_analysis_identify: two-tone images)
         bad.append(f"{r.match} at {r.frequency_hz:.3f} Hz (confidence {r.confidence:.2f})")
     summary = (f"{channel} {method}: {len(m)} explained, {len(res.unexplained)} unexplained, "
                f"{len(truth_found)} ground-truth lines found, {len(bad)} not accounted for")

@@ -4,6 +4,7 @@ Functions over numpy arrays and a sample rate ``fs`` (Hz); every result is a sma
 dataclass with ``.to_frame()`` and ``.plot(ax=None)``.
 """
 
+from ._speed import WARNING_CODES
 from .envelope import EnvelopeSpectrum, envelope_spectrum
 from .identify import (REPORTING_THRESHOLD, Identification, combination_products, identify,
                        match_peaks, natural_frequency_candidates, refine_speed)
@@ -31,5 +32,5 @@ __all__ = [
     "resample_to_angle", "order_spectrum",
     "Identification", "identify", "match_peaks", "refine_speed", "natural_frequency_candidates",
     "combination_products",
-    "REPORTING_THRESHOLD",
+    "REPORTING_THRESHOLD", "WARNING_CODES",
 ]

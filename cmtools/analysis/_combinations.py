@@ -143,3 +143,50 @@ def family_evidence(peak_hz, line_hz, tolerance_hz, keys, *, band_hz, exclude=No
 
 
 EVIDENCE_COLUMNS = ["family", "lines", "coverage", "peaks", "fits", "chance_probability", "evident"]
+
+
+def combination_products(peaks_table: pd.DataFrame, lines: pd.DataFrame, *, resolution_hz: float,
+                         tolerance_bins: float = 0.5) -> pd.DataFrame:
+    """Unexplained peaks at ``a + b`` or ``|a - b|`` of two explained lines.
+
+    The basis is every explained non-sideband match (its line frequency) plus the slow
+    modulators of the table (rotor and planet lines, shaft 1X), which may modulate a mesh
+    without a peak of their own. A peak is a combination when it is within
+    ``tolerance_bins`` resolution bins of one; the closest combination is reported.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``frequency_hz, a, b, operation ("+" or "-"), combination_hz, error_hz`` (Hz).
+    """
+    cols = ["frequency_hz", "a", "b", "operation", "combination_hz", "error_hz"]
+    if not len(peaks_table):
+        return pd.DataFrame(columns=cols)
+    ex = peaks_table[peaks_table["explained"] & (peaks_table["kind"] != "sideband")]
+    slow = lines[lines["kind"].isin(["rotor", "planet"])
+                 | ((lines["kind"] == "shaft") & (lines["harmonic"] == 1))]
+    names = list(ex["match"]) + list(slow["name"])
+    freqs = np.concatenate([ex["line_frequency_hz"].to_numpy(float), slow["frequency_hz"].to_numpy(float)])
+    names, idx = np.unique(np.asarray(names, dtype=object), return_index=True)
+    freqs = freqs[idx]
+    un = peaks_table[~peaks_table["explained"]]
+    if len(freqs) < 2 or not len(un):
+        return pd.DataFrame(columns=cols)
+    i, j = np.triu_indices(len(freqs), k=0)
+    plus = freqs[i] + freqs[j]
+    ii, jj = np.triu_indices(len(freqs), k=1)
+    minus = np.abs(freqs[ii] - freqs[jj])
+    combo = np.concatenate([plus, minus])
+    ia = np.concatenate([i, ii])
+    ib = np.concatenate([j, jj])
+    op = np.array(["+"] * len(plus) + ["-"] * len(minus))
+    tol = tolerance_bins * resolution_hz
+    rows = []
+    for f in un["frequency_hz"].to_numpy(float):
+        d = np.abs(combo - f)
+        k = int(np.argmin(d))
+        if d[k] <= tol:
+            a, b = (ia[k], ib[k]) if op[k] == "+" or freqs[ia[k]] >= freqs[ib[k]] else (ib[k], ia[k])
+            rows.append({"frequency_hz": f, "a": names[a], "b": names[b], "operation": op[k],
+                         "combination_hz": combo[k], "error_hz": f - combo[k]})
+    return pd.DataFrame(rows, columns=cols)

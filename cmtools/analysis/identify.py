@@ -12,8 +12,28 @@ A line ``f`` matches a peak within the tolerance
 spectral resolution plus the speed uncertainty (every line is proportional to speed; the
 default ``speed_tolerance = 0.02`` accepts a nominal speed 1.5 % off plus rolling slip of
 bearings). Before matching, the speed is refined from the peaks that shaft, rotor and mesh
-lines explain (:func:`refine_speed`); speed-locked lines are then matched within
-``REFINED_SPEED_TOLERANCE`` (0.2 %) while bearing lines keep ``speed_tolerance``.
+lines explain (:func:`refine_speed`; never from envelope peaks); speed-locked lines are then
+matched within the refined speed's uncertainty (at most ``REFINED_SPEED_TOLERANCE``, 0.2 %)
+while bearing lines keep ``speed_tolerance`` until their family's slip is fitted.
+
+Speed
+-----
+The speed is the argument, else ``record.metadata["speed_rpm"]``, else the mean of the
+record's speed channel (converted to the reference shaft). A speed channel bounds the
+refinement to its mean +- 3 sd; after refinement the speed-locked lines take
+``locked_tolerance`` = 3 standard errors of the refined speed (10 ppm .. 0.2 %,
+``details["locked_tolerance"]``). When the channel's 10-90 % speed range smears the highest
+mesh fundamental over more than a bin, the fft method becomes the order method
+(``speed_varies``). Warnings and their thresholds: :mod:`cmtools.analysis._speed`.
+
+Families beyond the kinematic table
+-----------------------------------
+Mesh harmonics up to :data:`MAX_MESH_HARMONICS` and two-mesh combination tones (kind
+``combination``) are hypothesis families whose collective chance probability gates them
+(:mod:`cmtools.analysis._combinations`, ``Identification.family_evidence``); bearing
+families fit one slip factor each (:func:`_fit_slips`); load-modulation skirts are tested
+against the record's load channel (:mod:`cmtools.analysis._skirt`, kind ``load``); wavelet
+node-spectrum images are named ``image:<source>`` (kind ``image``).
 
 Which line names a peak
 -----------------------
@@ -88,14 +108,20 @@ from ._checks import as_positive, as_signal
 from ._coincidence import (UNSUPPORTED_FACTOR, SupportRules, aliases, coincidence_probability,
                            family_support)
 from ._plot import axes, unit_label
-from ._combinations import (COMBINATION_PRIOR, combination_lines, family_evidence, family_keys)
+from ._combinations import (COMBINATION_PRIOR, combination_lines, combination_products,
+                            family_evidence, family_keys)
+from ._natural import natural_frequency_candidates
+from ._bearing import (SQUARED_ENVELOPE, _defect_band_hz, _envelope_lines, _fit_slips,
+                       bearing_families)
+from ._consistency import MISMATCH_RATIO, _stage_check, _tracking_quality
+from ._images import _name_packet_images, _packet_images, _subset_peaks
 from ._skirt import ModulationSpectrum, explain_skirts
 from ._speed import (MIN_REVOLUTIONS, TRACKING_GOOD_FRACTION, slowest_shaft_hz, speed_evidence,
                      warning)
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
 from .peaks import DEFAULT_MIN_SNR, find_peaks
-from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum, psd
+from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum
 from .wavelet import node_spectra
 
 __all__ = ["Identification", "identify", "match_peaks", "line_tolerance", "bearing_families", "refine_speed", "combination_products",
@@ -118,12 +144,6 @@ REFINED_SPEED_TOLERANCE = 0.002
 MIN_LOCKED_TOLERANCE = 1e-5
 #: mesh harmonics searched at most (enough for a 25 Hz mesh to reach 1 kHz)
 MAX_MESH_HARMONICS = 50
-#: drivetrain_mismatch when the best speed off the speed channel explains this many times
-#: (plus 2) the peaks the channel's speed does
-MISMATCH_RATIO = 1.5
-#: drivetrain_mismatch when a geared drivetrain explains less than this fraction of the 30
-#: strongest peaks
-MISMATCH_MIN_FRACTION = 1.0 / 3.0
 _HARM = re.compile(r"\.(\d+)[xp]$")
 
 PEAK_COLUMNS = ["frequency_hz", "amplitude", "snr", "match", "kind", "harmonic", "line_frequency_hz",
@@ -286,65 +306,6 @@ def line_tolerance(lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance
     return tol
 
 
-#: relative tolerance of a bearing family's lines once its slip factor is fitted (the slip
-#: varies with load over a record; the family support test uses the same 0.2 %)
-FAMILY_SLIP_TOLERANCE = 0.002
-#: rolling slip lowers a defect family's frequencies by at most this (1-2 % is typical)
-MAX_ROLLING_SLIP = 0.02
-#: speed uncertainty allowed on top of the slip when a family's factor is fitted
-SLIP_SPEED_UNCERTAINTY = 0.005
-
-
-def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance):
-    """One slip factor per bearing defect family (``de.bpfi``: its 1x-3x, and its sidebands
-    ``f_c c +- k f_shaft``): the factor ``c`` within ``[1 - MAX_ROLLING_SLIP - u, 1 + u]``
-    (``u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)``: slip only lowers them) that puts the
-    most of the family's harmonics within ``hypot(bins * res, FAMILY_SLIP_TOLERANCE * f)``
-    of a peak; with at least two, the family's lines move to ``c f`` and take that
-    tolerance. Returns the line frequencies and tolerances (Hz) to match against."""
-    lf_m, tol_m = lf.copy(), tol.copy()
-    kinds = lines["kind"].to_numpy()
-    if fpk.size < 2 or not np.any(kinds == "bearing"):
-        return lf_m, tol_m
-    names = lines["name"].astype(str).to_numpy()
-    index = {n: j for j, n in enumerate(names)}
-    carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(names), None)
-    mods = lines["modulation"].to_numpy() if "modulation" in lines else np.full(len(names), None)
-    orders = lines["order"].to_numpy() if "order" in lines else np.full(len(names), None)
-    fam = np.array([_HARM.sub("", n) if k == "bearing" else None for n, k in zip(names, kinds)],
-                   dtype=object)
-
-    def tight(f):
-        return np.hypot(bins * resolution_hz, FAMILY_SLIP_TOLERANCE * f)
-
-    for F in pd.unique(fam[fam != None]):  # noqa: E711  (object array)
-        idx = np.flatnonzero(fam == F)
-        cands = [fp / lf[j] for j in idx for fp in fpk[np.abs(fpk - lf[j]) <= tol[j]]]
-        best_n, best_c = 0, None
-        u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)
-        for c in cands:
-            if not 1.0 - MAX_ROLLING_SLIP - u <= c <= 1.0 + u:
-                continue
-            n = sum(bool(np.any(np.abs(fpk - c * lf[j]) <= tight(c * lf[j]))) for j in idx)
-            if n > best_n or (n == best_n and best_c is not None and abs(c - 1) < abs(best_c - 1)):
-                best_n, best_c = n, c
-        if best_n < 2:
-            continue
-        pairs = [(fpk[np.argmin(np.abs(fpk - best_c * lf[j]))], lf[j]) for j in idx
-                 if np.any(np.abs(fpk - best_c * lf[j]) <= tight(best_c * lf[j]))]
-        c = float(np.sum([p * f for p, f in pairs]) / np.sum([f * f for _, f in pairs]))
-        lf_m[idx] = c * lf[idx]
-        tol_m[idx] = tight(lf_m[idx])
-        members = set(names[idx])
-        for j in np.flatnonzero((kinds == "sideband") & np.isin(carriers.astype(str), list(members))):
-            jc, jm = index.get(str(carriers[j])), index.get(str(mods[j]))
-            if jc is None or jm is None or orders[j] is None or pd.isna(orders[j]):
-                continue
-            lf_m[j] = c * lf[jc] + float(orders[j]) * lf[jm]
-            tol_m[j] = np.hypot(tight(lf_m[j]), tol[jm] * abs(float(orders[j])))
-    return lf_m, tol_m
-
-
 def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float = 0.02,
                 resolution_tolerance_bins: float = 1.0, min_snr: float = DEFAULT_MIN_SNR,
                 reporting_threshold: float = REPORTING_THRESHOLD,
@@ -492,80 +453,6 @@ def _families(df: pd.DataFrame, lines: pd.DataFrame):
                                   "frequency_hz": g.sort_values("order")["frequency_hz"].round(6).tolist()})
     return (pd.DataFrame(harm_rows, columns=["family", "kind", "harmonics", "frequency_hz", "amplitude"]),
             pd.DataFrame(side_rows, columns=["carrier", "modulation", "carrier_found", "orders", "frequency_hz"]))
-
-
-#: a node-spectrum peak is absent from the record when the record's own spectrum holds less
-#: than this fraction of its amplitude there
-IMAGE_ABSENT_RATIO = 0.5
-
-
-def _subset_peaks(pk, keep):
-    import dataclasses
-
-    fields = {k: (v[keep] if isinstance(v, np.ndarray) and v.shape == keep.shape else v)
-              for k, v in vars(pk).items()}
-    return dataclasses.replace(pk, **fields)
-
-
-def _packet_images(pk, ref: Spectrum, fs: float, level: int) -> dict:
-    """Node-spectrum peaks that are folded images of lines outside their node:
-    ``{peak frequency: (source frequency, confidence)}`` (Hz).
-
-    A node of level ``L`` is decimated to ``2 W = fs / 2^L`` (``W`` its width), so a line
-    at ``f_s`` leaks into node ``k`` at every ``f`` with ``f = +-f_s (mod 2 W)``. A peak at
-    ``f`` is such an image when the record's own amplitude spectrum ``ref`` holds less than
-    :data:`IMAGE_ABSENT_RATIO` of its amplitude within two bins of ``f`` (the signal has no
-    line there) and a line of ``ref`` at least as strong as the peak sits at a congruent
-    ``f_s`` outside the node; confidence ``1 - ref(f) / amplitude``."""
-    width = fs / 2 / (1 << level)
-    period = 2 * width
-    fr, ar = ref.frequency_hz, ref.values
-    tol = 2 * max(ref.resolution_hz, float(fr[1] - fr[0]))
-
-    def ref_max(f):
-        j0, j1 = np.searchsorted(fr, [f - tol, f + tol])
-        return float(ar[j0:j1].max()) if j1 > j0 else 0.0
-
-    out = {}
-    for f, a in zip(np.asarray(pk.frequency_hz, float), np.asarray(pk.amplitude, float)):
-        here = ref_max(f)
-        if here >= IMAGE_ABSENT_RATIO * a:
-            continue
-        node = np.floor(f / width)
-        lo, hi = node * width, (node + 1) * width
-        best, best_a = None, a
-        for sign in (1.0, -1.0):
-            for k in range(-(1 << level) - 1, (1 << level) + 2):
-                f_s = sign * f + k * period
-                if not 0 < f_s < fs / 2 or lo - tol <= f_s <= hi + tol:
-                    continue
-                a_s = ref_max(f_s)
-                if a_s >= best_a:
-                    best, best_a = f_s, a_s
-        if best is not None:
-            out[float(f)] = (best, float(np.clip(1.0 - here / a, 0.0, 1.0)), tol)
-    return out
-
-
-def _name_packet_images(table: pd.DataFrame, images: dict, ref: Spectrum, threshold: float) -> int:
-    """Name the image rows of the peaks table (:func:`_packet_images`) after their source:
-    ``match = image:<the source peak's identified name, else its frequency>``, kind
-    ``image``; in place. Returns how many."""
-    named = {float(f): str(m) for f, m, e in zip(table["frequency_hz"], table["match"],
-                                                  table["explained"]) if e and isinstance(m, str)
-             and float(f) not in images}
-    n = 0
-    for i in table.index:
-        f = float(table.at[i, "frequency_hz"])
-        if f not in images:
-            continue
-        src_f, conf, tol = images[f]
-        src = next((nm for fq, nm in named.items() if abs(fq - src_f) <= tol), f"{src_f:.4f}Hz")
-        table.loc[i, ["match", "kind", "harmonic", "line_frequency_hz", "error_hz", "tolerance_hz",
-                      "confidence", "explained", "family", "p_coincidence", "family_support"]] = [
-            f"image:{src}", "image", 1, f, 0.0, tol, conf, conf >= threshold, "image", np.nan, 0]
-        n += 1
-    return n
 
 
 def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float,
@@ -883,141 +770,6 @@ def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resoluti
     return int(t["explained"].sum())
 
 
-#: the envelope band must carry a defect family up to this harmonic (plus a shaft sideband)
-ENVELOPE_HARMONICS = 3
-#: identify searches the plain envelope spectrum: the squared one (an option of
-#: envelope_spectrum) made cross-family claims on real records (fe.bpfi and de.ftf next to
-#: the CWRU drive-end outer-race fault, test.bpfo on an MFPT inner-race record)
-SQUARED_ENVELOPE = False
-
-
-def _defect_band_hz(lines: pd.DataFrame) -> float:
-    """Narrowest envelope band that carries the highest race defect line (BPFO/BPFI 1x, else
-    any bearing line) up to :data:`ENVELOPE_HARMONICS` plus one shaft 1x sideband, Hz."""
-    bl = lines[lines["kind"] == "bearing"]
-    race = bl[bl["name"].str.contains(r"\.bpf[oi]$", regex=True)]["frequency_hz"]
-    f_def = float(race.max()) if len(race) else float(bl["frequency_hz"].max())
-    sh = lines[lines["kind"].isin(["shaft", "rotor"]) & (lines["harmonic"] == 1)]["frequency_hz"]
-    return ENVELOPE_HARMONICS * f_def + (float(sh.max()) if len(sh) else 0.0)
-
-
-def _envelope_lines(lines: pd.DataFrame) -> pd.DataFrame:
-    """The lines an envelope spectrum can hold: bearing defect families, shaft and rotor
-    orders, and the sidebands of bearing lines (no mesh, planet or gear sideband lines)."""
-    kinds = lines["kind"]
-    bearing_names = set(lines.loc[kinds == "bearing", "name"])
-    keep = kinds.isin(["bearing", "shaft", "rotor"]) | (
-        (kinds == "sideband") & lines["carrier"].isin(bearing_names))
-    return lines[keep].reset_index(drop=True)
-
-
-def bearing_families(table: pd.DataFrame, lines: pd.DataFrame) -> pd.DataFrame:
-    """Per bearing defect family (``de.bpfi`` ...) with an explained line: the harmonics and
-    sidebands explained, their frequencies, the best confidence and the family's slip (mean
-    relative shortfall of its peaks under the nominal lines: one rolling slip per family,
-    fitted by the matcher within the speed tolerance, 2 %).
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``bearing, defect, family, harmonics, sidebands, frequency_hz, confidence, slip``.
-    """
-    cols = ["bearing", "defect", "family", "harmonics", "sidebands", "frequency_hz", "confidence",
-            "slip"]
-    ex = table[table["explained"]] if len(table) else table
-    if not len(ex):
-        return pd.DataFrame(columns=cols)
-    rows = []
-    b = ex[ex["kind"] == "bearing"]
-    sb = ex[ex["kind"] == "sideband"]
-    for fam, g in b.groupby("family"):
-        fam = str(fam)
-        mine = sb[sb["family"] == fam]
-        nominal = g["match"].map(dict(zip(lines["name"], lines["frequency_hz"]))).to_numpy(float)
-        rel = (g["frequency_hz"].to_numpy(float) - nominal) / nominal
-        bearing, _, defect = fam.rpartition(".")
-        rows.append({"bearing": bearing, "defect": defect, "family": fam,
-                     "harmonics": sorted(int(h) for h in g["harmonic"]),
-                     "sidebands": sorted(str(m) for m in mine["match"]),
-                     "frequency_hz": g.sort_values("harmonic")["frequency_hz"].round(4).tolist(),
-                     "confidence": float(g["confidence"].max()),
-                     "slip": float(-np.mean(rel))})
-    return pd.DataFrame(rows, columns=cols)
-
-
-def _stage_check(table: pd.DataFrame, lines: pd.DataFrame) -> str | None:
-    """drivetrain_mismatch message when a drivetrain with gear stages explains fewer than
-    :data:`MISMATCH_MIN_FRACTION` of the strongest (at most 30, by SNR; at least 10) peaks,
-    naming the stages no explained peak belongs to (a mesh harmonic of the stage or a
-    combination tone of it); None otherwise."""
-    from ._combinations import stage_of
-
-    mesh = lines[lines["kind"] == "mesh"]
-    stages = sorted({s for s in map(stage_of, mesh["name"]) if s})
-    if not stages or len(table) < 10:
-        return None
-    top = table.nlargest(30, "snr")
-    frac = float(top["explained"].mean())
-    if frac >= MISMATCH_MIN_FRACTION:
-        return None
-    ex = table[table["explained"]]
-    found = {stage_of(m) for m in ex.loc[ex["kind"] == "mesh", "match"].dropna()} - {None}
-    for fam in ex.loc[ex["kind"] == "combination", "family"].dropna():
-        found |= {part.removesuffix(".mesh") for part in str(fam).split("*")}
-    lost = [s for s in stages if s not in found]
-    return (f"the declared drivetrain explains {100 * frac:.0f} % of the {len(top)} strongest peaks "
-            f"(less than {100 * MISMATCH_MIN_FRACTION:.0f} %) at the record's speed; stages with no "
-            f"explained mesh harmonic or combination tone: {', '.join(lost) or 'none'}: the "
-            "declared teeth do not fit the record")
-
-
-def combination_products(peaks_table: pd.DataFrame, lines: pd.DataFrame, *, resolution_hz: float,
-                         tolerance_bins: float = 0.5) -> pd.DataFrame:
-    """Unexplained peaks at ``a + b`` or ``|a - b|`` of two explained lines.
-
-    The basis is every explained non-sideband match (its line frequency) plus the slow
-    modulators of the table (rotor and planet lines, shaft 1X), which may modulate a mesh
-    without a peak of their own. A peak is a combination when it is within
-    ``tolerance_bins`` resolution bins of one; the closest combination is reported.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``frequency_hz, a, b, operation ("+" or "-"), combination_hz, error_hz`` (Hz).
-    """
-    cols = ["frequency_hz", "a", "b", "operation", "combination_hz", "error_hz"]
-    if not len(peaks_table):
-        return pd.DataFrame(columns=cols)
-    ex = peaks_table[peaks_table["explained"] & (peaks_table["kind"] != "sideband")]
-    slow = lines[lines["kind"].isin(["rotor", "planet"])
-                 | ((lines["kind"] == "shaft") & (lines["harmonic"] == 1))]
-    names = list(ex["match"]) + list(slow["name"])
-    freqs = np.concatenate([ex["line_frequency_hz"].to_numpy(float), slow["frequency_hz"].to_numpy(float)])
-    names, idx = np.unique(np.asarray(names, dtype=object), return_index=True)
-    freqs = freqs[idx]
-    un = peaks_table[~peaks_table["explained"]]
-    if len(freqs) < 2 or not len(un):
-        return pd.DataFrame(columns=cols)
-    i, j = np.triu_indices(len(freqs), k=0)
-    plus = freqs[i] + freqs[j]
-    ii, jj = np.triu_indices(len(freqs), k=1)
-    minus = np.abs(freqs[ii] - freqs[jj])
-    combo = np.concatenate([plus, minus])
-    ia = np.concatenate([i, ii])
-    ib = np.concatenate([j, jj])
-    op = np.array(["+"] * len(plus) + ["-"] * len(minus))
-    tol = tolerance_bins * resolution_hz
-    rows = []
-    for f in un["frequency_hz"].to_numpy(float):
-        d = np.abs(combo - f)
-        k = int(np.argmin(d))
-        if d[k] <= tol:
-            a, b = (ia[k], ib[k]) if op[k] == "+" or freqs[ia[k]] >= freqs[ib[k]] else (ib[k], ia[k])
-            rows.append({"frequency_hz": f, "a": names[a], "b": names[b], "operation": op[k],
-                         "combination_hz": combo[k], "error_hz": f - combo[k]})
-    return pd.DataFrame(rows, columns=cols)
-
-
 def _line_table(dt, speed_rpm, options, f_hi):
     """Kinematic lines up to ``f_hi`` (Hz); sidebands only around mesh harmonics 1-3 (those of
     high harmonics would crowd the table with near-coincident candidates)."""
@@ -1029,60 +781,6 @@ def _line_table(dt, speed_rpm, options, f_hi):
     carrier_h = t["carrier"].astype(str).str.extract(r"\.(\d+)x$")[0].astype(float)
     t = t[~side | ~(carrier_h > 3)]
     return t.reset_index(drop=True)
-
-
-def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.DataFrame | None = None, *,
-                                 speed_tolerance: float = 0.02, resolution_hz: float | None = None,
-                                 min_snr: float = 3.0, band_hz=None) -> pd.DataFrame:
-    """Broad peaks of the smoothed spectrum that no kinematic line explains.
-
-    The square root of a Welch PSD (``resolution_hz``; default: the resolution that gives
-    about 64 averages) is searched against a wide running-median floor (``fs / 20``); peaks shaped
-    like the window kernel of a pure tone are dropped (they are lines, listed by the main
-    peak table), so are narrow peaks within the tolerance of a kinematic line and humps
-    holding an explained peak of ``peaks_table`` within their half-power band. Each remaining peak
-    has its half-power damping ratio where resolvable.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``frequency_hz`` (Hz), ``psd_peak`` (unit^2/Hz), ``half_power_bandwidth_hz`` (Hz),
-        ``damping_ratio`` (-), ``snr`` (amplitude ratio to the floor).
-    """
-    n = len(x)
-    if resolution_hz is None:  # about 64 averages: ~12 % ripple on the hump
-        nper = 1 << int(np.floor(np.log2(max(n / 32, 256))))
-    else:
-        nper = 1 << int(np.round(np.log2(fs / resolution_hz)))
-    nper = int(min(nper, n, 1 << int(np.ceil(np.log2(fs / 0.5)))))  # resolution >= ~0.5 Hz
-    p = psd(x, fs, nperseg=nper, window="hann", overlap=0.0)
-    amp = Spectrum(p.frequency_hz, np.sqrt(p.values), "amplitude", p.unit, p.quantity, "hann", fs, nper, nper,
-                   p.resolution_hz, p.bin_width_hz, p.enbw_hz)
-    lo = 5 * p.resolution_hz if band_hz is None else max(band_hz[0], 5 * p.resolution_hz)
-    hi = fs / 2 * 0.95 if band_hz is None else band_hz[1]
-    pk = find_peaks(amp, min_snr=min_snr, floor_width_hz=fs / 20, band_hz=(lo, hi), max_peaks=50)
-    cols = ["frequency_hz", "psd_peak", "half_power_bandwidth_hz", "damping_ratio", "snr"]
-    lf = lines["frequency_hz"].to_numpy(float)
-    explained_hz = (peaks_table.loc[peaks_table["explained"], "frequency_hz"].to_numpy(float)
-                    if peaks_table is not None and len(peaks_table) else np.zeros(0))
-    rows = []
-    for i in range(len(pk)):
-        f = pk.frequency_hz[i]
-        if pk.tone_like[i] and not np.isfinite(pk.damping_ratio[i]):
-            continue
-        tol = np.hypot(2 * p.resolution_hz, speed_tolerance * lf)
-        if np.any(np.abs(f - lf) <= tol) and not np.isfinite(pk.damping_ratio[i]):
-            continue
-        bw = pk.half_power_bandwidth_hz[i]
-        if explained_hz.size and np.isfinite(bw) and np.any(np.abs(explained_hz - f) <= max(bw, 2 * p.resolution_hz)):
-            continue  # a hump made of explained lines (e.g. a mesh with its sidebands)
-        # ripples of a stronger hump are the same resonance (peaks are strongest first)
-        if any(abs(f - r["frequency_hz"]) <= max(r["half_power_bandwidth_hz"], 3 * p.resolution_hz)
-               for r in rows if np.isfinite(r["half_power_bandwidth_hz"])):
-            continue
-        rows.append({"frequency_hz": f, "psd_peak": pk.amplitude[i] ** 2, "half_power_bandwidth_hz": bw,
-                     "damping_ratio": pk.damping_ratio[i], "snr": pk.snr[i]})
-    return pd.DataFrame(rows, columns=cols)
 
 
 def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details, warns):
@@ -1127,24 +825,3 @@ def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details, warns):
                   s.bin_width_hz * mean_rpm / 60.0, s.enbw_hz * mean_rpm / 60.0,
                   metadata={"from_orders": True})
     return hz, mean_rpm
-
-
-def _tracking_quality(x, fs, f_line_hz, rel_range):
-    """Fraction of spectrogram frames (about 0.5 s) in which the strongest bin of the tracking
-    band ``f_line_hz * (1 +- rel_range)`` stands at least 3 dB above every bin of the band
-    farther than 3 bins from it (the tracked line is unambiguous there)."""
-    from .timefreq import spectrogram
-
-    nper = int(min(len(x) // 4, 1 << int(np.round(np.log2(fs / 2)))))
-    sg = spectrogram(x, fs, nperseg=nper, overlap=0.75, window="hann", nfft=4 * nper)
-    f = sg.frequency_hz
-    band = np.flatnonzero((f >= f_line_hz * (1 - rel_range)) & (f <= f_line_hz * (1 + rel_range)))
-    if band.size < 8:
-        return 1.0
-    a = sg.amplitude[:, band]
-    k = np.argmax(a, axis=1)
-    idx = np.arange(band.size)[None, :]
-    away = np.abs(idx - k[:, None]) > 12           # 3 bins of the unpadded frame (nfft 4x)
-    second = np.max(np.where(away, a, 0.0), axis=1)
-    best = a[np.arange(a.shape[0]), k]
-    return float(np.mean(best >= np.sqrt(2.0) * second))

@@ -1,0 +1,131 @@
+"""Bearing defect families of identify (private): the envelope path's band and lines, one
+slip factor per family, and the per-bearing result table."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pandas as pd
+
+_HARM = re.compile(r"\.(\d+)[xp]$")
+
+#: relative tolerance of a bearing family's lines once its slip factor is fitted (the slip
+#: varies with load over a record; the family support test uses the same 0.2 %)
+FAMILY_SLIP_TOLERANCE = 0.002
+#: rolling slip lowers a defect family's frequencies by at most this (1-2 % is typical)
+MAX_ROLLING_SLIP = 0.02
+#: speed uncertainty allowed on top of the slip when a family's factor is fitted
+SLIP_SPEED_UNCERTAINTY = 0.005
+
+
+def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance):
+    """One slip factor per bearing defect family (``de.bpfi``: its 1x-3x, and its sidebands
+    ``f_c c +- k f_shaft``): the factor ``c`` within ``[1 - MAX_ROLLING_SLIP - u, 1 + u]``
+    (``u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)``: slip only lowers them) that puts the
+    most of the family's harmonics within ``hypot(bins * res, FAMILY_SLIP_TOLERANCE * f)``
+    of a peak; with at least two, the family's lines move to ``c f`` and take that
+    tolerance. Returns the line frequencies and tolerances (Hz) to match against."""
+    lf_m, tol_m = lf.copy(), tol.copy()
+    kinds = lines["kind"].to_numpy()
+    if fpk.size < 2 or not np.any(kinds == "bearing"):
+        return lf_m, tol_m
+    names = lines["name"].astype(str).to_numpy()
+    index = {n: j for j, n in enumerate(names)}
+    carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(names), None)
+    mods = lines["modulation"].to_numpy() if "modulation" in lines else np.full(len(names), None)
+    orders = lines["order"].to_numpy() if "order" in lines else np.full(len(names), None)
+    fam = np.array([_HARM.sub("", n) if k == "bearing" else None for n, k in zip(names, kinds)],
+                   dtype=object)
+
+    def tight(f):
+        return np.hypot(bins * resolution_hz, FAMILY_SLIP_TOLERANCE * f)
+
+    for F in pd.unique(fam[fam != None]):  # noqa: E711  (object array)
+        idx = np.flatnonzero(fam == F)
+        cands = [fp / lf[j] for j in idx for fp in fpk[np.abs(fpk - lf[j]) <= tol[j]]]
+        best_n, best_c = 0, None
+        u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)
+        for c in cands:
+            if not 1.0 - MAX_ROLLING_SLIP - u <= c <= 1.0 + u:
+                continue
+            n = sum(bool(np.any(np.abs(fpk - c * lf[j]) <= tight(c * lf[j]))) for j in idx)
+            if n > best_n or (n == best_n and best_c is not None and abs(c - 1) < abs(best_c - 1)):
+                best_n, best_c = n, c
+        if best_n < 2:
+            continue
+        pairs = [(fpk[np.argmin(np.abs(fpk - best_c * lf[j]))], lf[j]) for j in idx
+                 if np.any(np.abs(fpk - best_c * lf[j]) <= tight(best_c * lf[j]))]
+        c = float(np.sum([p * f for p, f in pairs]) / np.sum([f * f for _, f in pairs]))
+        lf_m[idx] = c * lf[idx]
+        tol_m[idx] = tight(lf_m[idx])
+        members = set(names[idx])
+        for j in np.flatnonzero((kinds == "sideband") & np.isin(carriers.astype(str), list(members))):
+            jc, jm = index.get(str(carriers[j])), index.get(str(mods[j]))
+            if jc is None or jm is None or orders[j] is None or pd.isna(orders[j]):
+                continue
+            lf_m[j] = c * lf[jc] + float(orders[j]) * lf[jm]
+            tol_m[j] = np.hypot(tight(lf_m[j]), tol[jm] * abs(float(orders[j])))
+    return lf_m, tol_m
+
+
+#: the envelope band must carry a defect family up to this harmonic (plus a shaft sideband)
+ENVELOPE_HARMONICS = 3
+#: identify searches the plain envelope spectrum: the squared one (an option of
+#: envelope_spectrum) made cross-family claims on real records (fe.bpfi and de.ftf next to
+#: the CWRU drive-end outer-race fault, test.bpfo on an MFPT inner-race record)
+SQUARED_ENVELOPE = False
+
+
+def _defect_band_hz(lines: pd.DataFrame) -> float:
+    """Narrowest envelope band that carries the highest race defect line (BPFO/BPFI 1x, else
+    any bearing line) up to :data:`ENVELOPE_HARMONICS` plus one shaft 1x sideband, Hz."""
+    bl = lines[lines["kind"] == "bearing"]
+    race = bl[bl["name"].str.contains(r"\.bpf[oi]$", regex=True)]["frequency_hz"]
+    f_def = float(race.max()) if len(race) else float(bl["frequency_hz"].max())
+    sh = lines[lines["kind"].isin(["shaft", "rotor"]) & (lines["harmonic"] == 1)]["frequency_hz"]
+    return ENVELOPE_HARMONICS * f_def + (float(sh.max()) if len(sh) else 0.0)
+
+
+def _envelope_lines(lines: pd.DataFrame) -> pd.DataFrame:
+    """The lines an envelope spectrum can hold: bearing defect families, shaft and rotor
+    orders, and the sidebands of bearing lines (no mesh, planet or gear sideband lines)."""
+    kinds = lines["kind"]
+    bearing_names = set(lines.loc[kinds == "bearing", "name"])
+    keep = kinds.isin(["bearing", "shaft", "rotor"]) | (
+        (kinds == "sideband") & lines["carrier"].isin(bearing_names))
+    return lines[keep].reset_index(drop=True)
+
+
+def bearing_families(table: pd.DataFrame, lines: pd.DataFrame) -> pd.DataFrame:
+    """Per bearing defect family (``de.bpfi`` ...) with an explained line: the harmonics and
+    sidebands explained, their frequencies, the best confidence and the family's slip (mean
+    relative shortfall of its peaks under the nominal lines: one rolling slip per family,
+    fitted by the matcher within the speed tolerance, 2 %).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``bearing, defect, family, harmonics, sidebands, frequency_hz, confidence, slip``.
+    """
+    cols = ["bearing", "defect", "family", "harmonics", "sidebands", "frequency_hz", "confidence",
+            "slip"]
+    ex = table[table["explained"]] if len(table) else table
+    if not len(ex):
+        return pd.DataFrame(columns=cols)
+    rows = []
+    b = ex[ex["kind"] == "bearing"]
+    sb = ex[ex["kind"] == "sideband"]
+    for fam, g in b.groupby("family"):
+        fam = str(fam)
+        mine = sb[sb["family"] == fam]
+        nominal = g["match"].map(dict(zip(lines["name"], lines["frequency_hz"]))).to_numpy(float)
+        rel = (g["frequency_hz"].to_numpy(float) - nominal) / nominal
+        bearing, _, defect = fam.rpartition(".")
+        rows.append({"bearing": bearing, "defect": defect, "family": fam,
+                     "harmonics": sorted(int(h) for h in g["harmonic"]),
+                     "sidebands": sorted(str(m) for m in mine["match"]),
+                     "frequency_hz": g.sort_values("harmonic")["frequency_hz"].round(4).tolist(),
+                     "confidence": float(g["confidence"].max()),
+                     "slip": float(-np.mean(rel))})
+    return pd.DataFrame(rows, columns=cols)

@@ -49,3 +49,28 @@ def test_field_like_channel_is_explained_and_a_wrong_drivetrain_is_not(field, ch
     used = set(right.matched.loc[right.matched["kind"] == "combination", "family"])
     for f in used:
         assert fam.loc[f, "evident"] and fam.loc[f, "chance_probability"] <= 1e-3
+
+
+def test_shipped_geometric_record_with_the_printed_teeth_warns_and_keeps_the_channel_speed(capsys):
+    """srikanth2016-geometric-table1 (meshes 25.8 / 85.42 / 166.34 Hz) analysed with the
+    printed-teeth preset (25.2 / 83.8 / 326.5 Hz): `identify --format json` warns
+    drivetrain_mismatch, and the speed used stays within the rotor-speed channel's
+    mean +- 3 sd (18.0024 rpm in 18.0006 +- 0.0104 when written), instead of being bent."""
+    import json
+
+    from cmtools.cli import main
+    from cmtools.records import read_record
+
+    rec = read_record("srikanth2016-geometric-table1")
+    s = rec.channel("rotor/speed").data
+    assert main(["identify", "srikanth2016-geometric-table1", "--drivetrain", "srikanth2016",
+                 "--channel", "gear3/acceleration/y", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    codes = {w["code"] for w in out["warnings"]}
+    assert "drivetrain_mismatch" in codes and all(set(w) == {"code", "message"} for w in out["warnings"])
+    assert abs(out["speed_rpm"] - s.mean()) <= 3 * s.std()
+    for p in out["peaks"]:
+        assert {"match", "kind", "harmonic", "error_hz", "confidence", "explained"} <= set(p)
+    # the right preset on the same record raises no mismatch
+    right = identify(rec, "srikanth2016-geometric", channel="gear3/acceleration/y")
+    assert not any(w["code"] == "drivetrain_mismatch" for w in right.warnings)

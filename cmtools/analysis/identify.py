@@ -12,8 +12,28 @@ A line ``f`` matches a peak within the tolerance
 spectral resolution plus the speed uncertainty (every line is proportional to speed; the
 default ``speed_tolerance = 0.02`` accepts a nominal speed 1.5 % off plus rolling slip of
 bearings). Before matching, the speed is refined from the peaks that shaft, rotor and mesh
-lines explain (:func:`refine_speed`); speed-locked lines are then matched within
-``REFINED_SPEED_TOLERANCE`` (0.2 %) while bearing lines keep ``speed_tolerance``.
+lines explain (:func:`refine_speed`; never from envelope peaks); speed-locked lines are then
+matched within the refined speed's uncertainty (at most ``REFINED_SPEED_TOLERANCE``, 0.2 %)
+while bearing lines keep ``speed_tolerance`` until their family's slip is fitted.
+
+Speed
+-----
+The speed is the argument, else ``record.metadata["speed_rpm"]``, else the mean of the
+record's speed channel (converted to the reference shaft). A speed channel bounds the
+refinement to its mean +- 3 sd; after refinement the speed-locked lines take
+``locked_tolerance`` = 3 standard errors of the refined speed (10 ppm .. 0.2 %,
+``details["locked_tolerance"]``). When the channel's 10-90 % speed range smears the highest
+mesh fundamental over more than a bin, the fft method becomes the order method
+(``speed_varies``). Warnings and their thresholds: :mod:`cmtools.analysis._speed`.
+
+Families beyond the kinematic table
+-----------------------------------
+Mesh harmonics up to :data:`MAX_MESH_HARMONICS` and two-mesh combination tones (kind
+``combination``) are hypothesis families whose collective chance probability gates them
+(:mod:`cmtools.analysis._combinations`, ``Identification.family_evidence``); bearing
+families fit one slip factor each (:func:`_fit_slips`); load-modulation skirts are tested
+against the record's load channel (:mod:`cmtools.analysis._skirt`, kind ``load``); wavelet
+node-spectrum images are named ``image:<source>`` (kind ``image``).
 
 Which line names a peak
 -----------------------
@@ -88,13 +108,23 @@ from ._checks import as_positive, as_signal
 from ._coincidence import (UNSUPPORTED_FACTOR, SupportRules, aliases, coincidence_probability,
                            family_support)
 from ._plot import axes, unit_label
+from ._combinations import (COMBINATION_PRIOR, combination_lines, combination_products,
+                            family_evidence, family_keys)
+from ._natural import natural_frequency_candidates
+from ._bearing import (SQUARED_ENVELOPE, _defect_band_hz, _envelope_lines, _fit_slips,
+                       bearing_families)
+from ._consistency import MISMATCH_RATIO, _stage_check, _tracking_quality
+from ._images import _name_packet_images, _packet_images, _subset_peaks
+from ._skirt import ModulationSpectrum, explain_skirts
+from ._speed import (MIN_REVOLUTIONS, TRACKING_GOOD_FRACTION, slowest_shaft_hz, speed_evidence,
+                     warning)
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
 from .peaks import DEFAULT_MIN_SNR, find_peaks
-from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum, psd
+from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum
 from .wavelet import node_spectra
 
-__all__ = ["Identification", "identify", "match_peaks", "refine_speed", "combination_products",
+__all__ = ["Identification", "identify", "match_peaks", "line_tolerance", "bearing_families", "refine_speed", "combination_products",
            "natural_frequency_candidates", "REPORTING_THRESHOLD", "UNSUPPORTED_FACTOR",
            "REFINED_SPEED_TOLERANCE", "METHODS"]
 
@@ -103,11 +133,17 @@ REPORTING_THRESHOLD = 0.5
 METHODS = ("fft", "wavelet", "envelope", "order")
 #: prior weight of a line kind when several lines fit one peak (shaft and mesh lines are
 #: always present in drivetrain vibration; bearing-defect lines need more evidence)
-_PRIOR = {"shaft": 1.0, "rotor": 1.0, "mesh": 1.0, "planet": 0.8, "bearing": 0.7, "sideband": 0.5}
+_PRIOR = {"shaft": 1.0, "rotor": 1.0, "mesh": 1.0, "planet": 0.8, "bearing": 0.7, "sideband": 0.5,
+          "combination": COMBINATION_PRIOR}
 #: kinds locked to the shaft speed (no slip): tolerance shrinks once the speed is refined
-_LOCKED = ("shaft", "rotor", "mesh", "planet")
+_LOCKED = ("shaft", "rotor", "mesh", "planet", "combination")
 #: relative tolerance of speed-locked lines after the speed was refined from the peaks
 REFINED_SPEED_TOLERANCE = 0.002
+#: smallest relative tolerance of speed-locked lines (a line's frequency is the record's mean
+#: speed times its order; 10 ppm is 0.01 Hz at 1 kHz)
+MIN_LOCKED_TOLERANCE = 1e-5
+#: mesh harmonics searched at most (enough for a 25 Hz mesh to reach 1 kHz)
+MAX_MESH_HARMONICS = 50
 _HARM = re.compile(r"\.(\d+)[xp]$")
 
 PEAK_COLUMNS = ["frequency_hz", "amplitude", "snr", "match", "kind", "harmonic", "line_frequency_hz",
@@ -173,6 +209,9 @@ class Identification:
 
     natural_frequency_candidates: pd.DataFrame = field(default_factory=pd.DataFrame)
     combinations: pd.DataFrame = field(default_factory=pd.DataFrame)
+    warnings: list = field(default_factory=list)
+    family_evidence: pd.DataFrame = field(default_factory=pd.DataFrame)
+    bearing_families: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def lines_found(self, name_pattern: str) -> pd.DataFrame:
         """Explained peaks whose line name matches a regular expression."""
@@ -191,7 +230,10 @@ class Identification:
                 "peaks": frame_rows(self.peaks), "harmonic_families": frame_rows(self.harmonic_families),
                 "natural_frequency_candidates": frame_rows(self.natural_frequency_candidates),
                 "combinations": frame_rows(self.combinations),
-                "sideband_families": frame_rows(self.sideband_families), **{
+                "sideband_families": frame_rows(self.sideband_families),
+                "family_evidence": frame_rows(self.family_evidence),
+                "bearing_families": frame_rows(self.bearing_families),
+                "warnings": [dict(w) for w in self.warnings], **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):
@@ -234,16 +276,40 @@ def _prior(kind: str, harmonic) -> float:
     return p
 
 
-def _family(name: str, kind: str, carrier) -> str:
+def _family(name: str, kind: str, carrier, source=None) -> str:
+    if kind == "combination" and isinstance(source, str):
+        return source
     if kind == "sideband" and isinstance(carrier, str):
         return _HARM.sub("", carrier)
     return _HARM.sub("", name)
 
 
+def line_tolerance(lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float,
+                   resolution_tolerance_bins: float = 1.0,
+                   locked_tolerance: float | None = None) -> np.ndarray:
+    """Matching tolerance of every line, Hz: ``hypot(bins * resolution, rel * f)`` with ``rel``
+    the speed tolerance, or ``locked_tolerance`` for speed-locked lines once it is known."""
+    lf = lines["frequency_hz"].to_numpy(float)
+    kinds = lines["kind"].to_numpy()
+    names = lines["name"].to_numpy()
+    carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(lines), None)
+    rel = np.full(len(lf), float(speed_tolerance))
+    if locked_tolerance is not None:
+        locked = np.isin(kinds, _LOCKED)
+        if "carrier" in lines:  # sidebands of locked carriers by locked modulations
+            kind_of = dict(zip(names, kinds))
+            mods = lines["modulation"].to_numpy() if "modulation" in lines else carriers
+            locked |= np.array([k == "sideband" and kind_of.get(c) in _LOCKED and kind_of.get(m) in _LOCKED
+                                for k, c, m in zip(kinds, carriers, mods)])
+        rel[locked] = locked_tolerance
+    tol = np.hypot(resolution_tolerance_bins * resolution_hz, rel * lf)
+    return tol
+
+
 def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float = 0.02,
                 resolution_tolerance_bins: float = 1.0, min_snr: float = DEFAULT_MIN_SNR,
                 reporting_threshold: float = REPORTING_THRESHOLD,
-                locked_tolerance: float | None = None) -> pd.DataFrame:
+                locked_tolerance: float | None = None, band_hz=None) -> pd.DataFrame:
     """Match detected peaks to kinematic lines (see the module notes for the rules).
 
     Parameters
@@ -275,20 +341,21 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     harm = lines["harmonic"].to_numpy()
     names = lines["name"].to_numpy()
     carriers = lines["carrier"].to_numpy() if "carrier" in lines else np.full(len(lines), None)
-    rel = np.full(len(lf), float(speed_tolerance))
-    if locked_tolerance is not None:
-        locked = np.isin(kinds, _LOCKED)
-        if "carrier" in lines:  # sidebands of locked carriers by locked modulations
-            kind_of = dict(zip(names, kinds))
-            mods = lines["modulation"].to_numpy() if "modulation" in lines else carriers
-            locked |= np.array([k == "sideband" and kind_of.get(c) in _LOCKED and kind_of.get(m) in _LOCKED
-                                for k, c, m in zip(kinds, carriers, mods)])
-        rel[locked] = locked_tolerance
-    tol = np.hypot(resolution_tolerance_bins * resolution_hz, rel * lf)
+    modulations = lines["modulation"].to_numpy() if "modulation" in lines else carriers
+    sources = lines["source"].to_numpy() if "source" in lines else np.full(len(lines), None)
+    tol = line_tolerance(lines, resolution_hz=resolution_hz, speed_tolerance=speed_tolerance,
+                         resolution_tolerance_bins=resolution_tolerance_bins,
+                         locked_tolerance=locked_tolerance)
     prior = np.array([_prior(k, h) for k, h in zip(kinds, harm)])
     alias = aliases(lf, prior)
     pco = coincidence_probability(lf, tol, kinds, counted=~alias)
-    rules = SupportRules(names, kinds, harm, carriers)
+    # slip-aware bearing families: the lines of a family move together by one fitted factor
+    # and are then matched within a tight tolerance (the chance p keeps the wide window)
+    lf, tol = _fit_slips(fpk, lines, lf, tol, resolution_hz, resolution_tolerance_bins,
+                         speed_tolerance)
+    rules = SupportRules(names, kinds, harm, carriers, modulations)
+    band = (0.0, float(lf.max()) if lf.size else 1.0) if band_hz is None else band_hz
+    _, evident = family_evidence(fpk, lf, tol, family_keys(lines), band_hz=band, exclude=alias)
     err = fpk[:, None] - lf[None, :]
     fits = np.abs(err) <= tol[None, :]
     fits[:, alias] = False
@@ -297,7 +364,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     base = close * (prior * (1.0 - pco))[None, :]
     present_from = 0.5 * reporting_threshold
     # start from "nothing supported" and grow the support until the assignment settles
-    gate = rules.factor(np.zeros(len(lf), dtype=bool))
+    gate = rules.factor(np.zeros(len(lf), dtype=bool), evident)
     for _ in range(6):
         score = base * gate[None, :]
         choice = _assign(score)
@@ -309,7 +376,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
                     * score[ci, cj] / total[ci])
         present = np.zeros(len(lf), dtype=bool)
         present[cj[conf[ci] >= present_from]] = True
-        new_gate = rules.factor(present)
+        new_gate = rules.factor(present, evident)
         if np.array_equal(new_gate, gate):
             break
         gate = new_gate
@@ -326,7 +393,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
             continue
         rows.append({**base_row, "match": names[j], "kind": kinds[j], "harmonic": int(harm[j]),
                      "line_frequency_hz": lf[j], "error_hz": fpk[i] - lf[j], "tolerance_hz": tol[j],
-                     "confidence": conf[i], "family": _family(names[j], kinds[j], carriers[j]),
+                     "confidence": conf[i], "family": _family(names[j], kinds[j], carriers[j], sources[j]),
                      "p_coincidence": pco[j], "family_support": 0, "_gate": gate[j]})
     df = pd.DataFrame(rows)
     if len(df):
@@ -388,52 +455,38 @@ def _families(df: pd.DataFrame, lines: pd.DataFrame):
             pd.DataFrame(side_rows, columns=["carrier", "modulation", "carrier_found", "orders", "frequency_hz"]))
 
 
-def _drop_packet_images(pk, spec, fs, level, ratio: float = 1.2, keep: int | None = None):
-    """Remove mirror images that the decimated packets make of strong lines in a neighbouring
-    node: a peak at ``f`` whose mirror ``2 e - f`` about its node's edge ``e`` holds at least
-    ``ratio`` times its amplitude in the node spectra is an image, not a line."""
-    import dataclasses
-
-    limit = keep
-    width = fs / 2 / (1 << level)
-    f = np.asarray(pk.frequency_hz, float)
-    keep = np.ones(len(f), dtype=bool)
-    for i, fi in enumerate(f):
-        b = np.floor(fi / width)
-        for edge in (b * width, (b + 1) * width):
-            fm = 2 * edge - fi
-            if 0 < fm < fs / 2:  # uniform grid: index directly
-                j0 = max(0, int(np.floor((fm - 2 * spec.resolution_hz) / spec.bin_width_hz)))
-                j1 = min(len(spec.values), int(np.ceil((fm + 2 * spec.resolution_hz) / spec.bin_width_hz)) + 1)
-                if j1 > j0 and np.max(spec.values[j0:j1]) >= ratio * pk.amplitude[i]:
-                    keep[i] = False
-    n_images = int(np.count_nonzero(~keep))
-    if limit is not None:
-        keep &= np.cumsum(keep) <= limit
-    fields = {k: (v[keep] if isinstance(v, np.ndarray) and v.shape == keep.shape else v)
-              for k, v in vars(pk).items()}
-    return dataclasses.replace(pk, **fields), n_images
-
-
-def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float):
+def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tolerance: float,
+                 bound: tuple[float, float] | None = None):
     """Relative speed correction that best aligns the peaks with the speed-locked lines.
 
     Every (peak, line) pair within ``speed_tolerance`` (lines: shaft and rotor 1-3X, mesh
     1-3X; never the dense comb of high shaft harmonics) proposes a factor
     ``f_peak / f_line``; the factor supported by the most peaks (Gaussian weights of width
-    one resolution bin, weighted by log SNR) wins. Returns ``(factor, support)``; factor 1.0
-    and support 0 when fewer than two peaks agree.
+    one resolution bin, weighted by log SNR) wins. ``bound = (lo, hi)`` keeps only factors
+    in that range (a speed channel's ``mean +- 3 sd``). Returns ``(factor, support)``;
+    factor 1.0 and support 0 when fewer than two peaks agree.
     """
+    factor, support, _ = _refine(peaks, lines, resolution_hz, speed_tolerance, bound)
+    return factor, support
+
+
+def _refine(peaks, lines, resolution_hz, speed_tolerance, bound=None):
+    """:func:`refine_speed` plus the standard error of the factor (relative, from the scatter
+    of the agreeing pairs, at least one resolution bin over the highest line used / the
+    number of pairs)."""
     use = lines[lines["kind"].isin(("shaft", "rotor", "mesh")) & (lines["harmonic"] <= 3)]
     fl = use["frequency_hz"].to_numpy(float)
     fp = np.asarray(peaks.frequency_hz, float)
     if len(fl) == 0 or len(fp) < 2:
-        return 1.0, 0
+        return 1.0, 0, np.inf
     w = np.log(np.maximum(np.asarray(peaks.snr, float), 1.0 + 1e-9))
     ratio = fp[:, None] / fl[None, :]
-    ip, il = np.nonzero(np.abs(ratio - 1.0) <= speed_tolerance)
+    ok = np.abs(ratio - 1.0) <= speed_tolerance
+    if bound is not None:
+        ok &= (ratio >= bound[0]) & (ratio <= bound[1])
+    ip, il = np.nonzero(ok)
     if len(ip) < 2:
-        return 1.0, 0
+        return 1.0, 0, np.inf
     cand = ratio[ip, il]
     sig = resolution_hz / fl[il]                       # width in factor units per pair
     d = (cand[:, None] - cand[None, :]) / sig[None, :]
@@ -445,10 +498,14 @@ def refine_speed(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_tole
     best = int(np.argmax(score))
     support = int(np.count_nonzero(votes[best] > np.exp(-0.5) * w.min()))
     if support < 2:
-        return 1.0, 0
+        return 1.0, 0, np.inf
     near = np.abs(d[best]) <= 1.0
-    factor = float(np.average(cand[near], weights=w[ip][near] / sig[near] ** 2))
-    return factor, support
+    wt = w[ip][near] / sig[near] ** 2
+    factor = float(np.average(cand[near], weights=wt))
+    n = int(np.count_nonzero(near))
+    scatter = float(np.sqrt(np.average((cand[near] - factor) ** 2, weights=wt)))
+    se = max(scatter, float(np.min(sig[near]))) / np.sqrt(max(n - 1, 1))
+    return factor, support, se
 
 
 def _pick_channel(record, channel):
@@ -481,7 +538,9 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
              reporting_threshold: float = REPORTING_THRESHOLD, window: str = "hann",
              level: int | None = None, wavelet: str = "sym8", envelope_band_hz="kurtogram",
              max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
-             resolution_tolerance_bins: float = 1.0, refine: bool = True) -> Identification:
+             resolution_tolerance_bins: float = 1.0, refine: bool = True,
+             combinations: bool = True, order_when_speed_varies: bool = True,
+             load_modulation: bool = True, prewhiten: bool = False) -> Identification:
     """Identify the frequencies in one channel of a record.
 
     Parameters
@@ -538,15 +597,47 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         raise field_error("method", f"must be one of {', '.join(METHODS)}", method)
     speed_tolerance = as_positive(speed_tolerance, "speed_tolerance")
     ch = _pick_channel(record, channel)
-    if speed_rpm is None:
+    ev = speed_evidence(record, dt)
+    details: dict = {}
+    warns: list[dict] = []
+    if speed_rpm is not None:
+        details["speed_source"] = "argument"
+    else:
         speed_rpm = record.metadata.get("speed_rpm") if record.metadata else None
-        if speed_rpm is None:
-            raise field_error("speed_rpm", "must be given (the record's metadata has no speed_rpm)", None)
+        if speed_rpm is not None:
+            details["speed_source"] = "record metadata speed_rpm"
+        elif ev is not None:
+            speed_rpm = ev.mean_rpm
+            details["speed_source"] = f"mean of channel {ev.channel}"
+        else:
+            raise field_error("speed_rpm", "must be given (the record has no speed_rpm metadata "
+                              "and no speed channel)", None)
     speed_rpm = as_positive(speed_rpm, "speed_rpm")
+    if ev is not None:
+        details.update(speed_channel=ev.channel, speed_channel_mean_rpm=ev.mean_rpm,
+                       speed_channel_sd_rpm=ev.sd_rpm)
     fs = float(record.fs_hz)
     x = as_signal(ch.data, f"channel {ch.name!r}")
-    details: dict = {}
+    duration = x.size / fs
     base_lines = frequency_table(dt, speed_rpm, bearing_harmonics=3)
+    slow = slowest_shaft_hz(base_lines)
+    if slow is not None and slow * duration < MIN_REVOLUTIONS:
+        warns.append(warning("short_record", f"the record ({duration:.3g} s) spans "
+                             f"{slow * duration:.3g} revolutions of its slowest shaft ({slow:.4g} Hz), "
+                             f"fewer than {MIN_REVOLUTIONS:g}: slow-shaft lines and sidebands are "
+                             "not resolved"))
+    mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)
+                       & base_lines["name"].str.endswith(".mesh.1x")]["frequency_hz"]
+    if method == "fft" and ev is not None and order_when_speed_varies:
+        top = mesh1[mesh1 < (fs / 2 if band_hz is None else band_hz[1])]
+        f_top = float(top.max()) if len(top) else (slow or 0.0)
+        smear = ev.spread_rel * f_top
+        if smear > fs / x.size:
+            method = "order"
+            warns.append(warning("speed_varies", f"the speed of {ev.channel} varies by "
+                                 f"{100 * ev.spread_rel:.3g} % (10-90 %), {smear:.3g} Hz at "
+                                 f"{f_top:.4g} Hz, more than the {fs / x.size:.3g} Hz resolution: "
+                                 "analysed in the order domain"))
     if method == "fft":
         spec = amplitude_spectrum(x, fs, window=window, unit=ch.unit, quantity=ch.quantity)
     elif method == "wavelet":
@@ -555,100 +646,128 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         spec = ns.as_spectrum()
         details["wavelet_level"] = ns.level
     elif method == "envelope":
+        bl = base_lines[base_lines["kind"] == "bearing"]
         if max_envelope_hz is None:
-            bl = base_lines[base_lines["kind"] == "bearing"]["frequency_hz"]
-            max_envelope_hz = min(fs / 4, 3.5 * float(bl.max()) if len(bl) else 1000.0)
+            max_envelope_hz = min(fs / 4, 3.5 * float(bl["frequency_hz"].max()) if len(bl) else 1000.0)
+        k_opts = {}
+        if isinstance(envelope_band_hz, str) and len(bl):
+            k_opts["min_band_width_hz"] = min(_defect_band_hz(base_lines), fs / 8)
         es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, max_frequency_hz=max_envelope_hz,
-                               unit=ch.unit, quantity=ch.quantity)
+                               unit=ch.unit, quantity=ch.quantity, kurtogram_options=k_opts,
+                               prewhiten=prewhiten, squared=SQUARED_ENVELOPE)
         spec = es.spectrum
-        details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis)
+        details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis,
+                       envelope="squared" if SQUARED_ENVELOPE else "plain",
+                       prewhitened=bool(prewhiten),
+                       envelope_min_band_hz=k_opts.get("min_band_width_hz"))
     else:
-        spec, speed_rpm = _order_method(record, x, fs, dt, base_lines, speed_rpm, speed_tolerance, details)
+        spec, speed_rpm = _order_method(record, x, fs, dt, base_lines, speed_rpm, speed_tolerance,
+                                        details, warns)
         base_lines = frequency_table(dt, speed_rpm, bearing_harmonics=3)
+    details["method_used"] = method
     f_hi = float(spec.frequency_hz[-1]) if band_hz is None else float(band_hz[1])
     if shaft_harmonics is None:
         sh = base_lines[(base_lines["kind"].isin(["shaft", "rotor"])) & (base_lines["harmonic"] == 1)]
         f1 = float(sh["frequency_hz"].min()) if len(sh) else f_hi
         shaft_harmonics = int(np.clip(np.ceil(f_hi / max(f1, 1e-9)), 3, 50))
-    mesh1 = base_lines[(base_lines["kind"] == "mesh") & (base_lines["harmonic"] == 1)]["frequency_hz"]
-    # at most 20 mesh harmonics: with 60, random tones between the lines of the zhang2017
-    # test gearbox were matched (795.42 Hz as stage1.mesh.32x; a tone on shaft3.35x as a mesh)
-    mesh_harmonics = int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, 20)) if len(mesh1) else 3
+    mesh_harmonics = (int(np.clip(np.ceil(f_hi / float(mesh1.min())), 3, MAX_MESH_HARMONICS))
+                      if len(mesh1) else 3)
     table_options = dict(shaft_harmonics=shaft_harmonics, mesh_harmonics=mesh_harmonics, bearing_harmonics=3)
     lines = _line_table(dt, speed_rpm, table_options, f_hi)
+    if method == "envelope":
+        lines = _envelope_lines(lines)
     search = band_hz if band_hz is not None else (max(spec.resolution_hz * 3, spec.frequency_hz[1]), f_hi)
-    if method == "wavelet":  # images removed before keeping the strongest max_peaks
+    if method == "wavelet":   # folded images are named, and do not take the lines' places
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=4 * max_peaks, band_hz=search)
-        pk, n_images = _drop_packet_images(pk, spec, fs, details["wavelet_level"], keep=max_peaks)
-        details["packet_images_dropped"] = n_images
+        ref = amplitude_spectrum(x, fs, window=window, unit=ch.unit, quantity=ch.quantity)
+        images = _packet_images(pk, ref, fs, details["wavelet_level"])
+        img = np.array([f in images for f in pk.frequency_hz], dtype=bool)
+        keep = ((~img) & (np.cumsum(~img) <= max_peaks)) | (img & (np.cumsum(img) <= max_peaks))
+        pk = _subset_peaks(pk, keep)
     else:
         pk = find_peaks(spec, min_snr=min_snr, max_peaks=max_peaks, band_hz=search)
-    locked = None
-    if refine:
-        factor, support = refine_speed(pk, lines, resolution_hz=spec.resolution_hz,
-                                       speed_tolerance=speed_tolerance)
-        details.update(nominal_speed_rpm=speed_rpm, speed_support=support)
+    locked, alt = None, None
+    if refine and method != "envelope":   # envelope peaks never move the speed
+        details["nominal_speed_rpm"] = speed_rpm
+        bound = None
+        if ev is not None:
+            b = ev.bound_rel
+            bound = (ev.mean_rpm * (1 - b) / speed_rpm, ev.mean_rpm * (1 + b) / speed_rpm)
+        free = _refine(pk, lines, spec.resolution_hz, speed_tolerance)
+        factor, support, se = free if bound is None else _refine(pk, lines, spec.resolution_hz,
+                                                                 speed_tolerance, bound)
+        details["speed_support"] = support
+        if bound is not None and free[1] >= 2 and not bound[0] <= free[0] <= bound[1]:
+            alt = (speed_rpm * free[0], free[1], free[2])   # compared after matching
         if support >= 2:
             speed_rpm = speed_rpm * factor
             lines = _line_table(dt, speed_rpm, table_options, f_hi)
-            locked = REFINED_SPEED_TOLERANCE
+            locked = float(np.clip(3.0 * se, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
+        elif ev is not None:
+            locked = float(np.clip(ev.bound_rel, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
         details["speed_rpm_estimated"] = speed_rpm
+        details["locked_tolerance"] = locked
+    elif ev is not None and method != "envelope":
+        locked = float(np.clip(ev.bound_rel, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
+    if combinations and method != "envelope":
+        lines = pd.concat([lines, combination_lines(lines, f_hi)], ignore_index=True)
     table = match_peaks(pk, lines, resolution_hz=spec.resolution_hz, speed_tolerance=speed_tolerance,
                         resolution_tolerance_bins=resolution_tolerance_bins, min_snr=min_snr,
-                        reporting_threshold=reporting_threshold, locked_tolerance=locked)
+                        reporting_threshold=reporting_threshold, locked_tolerance=locked,
+                        band_hz=search)
+    tol_lines = line_tolerance(lines, resolution_hz=spec.resolution_hz, speed_tolerance=speed_tolerance,
+                               resolution_tolerance_bins=resolution_tolerance_bins,
+                               locked_tolerance=locked)
+    prior = np.array([_prior(k, h) for k, h in zip(lines["kind"], lines["harmonic"])])
+    fams, _ = family_evidence(pk.frequency_hz, lines["frequency_hz"].to_numpy(float), tol_lines,
+                              family_keys(lines), band_hz=search,
+                              exclude=aliases(lines["frequency_hz"].to_numpy(float), prior))
+    if method == "wavelet" and len(table):
+        details["packet_images_named"] = _name_packet_images(table, images, ref, reporting_threshold)
+    if load_modulation and method == "fft" and len(table):
+        mod = ModulationSpectrum.from_record(record, window=window)
+        if mod is not None:
+            details["load_channel"] = mod.channel
+            details["load_skirt_peaks"] = explain_skirts(table, x, spec, mod, window=window,
+                                                         min_snr=min_snr,
+                                                         reporting_threshold=reporting_threshold)
+    if alt is not None:
+        n_here = int(table["explained"].sum())
+        n_alt = _explained_at(pk, dt, alt[0], table_options, f_hi, combinations, spec.resolution_hz,
+                              speed_tolerance, resolution_tolerance_bins, min_snr,
+                              reporting_threshold, alt[2], search)
+        details["best_free_speed_rpm"] = alt[0]
+        if n_alt >= MISMATCH_RATIO * n_here + 2:
+            warns.append(warning("drivetrain_mismatch", f"the declared lines explain {n_alt} peaks at "
+                                 f"{alt[0]:.6g} rpm but {n_here} at {ev.channel}'s "
+                                 f"{ev.mean_rpm:.6g} +- {3 * ev.sd_rpm:.3g} rpm: the declared teeth "
+                                 "do not fit the record; the channel's speed is used"))
+    if method != "envelope":
+        msg = _stage_check(table, lines)
+        if msg and not any(w["code"] == "drivetrain_mismatch" for w in warns):
+            warns.append(warning("drivetrain_mismatch", msg))
     hf, sf = _families(table, lines)
+    bearings = bearing_families(table, lines)
     nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
                                        band_hz=search if method in ("fft", "wavelet") else None)
     combos = combination_products(table, lines, resolution_hz=spec.resolution_hz)
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
-                          details, nat, combos)
+                          details, nat, combos, warnings=warns, family_evidence=fams,
+                          bearing_families=bearings)
 
 
-def combination_products(peaks_table: pd.DataFrame, lines: pd.DataFrame, *, resolution_hz: float,
-                         tolerance_bins: float = 0.5) -> pd.DataFrame:
-    """Unexplained peaks at ``a + b`` or ``|a - b|`` of two explained lines.
-
-    The basis is every explained non-sideband match (its line frequency) plus the slow
-    modulators of the table (rotor and planet lines, shaft 1X), which may modulate a mesh
-    without a peak of their own. A peak is a combination when it is within
-    ``tolerance_bins`` resolution bins of one; the closest combination is reported.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``frequency_hz, a, b, operation ("+" or "-"), combination_hz, error_hz`` (Hz).
-    """
-    cols = ["frequency_hz", "a", "b", "operation", "combination_hz", "error_hz"]
-    if not len(peaks_table):
-        return pd.DataFrame(columns=cols)
-    ex = peaks_table[peaks_table["explained"] & (peaks_table["kind"] != "sideband")]
-    slow = lines[lines["kind"].isin(["rotor", "planet"])
-                 | ((lines["kind"] == "shaft") & (lines["harmonic"] == 1))]
-    names = list(ex["match"]) + list(slow["name"])
-    freqs = np.concatenate([ex["line_frequency_hz"].to_numpy(float), slow["frequency_hz"].to_numpy(float)])
-    names, idx = np.unique(np.asarray(names, dtype=object), return_index=True)
-    freqs = freqs[idx]
-    un = peaks_table[~peaks_table["explained"]]
-    if len(freqs) < 2 or not len(un):
-        return pd.DataFrame(columns=cols)
-    i, j = np.triu_indices(len(freqs), k=0)
-    plus = freqs[i] + freqs[j]
-    ii, jj = np.triu_indices(len(freqs), k=1)
-    minus = np.abs(freqs[ii] - freqs[jj])
-    combo = np.concatenate([plus, minus])
-    ia = np.concatenate([i, ii])
-    ib = np.concatenate([j, jj])
-    op = np.array(["+"] * len(plus) + ["-"] * len(minus))
-    tol = tolerance_bins * resolution_hz
-    rows = []
-    for f in un["frequency_hz"].to_numpy(float):
-        d = np.abs(combo - f)
-        k = int(np.argmin(d))
-        if d[k] <= tol:
-            a, b = (ia[k], ib[k]) if op[k] == "+" or freqs[ia[k]] >= freqs[ib[k]] else (ib[k], ia[k])
-            rows.append({"frequency_hz": f, "a": names[a], "b": names[b], "operation": op[k],
-                         "combination_hz": combo[k], "error_hz": f - combo[k]})
-    return pd.DataFrame(rows, columns=cols)
+def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resolution_hz,
+                  speed_tolerance, resolution_tolerance_bins, min_snr, reporting_threshold, se,
+                  search) -> int:
+    """Peaks explained when the lines are put at another speed (the drivetrain check)."""
+    lines = _line_table(dt, speed_rpm, table_options, f_hi)
+    if combinations:
+        lines = pd.concat([lines, combination_lines(lines, f_hi)], ignore_index=True)
+    locked = float(np.clip(3.0 * se, MIN_LOCKED_TOLERANCE, REFINED_SPEED_TOLERANCE))
+    t = match_peaks(pk, lines, resolution_hz=resolution_hz, speed_tolerance=speed_tolerance,
+                    resolution_tolerance_bins=resolution_tolerance_bins, min_snr=min_snr,
+                    reporting_threshold=reporting_threshold, locked_tolerance=locked, band_hz=search)
+    return int(t["explained"].sum())
 
 
 def _line_table(dt, speed_rpm, options, f_hi):
@@ -664,64 +783,12 @@ def _line_table(dt, speed_rpm, options, f_hi):
     return t.reset_index(drop=True)
 
 
-def natural_frequency_candidates(x, fs, lines: pd.DataFrame, peaks_table: pd.DataFrame | None = None, *,
-                                 speed_tolerance: float = 0.02, resolution_hz: float | None = None,
-                                 min_snr: float = 3.0, band_hz=None) -> pd.DataFrame:
-    """Broad peaks of the smoothed spectrum that no kinematic line explains.
-
-    The square root of a Welch PSD (``resolution_hz``; default: the resolution that gives
-    about 64 averages) is searched against a wide running-median floor (``fs / 20``); peaks shaped
-    like the window kernel of a pure tone are dropped (they are lines, listed by the main
-    peak table), so are narrow peaks within the tolerance of a kinematic line and humps
-    holding an explained peak of ``peaks_table`` within their half-power band. Each remaining peak
-    has its half-power damping ratio where resolvable.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``frequency_hz`` (Hz), ``psd_peak`` (unit^2/Hz), ``half_power_bandwidth_hz`` (Hz),
-        ``damping_ratio`` (-), ``snr`` (amplitude ratio to the floor).
-    """
-    n = len(x)
-    if resolution_hz is None:  # about 64 averages: ~12 % ripple on the hump
-        nper = 1 << int(np.floor(np.log2(max(n / 32, 256))))
-    else:
-        nper = 1 << int(np.round(np.log2(fs / resolution_hz)))
-    nper = int(min(nper, n, 1 << int(np.ceil(np.log2(fs / 0.5)))))  # resolution >= ~0.5 Hz
-    p = psd(x, fs, nperseg=nper, window="hann", overlap=0.0)
-    amp = Spectrum(p.frequency_hz, np.sqrt(p.values), "amplitude", p.unit, p.quantity, "hann", fs, nper, nper,
-                   p.resolution_hz, p.bin_width_hz, p.enbw_hz)
-    lo = 5 * p.resolution_hz if band_hz is None else max(band_hz[0], 5 * p.resolution_hz)
-    hi = fs / 2 * 0.95 if band_hz is None else band_hz[1]
-    pk = find_peaks(amp, min_snr=min_snr, floor_width_hz=fs / 20, band_hz=(lo, hi), max_peaks=50)
-    cols = ["frequency_hz", "psd_peak", "half_power_bandwidth_hz", "damping_ratio", "snr"]
-    lf = lines["frequency_hz"].to_numpy(float)
-    explained_hz = (peaks_table.loc[peaks_table["explained"], "frequency_hz"].to_numpy(float)
-                    if peaks_table is not None and len(peaks_table) else np.zeros(0))
-    rows = []
-    for i in range(len(pk)):
-        f = pk.frequency_hz[i]
-        if pk.tone_like[i] and not np.isfinite(pk.damping_ratio[i]):
-            continue
-        tol = np.hypot(2 * p.resolution_hz, speed_tolerance * lf)
-        if np.any(np.abs(f - lf) <= tol) and not np.isfinite(pk.damping_ratio[i]):
-            continue
-        bw = pk.half_power_bandwidth_hz[i]
-        if explained_hz.size and np.isfinite(bw) and np.any(np.abs(explained_hz - f) <= max(bw, 2 * p.resolution_hz)):
-            continue  # a hump made of explained lines (e.g. a mesh with its sidebands)
-        # ripples of a stronger hump are the same resonance (peaks are strongest first)
-        if any(abs(f - r["frequency_hz"]) <= max(r["half_power_bandwidth_hz"], 3 * p.resolution_hz)
-               for r in rows if np.isfinite(r["half_power_bandwidth_hz"])):
-            continue
-        rows.append({"frequency_hz": f, "psd_peak": pk.amplitude[i] ** 2, "half_power_bandwidth_hz": bw,
-                     "damping_ratio": pk.damping_ratio[i], "snr": pk.snr[i]})
-    return pd.DataFrame(rows, columns=cols)
-
-
-def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details):
+def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details, warns):
     kind, ch = _speed_channel(record)
     if kind == "speed":
-        o = order_spectrum(x, fs, speed_rpm=np.asarray(ch.data, float))
+        ev = speed_evidence(record, dt)
+        factor = ev.to_reference if ev is not None and ev.channel == ch.name else 1.0
+        o = order_spectrum(x, fs, speed_rpm=np.abs(np.asarray(ch.data, float)) * factor)
         details["speed_source"] = f"channel {ch.name}"
     elif kind == "tacho":
         o = order_spectrum(x, fs, tacho=np.asarray(ch.data, float))
@@ -743,6 +810,13 @@ def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details):
         o = order_spectrum(x, fs, track={"order": order, "speed_range_rpm":
                                          (speed_rpm * (1 - 3 * tol), speed_rpm * (1 + 3 * tol))})
         details["speed_source"] = f"tracked line {best['name']} (order {order:.6g})"
+        quality = _tracking_quality(x, fs, best["frequency_hz"], 3 * tol)
+        details["speed_tracking_quality"] = quality
+        if quality < TRACKING_GOOD_FRACTION:
+            warns.append(warning("speed_tracking_poor", f"the tracked line {best['name']} is "
+                                 f"unambiguous over {100 * quality:.0f} % of the record (less than "
+                                 f"{100 * TRACKING_GOOD_FRACTION:.0f} %): the order spectrum may "
+                                 "follow another line; give a speed or tacho channel"))
     mean_rpm = float(o.angle_signal.n_revolutions * 60.0 / (o.angle_signal.time_s[-1] - o.angle_signal.time_s[0]))
     details["mean_speed_rpm"] = mean_rpm
     s = o.spectrum

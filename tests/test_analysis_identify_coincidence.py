@@ -194,7 +194,10 @@ def _in_truth(gt, name, f, tol):
 def test_table1_explanations_are_ground_truth_low_orders_or_supported(table1, channel, method):
     """Every explained peak is (1) a ground-truth line (name, frequency within tolerance),
     (2) a shaft or rotor order <= 3, (3) a sideband whose carrier is explained, or (4) a
-    harmonic of a mesh the ground truth lists and this result finds: the ground truth
+    harmonic of a mesh the ground truth lists and this result finds, or (5) a combination
+    tone m f_a +- n f_b of two such meshes (the ground truth lists the simulator's inputs,
+    the stiffness harmonics; their products are what a parametrically excited gear pair
+    makes, and identify admits a product family only past its chance gate): the ground truth
     lists mesh harmonics to 10x only and leaves out the weak ones (stage2 3x, 6x, 9x of the
     rectangular stiffness), which the spectra hold at n x GMF. Before the coincidence
     rules, 66 explanations of these 7 spectra failed this (shaft3.27x, shaft1.30x,
@@ -216,6 +219,10 @@ def test_table1_explanations_are_ground_truth_low_orders_or_supported(table1, ch
             continue
         if r.kind == "mesh" and re.sub(r"\.\d+x$", "", r.match) in mesh_families:
             continue
+        if r.kind == "combination" and all(
+                re.sub(r"\.\d+x$", "", part) in mesh_families
+                for part in re.split(r"[+-]", r.match)):
+            continue            # m f_a +- n f_b of two input stiffness harmonics this result finds
         if r.kind == "image":   # a packet artefact the record's own spectrum lacks, named
             continue            # after its source (test_analysis_identify: two-tone images)
         bad.append(f"{r.match} at {r.frequency_hz:.3f} Hz (confidence {r.confidence:.2f})")

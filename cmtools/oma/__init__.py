@@ -8,14 +8,17 @@
 - :func:`natural_frequencies` -> :class:`RecordModes`: a record's natural frequencies,
   harmonics (kinematic lines, narrow and sinusoidal poles) labelled, modes paired with the
   drivetrain model by frequency and MAC.
+- :func:`runup` -> :class:`RunupResult`: measured Campbell diagram, order tracks,
+  resonances (frequency, half-power damping, speed, order), predicted crossings not observed.
 - :func:`mac`, :func:`mpc`: shape measures.
 """
 
 from cmtools.oma._shapes import mac, mpc
 from cmtools.oma.fdd import FDDResult, fdd, singular_value_spectrum
 from cmtools.oma.ssi import SSIResult, plan_bands, ssi_cov
+from cmtools.oma.runup import RunupResult, order_tracks, runup
 from cmtools.oma.record import RecordModes, channel_dofs, natural_frequencies
 
 __all__ = ["ssi_cov", "SSIResult", "plan_bands", "fdd", "FDDResult",
            "singular_value_spectrum", "mac", "mpc", "natural_frequencies", "RecordModes",
-           "channel_dofs"]
+           "channel_dofs", "runup", "RunupResult", "order_tracks"]

@@ -11,7 +11,10 @@ import pandas as pd
 
 from cmtools.errors import InputError, field_error
 
-__all__ = ["read_natural_frequencies"]
+__all__ = ["read_natural_frequencies", "MEASURED_SKIPPED"]
+
+#: labels of measured rows (``cmtools oma`` / ``cmtools runup`` JSON) that are not modes
+MEASURED_SKIPPED = ("harmonic", "not observed")
 
 
 def _check(value, where: str) -> float:
@@ -33,6 +36,9 @@ def read_natural_frequencies(path) -> pd.DataFrame:
         ``.csv``: a header row with a ``frequency_hz`` column (optional ``order`` and
         ``label`` columns). ``.json``: a list of numbers, a list of objects with
         ``frequency_hz``, or an object with a ``frequencies_hz`` list. Units: Hz.
+        The JSON of ``cmtools oma`` and ``cmtools runup`` (rows with ``model_mode``) is
+        read as measured modes: rows labelled ``harmonic`` or ``not observed`` are left
+        out, the rest numbered in file order.
 
     Returns
     -------
@@ -61,10 +67,20 @@ def read_natural_frequencies(path) -> pd.DataFrame:
         if not isinstance(data, list):
             raise field_error(str(p), "must hold a JSON list of frequencies in Hz",
                               type(data).__name__)
+        measured = any(isinstance(it, dict) and "model_mode" in it for it in data)
         for i, item in enumerate(data):
             if isinstance(item, dict):
                 if "frequency_hz" not in item:
                     raise field_error(f"{p}[{i}]", "must have a 'frequency_hz' key", item)
+                if measured:      # `cmtools oma` / `cmtools runup` rows: harmonics left out
+                    if item.get("label") in MEASURED_SKIPPED:
+                        continue
+                    f = _check(item["frequency_hz"], f"{p}[{i}]")
+                    mm = item.get("model_mode")
+                    rows.append({"order": len(rows) + 1, "frequency_hz": f,
+                                 "label": f"measured {f:.4g} Hz" +
+                                          (f" (model mode {mm})" if mm is not None else "")})
+                    continue
                 rows.append({"order": item.get("order", i + 1), "label": item.get("label", ""),
                              "frequency_hz": _check(item["frequency_hz"], f"{p}[{i}]")})
             else:

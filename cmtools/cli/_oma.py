@@ -1,0 +1,107 @@
+"""``cmtools oma``: natural frequencies, damping and their uncertainty from a record (OMA)."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    from cmtools.cli._common import add_drivetrain_argument
+
+    p = sub.add_parser(
+        "oma", help="operational modal analysis of a record (SSI-cov or FDD)",
+        description="Natural frequencies, damping ratios and their standard errors from a "
+                    "record's vibration channels (covariance-driven SSI with automatic "
+                    "clustering, or FDD/EFDD). With --drivetrain, poles on kinematic lines "
+                    "at the record's speed are labelled harmonic and modes are paired with "
+                    "the drivetrain model's modes (frequency + MAC).")
+    p.add_argument("record", metavar="RECORD", help="record file (HDF5, CSV, WAV, MAT, TDMS, UFF)")
+    add_drivetrain_argument(p, required=False)
+    p.add_argument("--channels", metavar="A,B,...",
+                   help="comma-separated channel names (default: every vibration channel)")
+    p.add_argument("--band", metavar="LOW:HIGH", help="band in Hz (default 1 : 0.4 fs)")
+    p.add_argument("--method", choices=("ssi", "fdd"), default="ssi")
+    p.add_argument("--max-order", type=int, default=100, metavar="N",
+                   help="SSI: largest model order (default 100)")
+    p.add_argument("--speed", type=float, metavar="RPM",
+                   help="reference-shaft speed (default: the record's metadata or speed channel)")
+    p.add_argument("--fs", type=float, metavar="HZ", help="sample rate for files without one")
+    p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--output", "-o", metavar="DIR",
+                   help="also write modes.json, modes.csv, poles.csv and the stabilisation "
+                        "diagram (SSI) or singular-value spectrum (FDD) png into DIR")
+    p.set_defaults(func=run)
+
+
+def parse_band(text):
+    from cmtools.errors import field_error
+
+    if text is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise field_error("--band", "must be LOW:HIGH in Hz", text) from None
+    return lo, hi
+
+
+def write_outputs(out, res) -> list:
+    """modes.json/.csv, poles.csv (SSI) and the figure; returns the paths."""
+    import json
+    from pathlib import Path
+
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from cmtools._atomic import atomic_path
+
+    out = Path(out)
+    files = []
+    with atomic_path(out / "modes.json") as tmp:
+        tmp.write_text(json.dumps(res.to_records(), indent=1) + "\n", encoding="utf-8")
+    with atomic_path(out / "modes.csv") as tmp:
+        res.to_frame().to_csv(tmp, index=False)
+    files += [out / "modes.json", out / "modes.csv"]
+    if res.method == "ssi":
+        with atomic_path(out / "poles.csv") as tmp:
+            res.result.poles_frame().to_csv(tmp, index=False)
+        files.append(out / "poles.csv")
+    ax = res.plot()
+    name = "stabilisation.png" if res.method == "ssi" else "singular_values.png"
+    ax.figure.tight_layout()
+    with atomic_path(out / name) as tmp:
+        ax.figure.savefig(tmp, dpi=120, format="png")
+    plt.close(ax.figure)
+    return files + [out / name]
+
+
+def run(args) -> int:
+    import json
+    import sys
+
+    from cmtools.cli._common import print_frame
+    from cmtools.oma import natural_frequencies
+    from cmtools.records import read_record
+
+    band = parse_band(args.band)
+    record = read_record(args.record, **({} if args.fs is None else {"fs_hz": args.fs}))
+    channels = [c.strip() for c in args.channels.split(",") if c.strip()] if args.channels \
+        else None
+    options = {"max_order": args.max_order} if args.method == "ssi" else {}
+    res = natural_frequencies(record, drivetrain=args.drivetrain, channels=channels,
+                              band_hz=band, method=args.method, speed_rpm=args.speed, **options)
+    files = write_outputs(args.output, res) if args.output else []
+    if args.format == "json":
+        json.dump(res.to_records(), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        n_modes = sum(r["label"] == "mode" for r in res.rows)
+        print(f"# {args.record}: {args.method}, {len(res.channels)} channels, "
+              f"{n_modes} modes, {len(res.rows) - n_modes} harmonics")
+        for n in res.notes:
+            print(f"# {n}")
+        cols = ["frequency_hz", "damping_ratio", "frequency_std_hz", "damping_std", "mpc",
+                "mac_to_model", "model_mode", "label", "line"]
+        print_frame(res.to_frame()[cols], "table", float_format="{:.5g}")
+    if files:
+        print("wrote " + ", ".join(str(f) for f in files), file=sys.stderr)
+    return 0

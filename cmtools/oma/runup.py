@@ -1,0 +1,357 @@
+"""Run-ups and coast-downs: measured Campbell diagram, order tracks and resonances.
+
+The record's speed comes from a tacho channel (quantity ``pulse``,
+:func:`cmtools.analysis.orders.speed_from_tacho`), else a speed channel, and is referred to
+the drivetrain's reference shaft. A short-time spectrum (Hann, ``window_s``, 75 % overlap) of
+the vibration channel against speed is the measured Campbell diagram. Each excitation line
+``f = s n`` is tracked through it (the largest bin within ``track_bins`` of ``s n(t)``), and
+its amplitude plotted against its own frequency is the order track. A resonance is a peak of
+an order track (``prominence_db`` over the track's running floor): its frequency is the
+track's peak (parabolic interpolation on the log amplitude), its damping the half-power width
+``(f2 - f1) / (2 f_n)`` of the track after dividing out the track's power-law trend in speed
+(the excitation's growth). Peaks of different lines within ``merge_tol`` in frequency are one
+resonance. Every crossing of a model mode with an excitation line inside the swept speed
+range that no track shows is reported ``not observed``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.ndimage
+import scipy.signal
+
+from cmtools.errors import field_error
+
+__all__ = ["RunupResult", "runup", "order_tracks"]
+
+COLUMNS = ["frequency_hz", "damping_ratio", "speed_rpm", "order", "excitation", "amplitude",
+           "model_mode", "model_frequency_hz", "predicted_speed_rpm", "label"]
+
+
+@dataclass(eq=False)
+class RunupResult:
+    """Measured Campbell map, order tracks, resonances and predicted crossings.
+
+    Attributes
+    ----------
+    time_s, frequency_hz : ndarray
+        Axes of the short-time spectrum. Units: s, Hz.
+    speed_rpm : ndarray
+        Reference-shaft speed at each time. Units: rpm.
+    amplitude : ndarray, shape (n_freq, n_time)
+        Short-time amplitude spectrum (channel units).
+    tracks : dict
+        Excitation name -> ``(slope_hz_per_rpm, amplitude per time)``.
+    rows : list of dict
+        Resonances (``label="resonance"``) and unobserved predicted crossings
+        (``label="not observed"``), keys :data:`COLUMNS`.
+    channel : str
+    """
+
+    time_s: np.ndarray
+    frequency_hz: np.ndarray
+    speed_rpm: np.ndarray
+    amplitude: np.ndarray
+    tracks: dict
+    rows: list
+    channel: str = ""
+    notes: tuple = field(default_factory=tuple)
+
+    def to_frame(self):
+        """Resonances and unobserved crossings, columns :data:`COLUMNS`."""
+        import pandas as pd
+
+        return pd.DataFrame(self.rows, columns=COLUMNS)
+
+    def to_records(self) -> list[dict]:
+        from cmtools._json import clean
+
+        return [clean(r) for r in self.rows]
+
+    def resonances(self):
+        df = self.to_frame()
+        return df[df.label == "resonance"].reset_index(drop=True)
+
+    def plot(self, ax=None, *, max_lines: int = 12):
+        """Measured Campbell diagram: speed x frequency map (dB), order lines, resonances."""
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            _, ax = plt.subplots(figsize=(10, 6))
+        db = 20 * np.log10(np.maximum(self.amplitude, 1e-30))
+        top = np.nanpercentile(db, 99.9)
+        order = np.argsort(self.speed_rpm)
+        mesh = ax.pcolormesh(self.speed_rpm[order], self.frequency_hz, db[:, order],
+                             shading="nearest", cmap="viridis", vmin=top - 60, vmax=top)
+        ax.figure.colorbar(mesh, ax=ax, label="amplitude [dB re 1 channel unit]")
+        n = np.array([self.speed_rpm.min(), self.speed_rpm.max()])
+        for k, (name, (s, _)) in enumerate(list(self.tracks.items())[:max_lines]):
+            if s * n[0] > self.frequency_hz[-1]:
+                continue
+            ax.plot(n, s * n, color="w", lw=0.6, alpha=0.7)
+            ax.text(n[1], min(s * n[1], self.frequency_hz[-1]), f" {name}", color="k",
+                    fontsize=7, va="center", ha="left", clip_on=False)
+        res = self.resonances()
+        if len(res):
+            ax.plot(res.speed_rpm, res.frequency_hz, "o", mfc="none", mec="r", ms=9,
+                    label="resonance (order-track peak)")
+        nob = self.to_frame()
+        nob = nob[nob.label == "not observed"]
+        if len(nob):
+            ax.plot(nob.predicted_speed_rpm, nob.model_frequency_hz, "x", color="orange",
+                    ms=8, label="predicted crossing, not observed")
+        ax.set_xlabel("reference-shaft speed [rpm]")
+        ax.set_ylabel("frequency [Hz]")
+        ax.set_ylim(0, self.frequency_hz[-1])
+        ax.set_title(f"measured Campbell diagram: {self.channel}")
+        if len(res) or len(nob):
+            ax.legend(loc="upper left", fontsize=8)
+        return ax
+
+
+def _speed(record, drivetrain, pulses_per_rev):
+    from cmtools.analysis.orders import speed_from_tacho
+
+    ratio = 1.0
+    for ch in record.channels:
+        if ch.quantity == "pulse":
+            prof = speed_from_tacho(ch.data, record.fs_hz, pulses_per_rev=pulses_per_rev)
+            v = prof.speed_rpm
+            if len(v) >= 9:       # 9-pulse moving average: sample quantisation of the pulses
+                v = np.convolve(np.pad(v, 4, mode="edge"), np.ones(9) / 9, mode="valid")
+            return prof.time_s, v * _ratio(drivetrain, ch.component), ch.name
+    for ch in record.channels:
+        if ch.quantity == "speed":
+            ratio = _ratio(drivetrain, ch.component)
+            return record.time_s(), np.abs(ch.data) * ratio, ch.name
+    raise field_error("record", "must have a tacho (pulse) or speed channel for a run-up",
+                      list(record.names))
+
+
+def _ratio(drivetrain, component):
+    """Reference-shaft rpm per rpm of ``component``'s shaft (1 when unknown)."""
+    if drivetrain is None or component not in (getattr(drivetrain, "shaft_keys", ()) or ()):
+        return 1.0
+    from cmtools.kinematics import shaft_speeds
+
+    t = shaft_speeds(drivetrain, 1.0, shaft=component)
+    ref = t[t.shaft == drivetrain.reference]
+    return abs(float(ref.speed_rpm.iloc[0])) if len(ref) else 1.0
+
+
+def order_tracks(amplitude, frequency_hz, speed_rpm, lines, track_bins=1):
+    """Amplitude of each line ``(name, slope_hz_per_rpm)`` at every time of the map."""
+    df = frequency_hz[1] - frequency_hz[0]
+    out = {}
+    cols = np.arange(amplitude.shape[1])
+    for name, s in lines:
+        f = s * speed_rpm
+        k = np.rint(f / df).astype(int)
+        ok = (k >= track_bins) & (k < len(frequency_hz) - track_bins)
+        a = np.full(len(f), np.nan)
+        if ok.any():
+            win = np.stack([amplitude[np.clip(k + d, 0, len(frequency_hz) - 1), cols]
+                            for d in range(-track_bins, track_bins + 1)])
+            # power over the Hann main lobe (1 + 2 x 0.25 of a tone's peak power): no
+            # scalloping as the line moves across bins
+            a[ok] = np.sqrt(np.sum(win ** 2, axis=0) / 1.5)[ok]
+        out[name] = (s, a)
+    return out
+
+
+def _peaks(f, a, n, prominence_db, f_lo, f_hi, floor=None, snr=3.16):
+    """Peaks of one order track: (f_n, zeta, n at peak, amplitude)."""
+    ok = np.isfinite(a) & (a > 0) & (f >= f_lo) & (f <= f_hi)
+    if ok.sum() < 9:
+        return []
+    o = np.argsort(f[ok])
+    f, a, n = f[ok][o], a[ok][o], n[ok][o]
+    fl = floor[ok][o] if floor is not None else np.zeros(len(f))
+    # smooth over 5 windows, divide out the power-law trend (excitation growth)
+    a = np.convolve(np.pad(a, 2, mode="edge"), np.ones(5) / 5, mode="valid")
+    lf, la = np.log(f), np.log(a)
+    p = np.polyfit(lf, la, 1)
+    low = la - np.polyval(p, lf) < np.log(1.5)        # refit without the resonance peaks
+    if low.sum() > 5:
+        p = np.polyfit(lf[low], la[low], 1)
+    r = a / np.exp(np.polyval(p, lf))
+    db = 20 * np.log10(r)
+    pk, _ = scipy.signal.find_peaks(db, prominence=prominence_db)
+    out = []
+    for k in pk:
+        if k == 0 or k == len(f) - 1 or a[k] < snr * fl[k]:
+            continue
+        y0, y1, y2 = db[k - 1], db[k], db[k + 1]
+        den = y0 - 2 * y1 + y2
+        d = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+        fk = np.interp(k + d, np.arange(len(f)), f)
+        half = r[k] / np.sqrt(2)
+        lo = k
+        while lo > 0 and r[lo] > half:
+            lo -= 1
+        hi = k
+        while hi < len(f) - 1 and r[hi] > half:
+            hi += 1
+        zeta = np.nan
+        if r[lo] <= half and r[hi] <= half and lo < k < hi:
+            f1 = np.interp(half, [r[lo], r[lo + 1]], [f[lo], f[lo + 1]])
+            f2 = np.interp(half, [r[hi], r[hi - 1]], [f[hi], f[hi - 1]])
+            zeta = (f2 - f1) / (2 * fk)
+        out.append((float(fk), float(zeta), float(np.interp(k + d, np.arange(len(f)), n)),
+                    float(a[k])))
+    return out
+
+
+def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
+          window_s: float | None = None, prominence_db: float = 6.0, snr: float = 10.0,
+          merge_tol: float = 0.01,
+          band_hz=None, pulses_per_rev: int = 1, model=None, speed_tol: float = 0.02,
+          frequency_tol: float = 0.01) -> RunupResult:
+    """Measured Campbell diagram, order tracks and resonances of a run-up record.
+
+    Parameters
+    ----------
+    record : cmtools.records.Record
+        With a tacho (``*/pulse``) or speed channel.
+    drivetrain : Drivetrain or str, optional
+        Its excitation lines (rotor nP, shaft, mesh, planet) and model modes; without it
+        ``lines`` must be given.
+    channel : str, optional
+        Vibration channel (default: the first acceleration channel).
+    lines : sequence of (name, slope_hz_per_rpm), optional
+        Excitation lines to track instead of the drivetrain's. Units: Hz per rpm.
+    window_s : float, optional
+        Short-time window. Default: the window ``w`` during which the fastest in-band line
+        moves two bins (``w = sqrt(2 / sweep rate)``), within 0.25 s .. min(8 s, T/16). Units: s.
+    prominence_db : float
+        Peak prominence on an order track, dB.
+    snr : float
+        Least ratio (amplitude) of a track's peak over the map's broadband floor (running
+        median over +-20 bins); default 10 (20 dB).
+    merge_tol : float
+        Relative frequency within which peaks of different lines are one resonance.
+    band_hz : (float, float), optional
+        Frequencies searched (default 1 Hz .. 0.4 fs). Units: Hz.
+    pulses_per_rev : int
+    model : str or modal result, optional
+        Model whose crossings are predicted (default: the drivetrain's, see
+        :func:`cmtools.oma.natural_frequencies`); any object with ``frequency_hz`` and
+        ``rigid`` arrays.
+    speed_tol, frequency_tol : float
+        A predicted crossing is observed when a resonance of that line is within these
+        relative tolerances in speed and frequency.
+
+    Returns
+    -------
+    RunupResult
+    """
+    from cmtools.oma.record import _model
+
+    dt = None
+    if drivetrain is not None:
+        from cmtools.drivetrain import Drivetrain, load_drivetrain
+
+        dt = drivetrain if isinstance(drivetrain, Drivetrain) else load_drivetrain(drivetrain)
+    if lines is None:
+        if dt is None:
+            raise field_error("lines", "must be given without a drivetrain", None)
+        from cmtools.screening import excitation_lines
+
+        lines = [(e.name, e.slope_hz_per_rpm) for e in excitation_lines(dt)]
+    lines = [(str(n), float(s)) for n, s in lines]
+    if not lines:
+        raise field_error("lines", "must hold at least one excitation line", lines)
+    if channel is None:
+        cands = [c.name for c in record.channels
+                 if c.quantity in ("acceleration", "angular_acceleration", "velocity")]
+        if not cands:
+            raise field_error("channel", "must be given (no acceleration channel)",
+                              list(record.names))
+        channel = cands[0]
+    x = record.channel(channel).data
+    fs = record.fs_hz
+    lo, hi = band_hz if band_hz is not None else (1.0, 0.4 * fs)
+    t_sp, n_sp, speed_source = _speed(record, dt, pulses_per_rev)
+    T = record.duration_s
+    if window_s is None:
+        # the fastest in-band line moves at most two bins (2 / w) during one window w
+        span = float(t_sp[-1] - t_sp[0]) if len(t_sp) > 1 else 0.0
+        rate = float(np.ptp(n_sp)) / span if span > 0 else 0.0       # mean sweep, rpm/s
+        slopes = [s for _, s in lines if s * np.max(n_sp) <= hi] or [min(s for _, s in lines)]
+        sweep = rate * max(slopes)
+        w = float(np.clip(np.sqrt(2.0 / sweep) if sweep > 0 else T / 16, 0.25, min(8.0, T / 16)))
+    else:
+        w = float(window_s)
+    nper = int(round(w * fs))
+    if nper < 16:
+        raise field_error("window_s", "must hold at least 16 samples", w)
+    f, t, Z = scipy.signal.stft(x, fs, window="hann", nperseg=nper, noverlap=3 * nper // 4,
+                                boundary=None, padded=False, scaling="spectrum")
+    A = 2 * np.abs(Z)
+    n = np.interp(t, t_sp, n_sp)
+    tracks = order_tracks(A, f, n, lines)
+    # broadband floor: running median over +-20 bins at every time
+    snr = float(snr)
+    floor = scipy.ndimage.median_filter(A, size=(41, 1), mode="nearest")
+    cand = []
+    cols = np.arange(A.shape[1])
+    for name, (s, a) in tracks.items():
+        kk = np.clip(np.rint(s * n / (f[1] - f[0])).astype(int), 0, len(f) - 1)
+        for fk, zk, nk, ak in _peaks(s * n, a, n, prominence_db, lo, hi, floor[kk, cols], snr):
+            cand.append({"frequency_hz": fk, "damping_ratio": zk, "speed_rpm": nk,
+                         "excitation": name, "slope": s, "amplitude": ak})
+    # merge peaks of different lines at one frequency (strongest first)
+    cand.sort(key=lambda c: -c["amplitude"])
+    groups = []
+    for c in cand:
+        for g in groups:
+            if abs(c["frequency_hz"] - g[0]["frequency_hz"]) <= merge_tol * g[0]["frequency_hz"]:
+                g.append(c)
+                break
+        else:
+            groups.append([c])
+    model_res = None
+    notes = [f"speed from {speed_source}", f"window {w:.3g} s"]
+    if dt is not None or model is not None:
+        try:
+            model_res = _model(dt, model)
+        except Exception as exc:  # noqa: BLE001 - reported, the run-up stands without a model
+            notes.append(f"no model modes ({exc})")
+    mf = np.asarray(model_res.frequency_hz)[~np.asarray(model_res.rigid)] \
+        if model_res is not None else np.zeros(0)
+    mnum = np.flatnonzero(~np.asarray(model_res.rigid)) + 1 if model_res is not None else []
+    rows = []
+    for g in groups:
+        fn = float(np.average([c["frequency_hz"] for c in g], weights=[c["amplitude"] for c in g]))
+        zs = [c["damping_ratio"] for c in g if np.isfinite(c["damping_ratio"])]
+        j = int(np.argmin(np.abs(mf - fn))) if mf.size else None
+        paired = j is not None and abs(mf[j] - fn) / mf[j] <= 0.03
+        for c in g:
+            rows.append({"frequency_hz": fn, "damping_ratio": float(np.median(zs)) if zs else np.nan,
+                         "speed_rpm": c["speed_rpm"], "order": c["slope"] * 60.0,
+                         "excitation": c["excitation"], "amplitude": c["amplitude"],
+                         "model_mode": int(mnum[j]) if paired else None,
+                         "model_frequency_hz": float(mf[j]) if paired else None,
+                         "predicted_speed_rpm": float(mf[j] / c["slope"]) if paired else None,
+                         "label": "resonance"})
+    nmin, nmax = float(np.min(n)), float(np.max(n))
+    for name, s in lines:
+        for j, fm in enumerate(mf):
+            ns = fm / s
+            if not (nmin < ns < nmax and lo <= fm <= hi):
+                continue
+            seen = any(r["excitation"] == name and abs(r["speed_rpm"] - ns) <= speed_tol * ns
+                       and abs(r["frequency_hz"] - fm) <= frequency_tol * fm for r in rows
+                       if r["label"] == "resonance")
+            if not seen:
+                rows.append({"frequency_hz": None, "damping_ratio": None, "speed_rpm": None,
+                             "order": s * 60.0, "excitation": name, "amplitude": None,
+                             "model_mode": int(mnum[j]), "model_frequency_hz": float(fm),
+                             "predicted_speed_rpm": float(ns), "label": "not observed"})
+    rows.sort(key=lambda r: (r["label"] != "resonance",
+                             r["frequency_hz"] if r["frequency_hz"] is not None
+                             else r["model_frequency_hz"]))
+    return RunupResult(time_s=t, frequency_hz=f, speed_rpm=n, amplitude=A, tracks=tracks,
+                       rows=rows, channel=channel, notes=tuple(notes))

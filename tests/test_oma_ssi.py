@@ -42,7 +42,7 @@ def case(request):
     phi = structure(f, z, l, seed)
     y = response(f, z, phi, fs, T, seed, tones_hz=tones, tone_rms=[1.0] * len(tones))
     band = (1.0, 0.4 * fs)
-    res = ssi_cov(y, fs, band_hz=band, spectrum=False)
+    res = ssi_cov(y, fs, band_hz=band, spectrum=False, max_order=60)
     return f, z, phi, y, fs, T, tones, band, res
 
 

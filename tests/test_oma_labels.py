@@ -1,0 +1,50 @@
+"""Harmonics are not modes: labels of `natural_frequencies` at a record's kinematic lines.
+
+srikanth2016 at 18 rpm: stage-1 mesh 25.2 Hz (2x 50.4 Hz), stage-2 mesh 83.836 Hz; the
+torsional-lateral model has modes at 1.853, 55.38 and 187.8 Hz (none within 1 % of 50.4 or
+83.84 Hz). The synthetic record (tests/_oma_synth.py) holds a true broadband resonance put
+exactly on the stage-2 mesh line (83.836 Hz, 1 %: a pole rejected at a kinematic line, since
+no model mode is near), a resonance off every line (120 Hz, 1.5 %) and a pure tone at the
+2x stage-1 mesh (50.4 Hz). Control: without a drivetrain the 83.84 Hz resonance is a mode.
+"""
+
+import numpy as np
+import pytest
+
+from _oma_synth import response, structure
+from cmtools.oma import natural_frequencies
+from cmtools.records import Record
+
+FS = 500.0
+
+
+@pytest.fixture(scope="module")
+def record():
+    f = np.array([83.836364, 120.0]); z = np.array([0.01, 0.015])
+    phi = structure(f, z, 4, 21)
+    y = response(f, z, phi, FS, 240.0, 21, tones_hz=(50.4,), tone_rms=(1.0,))
+    return Record.from_arrays({f"b{k}/acceleration/y": y[k] for k in range(4)}, FS,
+                              metadata={"speed_rpm": 18.0})
+
+
+def _row(res, f):
+    rows = [r for r in res.rows if abs(r["frequency_hz"] - f) / f < 0.005]
+    assert rows, [r["frequency_hz"] for r in res.rows]
+    return rows[0]
+
+
+def test_labels_with_the_drivetrain(record):
+    res = natural_frequencies(record, drivetrain="srikanth2016", band_hz=(30, 200),
+                              max_order=40)
+    assert _row(res, 83.836364)["label"] == "harmonic"
+    assert _row(res, 83.836364)["line"] == "stage2.mesh.1x"
+    assert _row(res, 50.4)["label"] == "harmonic"
+    assert _row(res, 120.0)["label"] == "mode"
+    # no model mode near 120 Hz (nearest 55.4 and 187.8 Hz): unpaired
+    assert _row(res, 120.0)["model_mode"] is None
+
+
+def test_without_drivetrain_the_resonance_is_a_mode(record):
+    res = natural_frequencies(record, band_hz=(30, 200), max_order=40)
+    assert _row(res, 83.836364)["label"] == "mode"          # broad, Gaussian
+    assert _row(res, 50.4)["label"] == "harmonic"           # narrow and sinusoidal

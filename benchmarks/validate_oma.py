@@ -14,8 +14,9 @@ Rows (goals from issue 14):
   half-power bandwidths found within 0.5 % (goal 100 %);
 - default record, SSI: share within 1 % (goal >= 70 %), and identified modes within 0.1 % of a
   mesh 1x-5x, shaft 1x-3x or rotor nP line with no model mode within 1 % of it (goal 0);
-- pyOMA2 SSI-cov with its own clustering on the linear record: largest frequency difference
-  over the modes both find (goal <= 0.5 %).
+- pyOMA2 SSI-cov with its own clustering (hier_avg) on the linear record's first 120 s, band
+  by band with the same filtering, decimation and block rows: largest frequency difference to
+  cmtools' modes over the modes both find (goal <= 0.5 %).
 """
 
 from __future__ import annotations
@@ -140,7 +141,8 @@ def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]
         from _oma_peer import pyoma2_ssi_cov
         from bench_oma import compare
 
-        y = np.stack([lin.channel(n).data for n in chans])
+        # the first 120 s (pyOMA2 stacks the data block Hankel matrices in memory)
+        y = np.stack([lin.channel(n).data[: int(120 * FS)] for n in chans])
         bands = nf.result.bands
         worst, both = 0.0, 0
         for b in bands:

@@ -26,7 +26,7 @@ def record_file(tmp_path_factory):
 
 def test_oma_json_and_campbell_reads_it(record_file, tmp_path, capsys):
     path, f = record_file
-    assert main(["oma", str(path), "--format", "json", "--band", "1:60", "-o",
+    assert main(["oma", str(path), "--format", "json", "--band", "1:60", "--keep-lines", "-o",
                  str(tmp_path)]) == 0
     rows = json.loads(capsys.readouterr().out)
     keys = {"frequency_hz", "damping_ratio", "frequency_std_hz", "damping_std", "mpc",

@@ -34,8 +34,9 @@ def _row(res, f):
 
 
 def test_labels_with_the_drivetrain(record):
+    # without the synchronous-average removal (which takes the 50.4 Hz tone out, see below)
     res = natural_frequencies(record, drivetrain="srikanth2016", band_hz=(30, 200),
-                              max_order=40)
+                              max_order=40, remove_periodic=False, remove_lines=False)
     assert _row(res, 83.836364)["label"] == "harmonic"
     assert _row(res, 83.836364)["line"] == "stage2.mesh.1x"
     assert _row(res, 50.4)["label"] == "harmonic"
@@ -45,6 +46,17 @@ def test_labels_with_the_drivetrain(record):
 
 
 def test_without_drivetrain_the_resonance_is_a_mode(record):
-    res = natural_frequencies(record, band_hz=(30, 200), max_order=40)
+    res = natural_frequencies(record, band_hz=(30, 200), max_order=40, remove_lines=False)
     assert _row(res, 83.836364)["label"] == "mode"          # broad, Gaussian
     assert _row(res, 50.4)["label"] == "harmonic"           # narrow and sinusoidal
+
+
+def test_periodic_removal_takes_the_tone_out(record):
+    res = natural_frequencies(record, drivetrain="srikanth2016", band_hz=(30, 200),
+                              max_order=40)
+    # 50.4 Hz = 168 x the 0.3 Hz carrier revolution: its synchronous average is subtracted
+    assert not [r for r in res.rows if abs(r["frequency_hz"] - 50.4) / 50.4 < 0.005
+                and r["label"] == "mode"]
+    assert any("removed" in n for n in res.notes)
+    assert _row(res, 120.0)["label"] == "mode"
+    assert _row(res, 83.836364)["label"] == "harmonic"

@@ -22,7 +22,7 @@ SETS = [
      (25.2, 75.6), 1),
     ((1.85, 4.4, 55.4, 187.8, 255.1), (0.02, 0.02, 0.003, 0.005, 0.0065), 8, 800.0, 900.0,
      (83.84, 167.67, 251.51 - 10.0), 2),
-    ((18.0, 21.0, 140.0, 310.0), (0.02, 0.02, 0.01, 0.015), 5, 1000.0, 120.0,
+    ((18.0, 21.0, 140.0, 310.0), (0.02, 0.02, 0.01, 0.015), 5, 1000.0, 240.0,
      (100.0, 200.0, 300.0), 3),
 ]
 
@@ -42,7 +42,7 @@ def case(request):
     phi = structure(f, z, l, seed)
     y = response(f, z, phi, fs, T, seed, tones_hz=tones, tone_rms=[1.0] * len(tones))
     band = (1.0, 0.4 * fs)
-    res = ssi_cov(y, fs, band_hz=band, spectrum=False, max_order=60)
+    res = ssi_cov(y, fs, band_hz=band, spectrum=False, max_order=60, remove_lines=False)
     return f, z, phi, y, fs, T, tones, band, res
 
 
@@ -97,3 +97,17 @@ def test_wrong_input_is_one_line():
         ssi_cov(np.random.default_rng(0).normal(size=(3, 5000)), 100.0, max_order=0)
     with pytest.raises(InputError, match="constant"):
         ssi_cov(np.ones((2, 5000)), 100.0)
+
+
+def test_line_removal_keeps_the_modes_and_drops_the_tones(case):
+    f, z, phi, y, fs, T, tones, band, _ = case
+    res = ssi_cov(y, fs, band_hz=band, spectrum=False, max_order=60)     # remove_lines=True
+    m = _match(res.frequency_hz, f, 0.005)
+    assert all(j is not None for j in m), (res.frequency_hz, f)
+    for j, fi, zi in zip(m, f, z):
+        assert abs(res.damping_ratio[j] - zi) / zi <= (0.20 if fi > 10 else 0.35)
+    # a tone is removed, or what is left of it is a narrow pole (|zeta| < 1e-3), which
+    # natural_frequencies labels a harmonic
+    for t in tones:
+        near = np.abs(res.frequency_hz - t) / t <= 1e-3
+        assert np.all(np.abs(res.damping_ratio[near]) < 1e-3), (t, res.frequency_hz[near])

@@ -21,6 +21,9 @@ def register(sub) -> None:
     p.add_argument("--method", choices=("ssi", "fdd"), default="ssi")
     p.add_argument("--max-order", type=int, default=100, metavar="N",
                    help="SSI: largest model order (default 100)")
+    p.add_argument("--keep-lines", action="store_true",
+                   help="do not remove spectral lines and synchronous averages before "
+                        "identification (they are then identified and labelled harmonic)")
     p.add_argument("--speed", type=float, metavar="RPM",
                    help="reference-shaft speed (default: the record's metadata or speed channel)")
     p.add_argument("--fs", type=float, metavar="HZ", help="sample rate for files without one")
@@ -87,8 +90,11 @@ def run(args) -> int:
     channels = [c.strip() for c in args.channels.split(",") if c.strip()] if args.channels \
         else None
     options = {"max_order": args.max_order} if args.method == "ssi" else {}
+    if args.method == "ssi" and args.keep_lines:
+        options["remove_lines"] = False
     res = natural_frequencies(record, drivetrain=args.drivetrain, channels=channels,
-                              band_hz=band, method=args.method, speed_rpm=args.speed, **options)
+                              band_hz=band, method=args.method, speed_rpm=args.speed,
+                              remove_periodic=not args.keep_lines, **options)
     files = write_outputs(args.output, res) if args.output else []
     if args.format == "json":
         json.dump(res.to_records(), sys.stdout, indent=1)

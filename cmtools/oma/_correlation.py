@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.fft
+import scipy.signal
 
 __all__ = ["correlations"]
 
@@ -60,3 +61,75 @@ def correlations(y: np.ndarray, n_lags: int, *, n_batches: int = 1, block: int |
     R = sums.sum(axis=0) / counts.sum(axis=0)[:, None, None]
     Rb = sums / counts[:, :, None, None]
     return R, Rb
+
+
+def line_free_correlations(y: np.ndarray, n_lags: int, *, n_batches: int = 1,
+                           nperseg: int | None = None, threshold_db: float = 6.0,
+                           median_bins: int = 9):
+    """Correlations from the cross-spectral matrix with its spectral lines interpolated away.
+
+    Welch segments (Hann, 50 % overlap, ``nperseg`` samples); lines are bins of the summed
+    auto-spectra more than ``threshold_db`` over their ``median_bins`` running median (and
+    one bin either side): a periodic component occupies the window's main lobe (4 bins),
+    a mode with half-power bandwidth ``2 zeta f`` much wider than ``median_bins`` bins is not
+    flagged. The flagged bins of every batch's matrix are linearly interpolated (complex,
+    entrywise) between their unflagged neighbours; the inverse FFT divided by the window's
+    autocorrelation gives unbiased correlations for lags much shorter than ``nperseg``.
+
+    Returns
+    -------
+    R, R_batches : as :func:`correlations`
+    flagged_share : float
+        Fraction of the bins replaced.
+    """
+    l, n = y.shape
+    nper = int(nperseg) if nperseg else int(2 ** np.floor(np.log2(max(n // 8, 8 * n_lags))))
+    nper = max(nper, 4 * n_lags)
+    step = nper // 2
+    starts = np.arange(0, n - nper + 1, step)
+    w = np.hanning(nper + 2)[1:-1]
+    F = nper // 2 + 1
+    chunk = max(1, int(2e6 // (l * F)))
+    P = np.zeros(F)
+    for c in range(0, len(starts), chunk):
+        seg = np.stack([y[:, s:s + nper] for s in starts[c:c + chunk]]) * w
+        X = scipy.fft.rfft(seg, axis=2)
+        P += np.sum(np.abs(X) ** 2, axis=(0, 1))
+    db = 10 * np.log10(np.maximum(P, 1e-300))
+    flag = np.zeros(F, bool)
+    cur = db.copy()
+    for _ in range(3):        # a strong line's sidelobes lift the median: flag, fill, again
+        new = cur - scipy.signal.medfilt(cur, median_bins) > threshold_db
+        for _ in range(2):    # two bins either side
+            new[1:] |= new[:-1].copy()
+            new[:-1] |= new[1:].copy()
+        new[0] = False
+        if not (new & ~flag).any():
+            break
+        flag |= new
+        ok = np.flatnonzero(~flag)
+        cur = np.interp(np.arange(F), ok, db[ok])
+    good = np.flatnonzero(~flag)
+    bad = np.flatnonzero(flag)
+    Wk = np.array([np.dot(w[k:], w[:nper - k]) for k in range(n_lags)])
+    edges = np.linspace(0, len(starts), n_batches + 1).astype(int)
+    Rb = np.zeros((n_batches, n_lags, l, l))
+    counts = np.zeros(n_batches)
+    for b in range(n_batches):
+        G = np.zeros((F, l, l), complex)
+        for c in range(edges[b], edges[b + 1], chunk):
+            idx = starts[c:min(c + chunk, edges[b + 1])]
+            seg = np.stack([y[:, s:s + nper] for s in idx]) * w
+            X = np.ascontiguousarray(scipy.fft.rfft(seg, axis=2).transpose(2, 1, 0))
+            G += X @ X.conj().transpose(0, 2, 1)
+        if bad.size and good.size:
+            Gf = G.reshape(F, -1)
+            Gf[bad] = (np.array([np.interp(bad, good, Gf[good, j].real) for j in range(l * l)]).T
+                       + 1j * np.array([np.interp(bad, good, Gf[good, j].imag)
+                                        for j in range(l * l)]).T)
+        r = scipy.fft.irfft(G, nper, axis=0)[:n_lags]
+        ns = edges[b + 1] - edges[b]
+        counts[b] = ns
+        Rb[b] = r / (max(ns, 1) * Wk[:, None, None])
+    R = np.tensordot(counts / counts.sum(), Rb, axes=1)
+    return R, Rb, float(flag.mean())

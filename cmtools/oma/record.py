@@ -162,7 +162,7 @@ def natural_frequencies(record, *, drivetrain=None, channels=None, band_hz=None,
                         line_tol: float = 0.002, model_line_tol: float = 0.01,
                         zeta_harmonic: float = 5e-4, kurtosis_harmonic: float = 2.0,
                         pair_tol: float = 0.03, mac_min: float = 0.5,
-                        **options) -> RecordModes:
+                        remove_periodic: bool = True, **options) -> RecordModes:
     """Natural frequencies, damping and uncertainty from a record, harmonics labelled.
 
     Parameters
@@ -192,6 +192,11 @@ def natural_frequencies(record, *, drivetrain=None, channels=None, band_hz=None,
         Relative frequency window for pairing with a model mode.
     mac_min : float
         Least MAC for a pairing when the channels map to model DOFs.
+    remove_periodic : bool
+        With a drivetrain and a speed: subtract the synchronous average of every shaft's
+        revolution, the planets' spin and the sun's revolution relative to the carrier
+        before identification (tooth deviations and mesh harmonics repeat with them; see
+        :mod:`cmtools.oma._periodic`).
     **options
         Passed to :func:`ssi_cov` or :func:`fdd`.
 
@@ -222,13 +227,6 @@ def natural_frequencies(record, *, drivetrain=None, channels=None, band_hz=None,
         from cmtools.drivetrain import Drivetrain, load_drivetrain
 
         dt = drivetrain if isinstance(drivetrain, Drivetrain) else load_drivetrain(drivetrain)
-    if method == "ssi":
-        res = ssi_cov(y, fs, band_hz=band_hz, channel_names=names, **options)
-        f, z, fstd, zstd = res.frequency_hz, res.damping_ratio, res.frequency_std_hz, res.damping_std
-    else:
-        res = fdd(y, fs, band_hz=band_hz, channel_names=names, **options)
-        f, z = res.frequency_hz, res.damping_ratio
-        fstd = zstd = np.full(len(f), np.nan)
     lines, shaft, model_res = [], None, None
     if dt is not None:
         if speed_rpm is None:
@@ -237,12 +235,26 @@ def natural_frequencies(record, *, drivetrain=None, channels=None, band_hz=None,
                 notes.append(f"speed {speed_rpm:.4g} rpm from the {src}")
         if speed_rpm is not None:
             lines = kinematic_lines(dt, speed_rpm, shaft, max_hz=fs / 2)
+            if remove_periodic:
+                from cmtools.oma._periodic import drivetrain_periods
+                from cmtools.oma._periodic import remove_periodic as _remove
+
+                y, used = _remove(y, fs, drivetrain_periods(dt, speed_rpm, shaft))
+                notes.append("synchronous averages of " + ", ".join(f"{1 / p:.4g} Hz"
+                             for p in used) + " removed")
         else:
             notes.append("no speed in the record: no kinematic lines checked")
         try:
             model_res = _model(dt, model)
         except InputError as exc:
             notes.append(f"no model modes to pair with ({exc})")
+    if method == "ssi":
+        res = ssi_cov(y, fs, band_hz=band_hz, channel_names=names, **options)
+        f, z, fstd, zstd = res.frequency_hz, res.damping_ratio, res.frequency_std_hz, res.damping_std
+    else:
+        res = fdd(y, fs, band_hz=band_hz, channel_names=names, **options)
+        f, z = res.frequency_hz, res.damping_ratio
+        fstd = zstd = np.full(len(f), np.nan)
     model_f = np.asarray(model_res.frequency_hz)[~np.asarray(model_res.rigid)] \
         if model_res is not None else np.zeros(0)
     scale = y.std(axis=1)

@@ -33,7 +33,7 @@ from cmtools.errors import field_error
 from cmtools.oma._checks import as_band, as_data, as_int
 from cmtools.oma._blas import single_blas_thread
 from cmtools.oma._cluster import cluster, stability
-from cmtools.oma._correlation import correlations
+from cmtools.oma._correlation import correlations, line_free_correlations
 from cmtools.oma._shapes import mac
 from cmtools.oma._subspace import observability, poles_all_orders, toeplitz
 
@@ -206,7 +206,7 @@ def _ssi_cov(data, fs_hz, *, band_hz=None, max_order: int = 100, order_step: int
             block_rows: int | None = None, band_ratio: float = 8.0, n_batches: int = 10,
             zeta_max: float = 0.2, err_f: float = 0.01, err_zeta: float = 0.1,
             err_mac: float = 0.02, cluster_distance: float = 0.02, min_fraction: float = 0.3,
-            channel_names=None, spectrum: bool = True) -> SSIResult:
+            channel_names=None, spectrum: bool = True, remove_lines: bool = True) -> SSIResult:
     """Modes of a multichannel output-only record by SSI-cov with automatic clustering.
 
     Parameters
@@ -240,6 +240,12 @@ def _ssi_cov(data, fs_hz, *, band_hz=None, max_order: int = 100, order_step: int
     channel_names : sequence of str, optional
     spectrum : bool
         Also compute the first singular value of the cross-spectral matrix (for the plot).
+    remove_lines : bool
+        Take the correlations from the cross-spectral matrix with its spectral lines
+        (periodic components: mesh, shaft and tooth-deviation orders, any tone) interpolated
+        away (:func:`cmtools.oma._correlation.line_free_correlations`), so that SSI sees the
+        broadband response of the modes only. A line the removal leaves (a modulated one)
+        can still give a pole; :func:`natural_frequencies` labels those.
 
     Returns
     -------
@@ -280,7 +286,11 @@ def _ssi_cov(data, fs_hz, *, band_hz=None, max_order: int = 100, order_step: int
                               "samples)", y.shape[1])
         nbat = min(n_batches, yb.shape[1] // (20 * i))
         nbat = nbat if nbat >= 3 else 1
-        R, Rb = correlations(yb, 2 * i, n_batches=nbat)
+        if remove_lines:
+            R, Rb, share = line_free_correlations(yb, 2 * i, n_batches=nbat)
+            band["lines_removed_share"] = round(share, 4)
+        else:
+            R, Rb = correlations(yb, 2 * i, n_batches=nbat)
         nmax = band["max_order"]
         O, _ = observability(toeplitz(R, i), nmax)
         nmax = O.shape[1]
@@ -356,4 +366,5 @@ def _ssi_cov(data, fs_hz, *, band_hz=None, max_order: int = 100, order_step: int
         settings={"max_order": max_order, "order_step": order_step, "n_batches": n_batches,
                   "zeta_max": zeta_max, "err_f": err_f, "err_zeta": err_zeta,
                   "err_mac": err_mac, "cluster_distance": cluster_distance,
-                  "min_fraction": min_fraction, "band_hz": (lo, hi)})
+                  "min_fraction": min_fraction, "band_hz": (lo, hi),
+                  "remove_lines": remove_lines})

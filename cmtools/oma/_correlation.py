@@ -68,7 +68,8 @@ def line_free_correlations(y: np.ndarray, n_lags: int, *, n_batches: int = 1,
                            median_bins: int = 9):
     """Correlations from the cross-spectral matrix with its spectral lines interpolated away.
 
-    Welch segments (Hann, 50 % overlap, ``nperseg`` samples); lines are bins of the summed
+    Welch segments (Hann, 50 % overlap, ``nperseg`` samples, default the power of two under
+    ``n / 8``, at most 32768); lines are bins of the summed
     auto-spectra more than ``threshold_db`` over their ``median_bins`` running median (and
     one bin either side): a periodic component occupies the window's main lobe (4 bins),
     a mode with half-power bandwidth ``2 zeta f`` much wider than ``median_bins`` bins is not
@@ -83,7 +84,8 @@ def line_free_correlations(y: np.ndarray, n_lags: int, *, n_batches: int = 1,
         Fraction of the bins replaced.
     """
     l, n = y.shape
-    nper = int(nperseg) if nperseg else int(2 ** np.floor(np.log2(max(n // 8, 8 * n_lags))))
+    nper = int(nperseg) if nperseg else \
+        int(2 ** np.floor(np.log2(min(max(n // 8, 8 * n_lags), 32768))))
     nper = max(nper, 4 * n_lags)
     step = nper // 2
     starts = np.arange(0, n - nper + 1, step)
@@ -111,6 +113,12 @@ def line_free_correlations(y: np.ndarray, n_lags: int, *, n_batches: int = 1,
         cur = np.interp(np.arange(F), ok, db[ok])
     good = np.flatnonzero(~flag)
     bad = np.flatnonzero(flag)
+    if bad.size and good.size:      # linear interpolation weights between good neighbours
+        pos = np.searchsorted(good, bad)
+        left = good[np.clip(pos - 1, 0, len(good) - 1)]
+        right = good[np.clip(pos, 0, len(good) - 1)]
+        span = np.where(right > left, right - left, 1)
+        wr = np.clip((bad - left) / span, 0.0, 1.0)
     Wk = np.array([np.dot(w[k:], w[:nper - k]) for k in range(n_lags)])
     edges = np.linspace(0, len(starts), n_batches + 1).astype(int)
     Rb = np.zeros((n_batches, n_lags, l, l))
@@ -124,9 +132,7 @@ def line_free_correlations(y: np.ndarray, n_lags: int, *, n_batches: int = 1,
             G += X @ X.conj().transpose(0, 2, 1)
         if bad.size and good.size:
             Gf = G.reshape(F, -1)
-            Gf[bad] = (np.array([np.interp(bad, good, Gf[good, j].real) for j in range(l * l)]).T
-                       + 1j * np.array([np.interp(bad, good, Gf[good, j].imag)
-                                        for j in range(l * l)]).T)
+            Gf[bad] = (1 - wr)[:, None] * Gf[left] + wr[:, None] * Gf[right]
         r = scipy.fft.irfft(G, nper, axis=0)[:n_lags]
         ns = edges[b + 1] - edges[b]
         counts[b] = ns

@@ -21,5 +21,7 @@ def pyoma2_ssi_cov(y, fs, *, br, ordmax, step=2, quick="Magalhaes", freqlim=None
     alg.add_clustering(Clustering(name="auto", quick=quick, freqlim=freqlim))
     alg.run_all_clustering()
     cr = alg.result.clustering_results["auto"]
-    o = np.argsort(cr.Fn)
-    return np.asarray(cr.Fn)[o], np.asarray(cr.Xi)[o]
+    fn = np.atleast_1d(np.asarray(cr.Fn if cr.Fn is not None else [], dtype=float))
+    xi = np.atleast_1d(np.asarray(cr.Xi if cr.Xi is not None else [], dtype=float))
+    o = np.argsort(fn)
+    return fn[o], xi[o]

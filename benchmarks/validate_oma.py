@@ -108,7 +108,13 @@ def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]
     T = float(duration_s or os.environ.get("OMA_VALIDATE_S", 600))
     cache = cache or os.environ.get("OMA_VALIDATE_CACHE")
     res, idx = _model()
-    out = []
+
+    class _Rows(list):
+        def append(self, row):
+            print(row, flush=True)
+            super().append(row)
+
+    out = _Rows()
     t0 = time.perf_counter()
     lin = _record("constant", T, cache)
     t_sim = time.perf_counter() - t0
@@ -149,9 +155,15 @@ def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]
             from cmtools.oma.ssi import _prepare
 
             yb = _prepare((y - y.mean(1, keepdims=True)) / y.std(1, keepdims=True), FS, b)
-            with threadpool_limits(limits=1, user_api="blas"):
-                fp, _ = pyoma2_ssi_cov(yb, b["fs_hz"], br=b["block_rows"], ordmax=100, step=2,
-                                       quick="hier_avg", freqlim=(b["low_hz"], b["high_hz"]))
+            try:
+                with threadpool_limits(limits=1, user_api="blas"):
+                    fp, _ = pyoma2_ssi_cov(yb, b["fs_hz"], br=b["block_rows"], ordmax=100,
+                                           step=2, quick="hier_avg",
+                                           freqlim=(b["low_hz"], b["high_hz"]))
+            except Exception as exc:  # noqa: BLE001 - a peer failure is reported, not fatal
+                print(f"pyOMA2 failed on band {b['low_hz']:.3g}-{b['high_hz']:.3g} Hz: {exc}",
+                      flush=True)
+                continue
             mine = [r["frequency_hz"] for r in nf.rows if b["low_hz"] <= r["frequency_hz"]
                     < b["high_hz"]]
             n, w = compare(np.array(mine), fp)
@@ -175,7 +187,7 @@ def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]
                 "figure": f"{len(bad)} modes on a mesh/shaft/nP line without a model mode",
                 "harmonics_labelled": sum(r["label"] == "harmonic" for r in nr.rows),
                 "goal": "0", "holds": not bad, "on_lines": bad})
-    return out
+    return list(out)
 
 
 if __name__ == "__main__":

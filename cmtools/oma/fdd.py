@@ -21,7 +21,7 @@ import scipy.signal
 from cmtools.errors import field_error
 from cmtools.oma._blas import single_blas_thread
 from cmtools.oma._checks import as_band, as_data
-from cmtools.oma._shapes import mac, mpc, normalise_shape
+from cmtools.oma._shapes import mpc, normalise_shape
 
 __all__ = ["FDDResult", "fdd", "singular_value_spectrum"]
 

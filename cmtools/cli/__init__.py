@@ -19,7 +19,7 @@ __all__ = ["main", "build_parser"]
 
 #: subcommand modules, in the order ``cmtools --help`` lists them
 SUBCOMMANDS = ("demo", "presets", "frequencies", "modes", "campbell", "simulate", "identify",
-               "report", "batch", "datasets")
+               "indicators", "report", "batch", "datasets")
 
 
 class _Parser(argparse.ArgumentParser):

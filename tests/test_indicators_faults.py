@@ -1,0 +1,173 @@
+"""Fault cases of the indicators: bearing impulse trains and a planet-tooth fault built here
+from their definitions (independent of the simulator), the CWRU and MFPT bearing records,
+and the ``cmtools indicators`` command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cmtools.analysis import amplitude_spectrum, find_peaks
+from cmtools.indicators import bearing_indicators, record_indicators, vibration_separation
+
+# -- bearing impulse trains ------------------------------------------------------------------
+
+FS, T, FR = 20_000.0, 4.0, 25.0
+N = int(FS * T)
+BPFO, BPFI = 3.5848 * FR, 5.4152 * FR
+BEARINGS = {"b": {"bpfo": BPFO, "bpfi": BPFI, "bsf": 2.357 * FR, "ftf": 0.398 * FR, "shaft": FR}}
+
+
+def _impulses(rate_hz, amplitude, rng, load_zone=False):
+    """Decaying 3.5 kHz resonance (damping 5 %) rung at ``rate_hz`` with 0.5 % random jitter
+    (slip); the inner race's impulses are weighted by the load zone (1 + cos) / 2 of the
+    shaft rotation."""
+    x = np.zeros(N)
+    tt = np.arange(int(0.01 * FS)) / FS
+    h = np.exp(-2 * np.pi * 3500 * 0.05 * tt) * np.sin(2 * np.pi * 3500 * tt)
+    tk = np.arange(0, T, 1 / rate_hz)
+    tk = tk + rng.normal(0, 0.005 / rate_hz, len(tk))
+    for ti in tk:
+        i = int(ti * FS)
+        if 0 <= i and i + len(h) < N:
+            a = amplitude * (0.5 * (1 + np.cos(2 * np.pi * FR * ti)) if load_zone else 1.0)
+            x[i:i + len(h)] += a * h
+    return x
+
+
+@pytest.fixture(scope="module")
+def healthy():
+    rng = np.random.default_rng(7)
+    t = np.arange(N) / FS
+    return (np.sin(2 * np.pi * 37 * FR * t) + 0.5 * np.sin(2 * np.pi * 74 * FR * t)
+            + 0.3 * np.sin(2 * np.pi * FR * t) + rng.normal(size=N))
+
+
+@pytest.mark.parametrize("defect,rate,load_zone,other", [("bpfo", BPFO, False, "bpfi"),
+                                                          ("bpfi", BPFI, True, "bpfo")])
+def test_envelope_indicator_rises_where_the_raw_spectrum_shows_no_line(healthy, defect, rate,
+                                                                       load_zone, other):
+    x = healthy + _impulses(rate, 3.0, np.random.default_rng(11), load_zone)
+    # the raw spectrum: no peak at the defect line or its 2 harmonics at the project's
+    # detection threshold (peak / local floor >= 6)
+    spec = amplitude_spectrum(x, FS, window="hann")
+    peaks = find_peaks(spec, band_hz=(0.5 * rate, 3.5 * rate))
+    for h in (1, 2, 3):
+        assert not np.any(np.abs(peaks.frequency_hz - h * rate) < 0.02 * h * rate)
+    h0 = bearing_indicators(healthy, FS, BEARINGS)
+    b = bearing_indicators(x, FS, BEARINGS)
+    rise = b.value(f"envelope.{defect}") / h0.value(f"envelope.{defect}")
+    # at least 6 dB: x4 in the squared envelope (a power), i.e. x2 in amplitude
+    assert rise >= 4.0
+    # the other race's value rises less (not nothing: with this geometry 2 BPFI is within 0.7 %
+    # of 3 BPFO, inside the fitted slip range)
+    assert rise > 1.3 * b.value(f"envelope.{other}") / h0.value(f"envelope.{other}")
+    assert b.leading_defect("b") == defect
+    row = next(r for r in b.rows if r["indicator"] == f"envelope.{defect}")
+    assert abs(row["frequency_hz"] - rate) < 0.01 * rate          # fitted slip within 1 %
+
+
+# -- planetary vibration separation ---------------------------------------------------------
+
+def _planetary(faulty, rng):
+    """Ring sensor at angle 0; each planet's ring mesh heard through a Gaussian transfer
+    window of its distance to the sensor (0.07 rev); the faulty planet's tooth 5 adds a
+    bump each time it meets the ring."""
+    fs, fc, zr, zp, p = 10_000.0, 0.5, 96, 37, 3
+    t = np.arange(int(60 * fs)) / fs
+    th = fc * t
+    x = np.zeros(len(t))
+    mesh = np.cos(2 * np.pi * zr * th) + 0.3 * np.cos(2 * np.pi * 2 * zr * th)
+    for k in range(p):
+        d = (th + k / p + 0.5) % 1 - 0.5
+        sig = mesh.copy()
+        if k == faulty:
+            dd = ((zr / zp) * th + 0.17 * k - 5 / zp + 0.5) % 1 - 0.5
+            sig += 0.5 * np.exp(-0.5 * (dd / (0.15 / zp)) ** 2)
+        x += np.exp(-0.5 * (d / 0.07) ** 2) * sig
+    return x + 0.3 * rng.normal(size=len(t)), fs, fc
+
+
+@pytest.mark.parametrize("faulty", [0, 2])
+def test_vibration_separation_locates_the_faulty_planet(faulty):
+    rng = np.random.default_rng(faulty)
+    x, fs, fc = _planetary(faulty, rng)
+    s = vibration_separation(x, fs, ring_teeth=96, planet_teeth=37, planets=3, speed_rpm=60 * fc)
+    fm4 = s.values("fm4")
+    assert s.located_planet() == faulty + 1
+    assert fm4[faulty] > 3 * np.median(fm4)
+    assert np.all(s.coverage == 1.0)
+    # healthy control: every planet's FM4 near 3 (Gaussian difference signal)
+    h, _, _ = _planetary(None, rng)
+    hs = vibration_separation(h, fs, ring_teeth=96, planet_teeth=37, planets=3, speed_rpm=60 * fc)
+    assert np.all(np.abs(hs.values("fm4") - 3.0) < 1.0)
+
+
+# -- real records ---------------------------------------------------------------------------
+
+def _own(tab, bearing):
+    return {d: tab.value(f"envelope.{d}", bearing) for d in ("bpfo", "bpfi")}
+
+
+def test_cwru_own_defect_indicator_is_twice_healthy_and_named(shared_dir):
+    from cmtools.records import read_record
+
+    base = shared_dir / "datasets" / "real" / "cwru_bearing"
+    healthy = record_indicators(read_record(base / "normal_0_97.mat", fs_hz=48000.0), "cwru-rig")
+    for name, bearing, defect in [("12k_Drive_End_IR007_0_105.mat", "de", "bpfi"),
+                                  ("12k_Drive_End_OR007at6_0_130.mat", "de", "bpfo"),
+                                  ("12k_Fan_End_OR007at6_0_294.mat", "fe", "bpfo")]:
+        rec = read_record(base / name, fs_hz=12000.0)
+        tab = record_indicators(rec, "cwru-rig", channel=f"{bearing}/acceleration")
+        ratio = tab.value(f"envelope.{defect}", bearing) / healthy.value(
+            f"envelope.{defect}", bearing, f"{bearing}/acceleration")
+        assert ratio >= 2.0, (name, ratio)
+        snr = {r["source"] + "." + r["indicator"].split(".")[1]: r["value"] for r in tab.rows
+               if r["indicator"].endswith(".snr_db") and r["indicator"].split(".")[1] in ("bpfo", "bpfi")}
+        assert max(snr, key=snr.get) == f"{bearing}.{defect}", snr
+
+
+@pytest.mark.parametrize("name,defect,other", [("InnerRaceFault_vload_1.mat", "bpfi", "bpfo"),
+                                               ("InnerRaceFault_vload_7.mat", "bpfi", "bpfo"),
+                                               ("OuterRaceFault_vload_1.mat", "bpfo", "bpfi"),
+                                               ("OuterRaceFault_vload_7.mat", "bpfo", "bpfi")])
+def test_mfpt_inner_and_outer_race_told_apart(shared_dir, name, defect, other):
+    from cmtools.records import read_record
+
+    rec = read_record(shared_dir / "datasets" / "real" / "mfpt_bearing" / name)
+    tab = record_indicators(rec, "mfpt-rig")
+    assert tab.value(f"envelope.{defect}.snr_db", "test") > tab.value(f"envelope.{other}.snr_db", "test")
+    assert tab.value(f"envelope.{defect}", "test") > tab.value(f"envelope.{other}", "test")
+
+
+# -- CLI ------------------------------------------------------------------------------------
+
+def test_cli_indicators_json_rows_and_bad_input(tmp_path, capsys):
+    from cmtools.cli import main
+    from cmtools.records import Channel, Record
+
+    rng = np.random.default_rng(1)
+    fs = 5000.0
+    t = np.arange(int(20 * fs)) / fs
+    f_hss = 1790 / 60
+    x = np.sin(2 * np.pi * 21 * f_hss * t) + 0.5 * rng.normal(size=len(t))
+    path = tmp_path / "r.h5"
+    Record([Channel("gearbox/acceleration/y", x, "acceleration", "m/s^2")], fs,
+           metadata={"speed_rpm": 1790.0}).save(path)
+    assert main(["indicators", str(path), "-d", "zhang2017-2mw", "--shaft", "generator",
+                 "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    keys = {"indicator", "source", "channel", "value", "unit", "band_hz"}
+    assert all(keys <= set(r) for r in rows)
+    names = {r["indicator"] for r in rows}
+    assert {"rms", "kurtosis", "fm4", "m6a", "acceleration_rms", "velocity_rms"} <= names
+    z = [r for r in rows if "zone" in r]
+    assert z and all(r["zone"] in ("A/B", "C", "D") and set(r["boundaries"]) == {"bc", "cd"} for r in z)
+    fm4 = next(r for r in rows if r["indicator"] == "fm4")
+    assert fm4["source"] == "shaft3" and abs(fm4["value"] - 3) < 1.0
+    assert main(["indicators", str(path), "--speed", "-5", "-d", "zhang2017-2mw"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "speed_rpm" in err
+    assert main(["indicators", str(path), "--channel", "nope/acceleration"]) == 2

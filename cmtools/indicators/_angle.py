@@ -37,19 +37,23 @@ def shaft_angle(x, fs, *, speed_rpm=None, tacho=None, pulses_per_rev=1, track=No
 
 
 def cubic_at(x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Keys cubic-convolution interpolation of ``x`` at fractional sample positions ``u``."""
+    """Keys cubic-convolution interpolation of ``x`` at fractional sample positions ``u``
+    (ends held)."""
     n = len(x)
+    xp = np.empty(n + 3)
+    xp[1:n + 1] = x
+    xp[0], xp[n + 1], xp[n + 2] = x[0], x[-1], x[-1]
     out = np.empty(len(u))
     for s0 in range(0, len(u), _CHUNK):
-        uu = u[s0:s0 + _CHUNK]
-        i = np.floor(uu).astype(np.int64)
+        uu = np.clip(u[s0:s0 + _CHUNK], 0.0, n - 1.0)
+        i = uu.astype(np.int64)             # floor (uu >= 0); xp[i + 1] is x[i]
         s = uu - i
         s2 = s * s
         s3 = s2 * s
-        acc = x[np.clip(i - 1, 0, n - 1)] * (-0.5 * s3 + s2 - 0.5 * s)
-        acc += x[np.clip(i, 0, n - 1)] * (1.5 * s3 - 2.5 * s2 + 1.0)
-        acc += x[np.clip(i + 1, 0, n - 1)] * (-1.5 * s3 + 2.0 * s2 + 0.5 * s)
-        acc += x[np.clip(i + 2, 0, n - 1)] * (0.5 * s3 - 0.5 * s2)
+        acc = xp[i] * (s2 - 0.5 * (s3 + s))
+        acc += xp[i + 1] * (1.5 * s3 - 2.5 * s2 + 1.0)
+        acc += xp[i + 2] * (2.0 * s2 + 0.5 * s - 1.5 * s3)
+        acc += xp[i + 3] * (0.5 * (s3 - s2))
         out[s0:s0 + _CHUNK] = acc
     return out
 

@@ -215,6 +215,14 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
     records by start time) and ``index.html`` (the trends and a table linking every
     report). A record that fails is an error row; the others go on.
 
+    Every record's condition indicators (:func:`cmtools.indicators.record_indicators`) are
+    summary columns ``ind:<indicator>@<source>@<channel>`` (zoned values also
+    ``zone:...``), with ``turbine`` (metadata ``turbine`` or the file's folder) and
+    ``power_w``/``torque_n_m`` when known; ``alarms.csv``/``alarms.json`` hold the alerts of
+    :func:`cmtools.indicators.fleet.fleet_alarms` (per-turbine baseline of the first 8
+    records in each operating bin, log-normal prediction bound, zone worsening) and
+    ``indicator_trends/*.png`` the trends with the thresholds drawn.
+
     A record whose folder holds a complete report for the same input (SHA-256) and the
     same settings is skipped (``skipped`` True, row taken from its manifest).
 

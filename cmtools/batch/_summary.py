@@ -35,7 +35,20 @@ def summary_frame(rows: list[dict]) -> pd.DataFrame:
                                            if _line_key(it) == k), np.nan) for k in keys}
                         for r in rows], columns=[f"amp:{k}" for k in keys], dtype=float)
     flags = pd.Series(["; ".join(r.get("risk_flags") or []) for r in rows], name="risk_flags")
-    return pd.concat([base, flags, amp], axis=1)
+    return pd.concat([base, flags, amp, _indicator_frame(rows)], axis=1)
+
+
+def _indicator_frame(rows: list[dict]) -> pd.DataFrame:
+    """``turbine``, ``power_w``, ``torque_n_m`` and the ``ind:``/``zone:`` columns of the
+    condition indicators (:mod:`cmtools.batch._indicators`), when any row has them."""
+    if not any(r.get("indicators") for r in rows):
+        return pd.DataFrame(index=range(len(rows)))
+    keys = sorted({k for r in rows for k in (r.get("indicators") or {})})
+    data = [{"turbine": r.get("turbine"), "power_w": r.get("power_w"),
+             "torque_n_m": r.get("torque_n_m"),
+             **{k: (r.get("indicators") or {}).get(k, np.nan if k.startswith("ind:") else None)
+                for k in keys}} for r in rows]
+    return pd.DataFrame(data, columns=["turbine", "power_w", "torque_n_m", *keys])
 
 
 def _clean(v):
@@ -64,6 +77,9 @@ def write_summary(rows: list[dict], out_dir, settings: dict) -> dict:
            "records": [_clean({k: v for k, v in r.items() if k != "traceback"}) for r in rows]}
     atomic_write_text(out_dir / "summary.json", json.dumps(doc, indent=1, allow_nan=False) + "\n")
     paths = {"csv": out_dir / "summary.csv", "json": out_dir / "summary.json"}
+    from cmtools.batch._alarms import write_alarms
+
+    paths.update(write_alarms(frame, out_dir))
     if len(rows):
         paths["trends"] = _trend_plot(frame, out_dir / "trends.png")
     paths["html"] = atomic_write_text(out_dir / "index.html", _index_html(rows, out_dir, paths))

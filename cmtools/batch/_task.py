@@ -97,6 +97,12 @@ def report_one(task: dict) -> dict:
             crossings_to_check=s["crossings_to_check"],
             gt_lines=gt.get("lines_below_nyquist"), gt_found=gt.get("found"),
             matched_lines=s["matched_lines"], risk_flags=s["risk_flags"])
+        try:                             # condition indicators: their failure is a note
+            from cmtools.batch._indicators import indicator_fields
+
+            row.update(indicator_fields(path, task))
+        except Exception as exc:  # noqa: BLE001
+            row.update(indicators={}, indicator_notes=[f"indicators failed: {_error_line(exc)}"])
         stored = {k: v for k, v in row.items() if k not in ("elapsed_s", "skipped")}
         files = {}
         for p in sorted(folder.rglob("*")):

@@ -9,7 +9,9 @@ def register(sub) -> None:
     p = sub.add_parser(
         "batch", help="report every record of a folder or glob and write a fleet summary",
         description="One report folder per record under OUTDIR, plus OUTDIR/summary.csv, "
-                    "summary.json and trends.png. Exit status 1 when any record failed.")
+                    "summary.json and trends.png, the condition indicators of every record "
+                    "and the fleet alarms (alarms.csv, alarms.json, indicator_trends/). Exit "
+                    "status 1 when any record failed.")
     p.add_argument("inputs", metavar="DIR_OR_GLOB", nargs="+",
                    help="folder of records, glob pattern (quote it) or files")
     add_drivetrain_argument(p)
@@ -51,4 +53,9 @@ def run(args) -> int:
         if r["status"] == "error":
             print(f"  {r['record']}: {r['error']}")
     print(f"summary: {res.paths['csv']}")
+    if "alarms_csv" in res.paths:
+        import pandas as pd
+
+        al = pd.read_csv(res.paths["alarms_csv"])
+        print(f"alarms: {len(al)} alerts on {al['record'].nunique()} records: {res.paths['alarms_csv']}")
     return res.exit_status

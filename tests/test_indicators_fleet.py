@@ -87,3 +87,15 @@ def test_batch_alarm_files(tmp_path):
     doc = json.loads(paths["alarms_json"].read_text())
     assert doc["alarms"][0]["record"] == "B-11" and "rule" in doc["settings"]
     assert paths["indicator_trends"][0].read_bytes()[:4] == b"\x89PNG"
+
+
+def test_na4_columns_follow_each_turbines_history():
+    from cmtools.indicators import ensemble_from_moments
+
+    f = _frame(np.full(4, 3.0))
+    f["ind:residual.moment4@shaft3@g"] = [3.0, 48.0, 3.0, 12.0]
+    f["ind:residual.variance@shaft3@g"] = [1.0, 4.0, 1.0, 2.0]
+    res = fleet_alarms(f, n_baseline=3, min_baseline=3)
+    np.testing.assert_allclose(res.frame["ind:na4@shaft3@g"],
+                               ensemble_from_moments([3.0, 48.0, 3.0, 12.0], [1.0, 4.0, 1.0, 2.0]))
+    assert res.frame["ind:na4@shaft3@g"].iloc[0] == pytest.approx(3.0)

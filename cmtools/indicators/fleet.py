@@ -22,6 +22,13 @@ raises any alert with probability at most ``false_alert_rate``. The threshold in
 indicator's unit is ``exp`` of the bound. Only increases alert (every monitored indicator
 grows with damage).
 
+**NA4 / NB4.** When the frame has the moment columns of :func:`gear_indicators`
+(``residual.moment4`` / ``residual.variance``, ``mesh_envelope.moment4`` / ``.variance``),
+``ind:na4@<shaft>@<channel>`` and ``ind:nb4@<mesh>@<channel>`` are added per turbine in time
+order (:func:`cmtools.indicators.ensemble_from_moments`: the run ensemble is the turbine's
+history). They are trended, not monitored by default (their reference moves with the
+history by design).
+
 **Zones.** A zoned overall value alerts when its zone is worse than in the turbine's
 previous record (``A/B`` -> ``C`` -> ``D``) or is ``C``/``D`` at its first record.
 """
@@ -162,6 +169,27 @@ class FleetAlarms:
         return ax
 
 
+def _ensemble_columns(f: pd.DataFrame) -> pd.DataFrame:
+    """NA4 / NB4 columns from the moment columns, per turbine in time order."""
+    from .gear import ensemble_from_moments
+
+    new = {}
+    for c in f.columns:
+        for prefix, name in (("ind:residual.moment4@", "na4"), ("ind:mesh_envelope.moment4@", "nb4")):
+            if c.startswith(prefix):
+                var = c.replace(".moment4@", ".variance@")
+                if var not in f:
+                    continue
+                out = np.full(len(f), np.nan)
+                for _, idx in f.groupby("turbine").groups.items():
+                    idx = np.asarray(idx)
+                    m4, v = f.loc[idx, c].to_numpy(float), f.loc[idx, var].to_numpy(float)
+                    ok = np.isfinite(m4) & np.isfinite(v)
+                    out[idx[ok]] = ensemble_from_moments(m4[ok], v[ok])
+                new[f"ind:{name}@{c[len(prefix):]}"] = out
+    return pd.concat([f, pd.DataFrame(new, index=f.index)], axis=1) if new else f
+
+
 def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int = 5,
                  n_speed_bins: int = 3, n_load_bins: int = 2, false_alert_rate: float = 0.01,
                  monitored=None) -> FleetAlarms:
@@ -197,6 +225,7 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
     f = frame.copy().reset_index(drop=True)
     f["_t"] = pd.to_datetime(f["start_time"], utc=True, errors="coerce")
     f = f.sort_values(["turbine", "_t", "record"], kind="mergesort").reset_index(drop=True)
+    f = _ensemble_columns(f)
     cols = list(monitored) if monitored is not None else [c for c in f.columns if MONITORED.match(c)]
     cols = [c for c in cols if c in f and np.isfinite(f[c].to_numpy(float)).any()]
     load_col = next((c for c in ("power_w", "torque_n_m") if c in f and f[c].notna().any()), None)

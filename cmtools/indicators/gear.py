@@ -221,7 +221,9 @@ class GearIndicators:
     ----------
     rows : list of dict
         ``indicator, source, value, unit`` (``source`` the shaft for shaft-wide values, the
-        mesh for per-mesh values).
+        mesh for per-mesh values); ``residual.moment4`` / ``residual.variance`` and per mesh
+        ``mesh_envelope.moment4`` / ``mesh_envelope.variance`` are the central moments NA4
+        and NB4 need over a record history (:func:`ensemble_from_moments`).
     tsa : SynchronousAverage
     regular, residual, difference : ndarray
         The derived signals (unit of the record).
@@ -309,6 +311,10 @@ def gear_indicators(tsa: SynchronousAverage, meshes, *, n_harmonics: int | None 
     ]
     c = res - res.mean()
     moments = {"residual_m4": float(np.mean(c ** 4)), "residual_var": float(np.mean(c * c))}
+    rows += [{"indicator": "residual.moment4", "source": src, "value": moments["residual_m4"],
+              "unit": f"({unit})^4" if unit else ""},
+             {"indicator": "residual.variance", "source": src, "value": moments["residual_var"],
+              "unit": f"({unit})^2" if unit else ""}]
     for name, o in meshes.items():
         o = float(o)
         rows += [
@@ -322,4 +328,8 @@ def gear_indicators(tsa: SynchronousAverage, meshes, *, n_harmonics: int | None 
         ce = env - env.mean()
         moments[f"{name}.envelope_m4"] = float(np.mean(ce ** 4))
         moments[f"{name}.envelope_var"] = float(np.mean(ce * ce))
+        rows += [{"indicator": "mesh_envelope.moment4", "source": name,
+                  "value": moments[f"{name}.envelope_m4"], "unit": f"({unit})^4" if unit else ""},
+                 {"indicator": "mesh_envelope.variance", "source": name,
+                  "value": moments[f"{name}.envelope_var"], "unit": f"({unit})^2" if unit else ""}]
     return GearIndicators(rows, tsa, reg, res, dif, moments)

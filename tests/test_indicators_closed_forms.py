@@ -191,3 +191,20 @@ def test_zone_verdicts_at_and_around_each_boundary():
         zone_table("gearbox", {"velocity_10-1000": {"bc": 9.0}})
     with pytest.raises(InputError, match="component"):
         zone_table("hub")
+
+
+def test_cubic_resampling_is_exact_for_quadratics_and_meshes_come_from_the_teeth():
+    from cmtools.drivetrain import load_drivetrain
+    from cmtools.indicators import shaft_meshes
+    from cmtools.indicators._angle import cubic_at
+
+    k = np.arange(50, dtype=float)
+    u = np.linspace(1.0, 47.5, 301)
+    # Keys' a = -1/2 kernel reproduces polynomials up to degree 2 exactly (Keys 1981)
+    np.testing.assert_allclose(cubic_at(3 - 2 * k + 0.25 * k ** 2, u), 3 - 2 * u + 0.25 * u ** 2,
+                               rtol=0, atol=1e-10)
+    # 2 MW preset: ring 96 on the carrier (rotor), gear 97 on shaft1 (the sun's order is not
+    # whole), pinion 23 and gear 103 on shaft2, pinion 21 on shaft3
+    assert shaft_meshes(load_drivetrain("zhang2017-2mw")) == {
+        "rotor": {"stage1.mesh": 96}, "shaft1": {"stage2.mesh": 97},
+        "shaft2": {"stage2.mesh": 23, "stage3.mesh": 103}, "shaft3": {"stage3.mesh": 21}}

@@ -208,3 +208,19 @@ def test_cubic_resampling_is_exact_for_quadratics_and_meshes_come_from_the_teeth
     assert shaft_meshes(load_drivetrain("zhang2017-2mw")) == {
         "rotor": {"stage1.mesh": 96}, "shaft1": {"stage2.mesh": 97},
         "shaft2": {"stage2.mesh": 23, "stage3.mesh": 103}, "shaft3": {"stage3.mesh": 21}}
+
+
+def test_zone_component_from_sensor_metadata_or_the_channel_name():
+    from cmtools.indicators import channel_component
+    from cmtools.records import Channel, Record
+
+    x = np.zeros(64)
+    names = ["hss_bearing/acceleration/radial", "generator_de/acceleration/radial",
+             "main_bearing/acceleration/vertical", "tower/acceleration/x", "rig/acceleration"]
+    rec = Record([Channel(n, x) for n in names], 100.0,
+                 metadata={"sensors": [{"channel": "rig/acceleration", "component": "nacelle"}]})
+    got = [channel_component(rec, n) for n in names]
+    assert got == ["gearbox", "generator", "rotor_bearing", "nacelle_tower", "nacelle_tower"]
+    assert channel_component(rec, names[0], "generator") == "generator"
+    with pytest.raises(InputError, match="component"):
+        channel_component(rec, names[0], "hub")

@@ -37,7 +37,8 @@ __all__ = ["IndicatorTable", "record_indicators", "shaft_meshes", "channel_compo
 ROW_KEYS = ("indicator", "source", "channel", "value", "unit", "band_hz")
 
 #: channel-component words that name a zone component
-_COMPONENT_WORDS = {"gearbox": "gearbox", "gear": "gearbox", "generator": "generator",
+_COMPONENT_WORDS = {"gearbox": "gearbox", "gear": "gearbox", "hss": "gearbox", "ims": "gearbox",
+                    "lss": "gearbox", "planetary": "gearbox", "generator": "generator",
                     "rotor_bearing": "rotor_bearing", "main_bearing": "rotor_bearing",
                     "mainbearing": "rotor_bearing", "nacelle": "nacelle_tower",
                     "tower": "nacelle_tower", "nacelle_tower": "nacelle_tower"}
@@ -143,13 +144,20 @@ def shaft_meshes(drivetrain) -> dict:
 
 
 def channel_component(record, channel: str, component: str | None = None) -> str | None:
-    """The zone component of a channel: ``component``, else
-    ``record.metadata["components"][channel]``, else a word of the channel's component name
-    (``gearbox``, ``generator``, ``main_bearing``/``rotor_bearing``, ``nacelle``/``tower``)."""
+    """The zone component of a channel: ``component``, else the ``component`` of its entry in
+    ``record.metadata["sensors"]`` (the simulator's CMS layout; ``nacelle`` ->
+    ``nacelle_tower``), else ``record.metadata["components"][channel]``, else a word of the
+    channel's component name (``gearbox``, ``hss``/``ims``/``lss``/``planetary``,
+    ``generator``, ``main_bearing``/``rotor_bearing``, ``nacelle``/``tower``)."""
     if component is not None:
         if component not in COMPONENTS:
             raise field_error("component", f"must be one of {', '.join(COMPONENTS)}", component)
         return component
+    for sensor in (record.metadata or {}).get("sensors") or []:      # simulator / CMS layout
+        if isinstance(sensor, dict) and sensor.get("channel") == channel and sensor.get("component"):
+            c = {"nacelle": "nacelle_tower"}.get(sensor["component"], sensor["component"])
+            if c in COMPONENTS:
+                return c
     meta = (record.metadata or {}).get("components") or {}
     if channel in meta:
         c = meta[channel]

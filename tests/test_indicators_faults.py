@@ -76,7 +76,7 @@ def _planetary(faulty, rng):
     window of its distance to the sensor (0.07 rev); the faulty planet's tooth 5 adds a
     bump each time it meets the ring."""
     fs, fc, zr, zp, p = 10_000.0, 0.5, 96, 37, 3
-    t = np.arange(int(60 * fs)) / fs
+    t = np.arange(int(30 * fs)) / fs
     th = fc * t
     x = np.zeros(len(t))
     mesh = np.cos(2 * np.pi * zr * th) + 0.3 * np.cos(2 * np.pi * 2 * zr * th)

@@ -77,10 +77,12 @@ class PlanetSeparation:
 
         ax = axes(ax)
         fm4 = self.values("fm4")
+        step = 4 * max(float(np.std(a.values)) for a in self.averages)
         for k, a in enumerate(self.averages):
-            ax.plot(a.angle_rev, a.values + 0 * k, lw=0.6, label=f"planet {k + 1} (FM4 {fm4[k]:.2f})")
+            ax.plot(a.angle_rev, a.values - k * step, lw=0.6,
+                    label=f"planet {k + 1} (FM4 {fm4[k]:.2f}), offset {-k * step:.3g}")
         ax.set_xlabel("planet angle relative to carrier [rev]")
-        ax.set_ylabel(unit_label("separated average", self.averages[0].unit))
+        ax.set_ylabel(unit_label("separated average (offset per planet)", self.averages[0].unit))
         ax.legend(loc="upper right")
         return ax
 

@@ -135,6 +135,10 @@ def time_synchronous_average(x, fs, *, speed_rpm=None, tacho=None, pulses_per_re
     samples_per_rev : int, optional
         Angular sample rate; default the power of two at or above the time-domain samples
         per revolution at the lowest speed.
+    shaft : str
+        Name of the monitored shaft (carried to the result and its indicator rows).
+    unit : str
+        Unit of ``x``.
 
     Returns
     -------

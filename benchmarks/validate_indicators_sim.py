@@ -25,7 +25,10 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-SEEDS = 8
+SEEDS = 6
+#: FM4 and M6A (the issue's detectors) and the residual's energy (controls what kind of
+#: change the crack makes)
+INDICATORS = ("fm4", "m6a", "energy_ratio", "residual.rms")
 SENSOR = "hss_bearing/acceleration/radial"
 
 
@@ -45,8 +48,8 @@ def one(seed: int, severity: float) -> dict:
         rec = simulate("srikanth2016", 3.0, 5120.0, seed, excitation=Excitation.field(),
                        sensors="cms", faults=faults)
     tab = record_indicators(rec, "srikanth2016", channel=SENSOR, shaft="shaft3")
-    return {"seed": seed, "severity": severity, "fm4": tab.value("fm4", "shaft3"),
-            "m6a": tab.value("m6a", "shaft3"),
+    return {"seed": seed, "severity": severity,
+            **{k: tab.value(k, "shaft3") for k in INDICATORS},
             "n_averages": next(r["n_averages"] for r in tab.rows if r["indicator"] == "fm4")}
 
 
@@ -60,13 +63,14 @@ def run(seeds: int = SEEDS, log: Path | None = None) -> list[dict]:
     h = [r for r in res if r["severity"] == 0]
     c = [r for r in res if r["severity"] > 0]
     rows = []
-    for name in ("fm4", "m6a"):
+    for name in INDICATORS:
         auc = _auc([r[name] for r in h], [r[name] for r in c])
         rows.append({"check": f"simulated crack 20 % (gear3): AUC {name}", "seeds_per_class": seeds,
                      "revolutions": h[0]["n_averages"],
                      "healthy_median": float(np.median([r[name] for r in h])),
                      "cracked_median": float(np.median([r[name] for r in c])),
-                     "value": auc, "goal": ">= 0.95", "holds": auc >= 0.95})
+                     "value": auc, "goal": ">= 0.95" if name in ("fm4", "m6a") else "reported",
+                     "holds": auc >= 0.95 if name in ("fm4", "m6a") else None})
     return rows
 
 

@@ -183,7 +183,6 @@ def fleet() -> list[dict]:
                      "value": bool(same and same_alarms), "goal": "identical (exact)",
                      "holds": bool(same and same_alarms)})
     _figure(res)
-    pd.set_option("display.width", 200)
     return rows
 
 

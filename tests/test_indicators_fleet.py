@@ -34,10 +34,11 @@ def test_threshold_is_the_log_normal_prediction_bound_by_hand():
     later = np.array([3.1, 4.0, 6.0])
     res = fleet_alarms(_frame(np.r_[base, later]), n_baseline=8, min_baseline=5,
                        false_alert_rate=0.01)
-    y = np.log(base)
+    c = np.median(base)
+    y = np.log(base + c)
     bound = y.mean() + scipy.stats.t.ppf(1 - 0.01, 7) * y.std(ddof=1) * np.sqrt(1 + 1 / 8)
     thr = float(res.thresholds["threshold"].iloc[0])
-    assert thr == pytest.approx(np.exp(bound), rel=1e-12)       # one monitored indicator: K = 1
+    assert thr == pytest.approx(np.exp(bound) - c, rel=1e-12)   # one monitored indicator: K = 1
     expect = [f"T1-{8 + k:02d}" for k, v in enumerate(later) if v > thr]
     assert list(res.alarms["record"]) == expect and expect == ["T1-09", "T1-10"]
     assert res.first_alert("T1") == 9

@@ -11,15 +11,17 @@ merge first, then speed bins) until every bin has enough, down to a single bin.
 
 **Baseline.** The first ``n_baseline`` records of each turbine (by start time) in each bin.
 
-**Rule** (one-sided Gaussian prediction bound on the log of each indicator). For an
-indicator with baseline values ``y_i = ln max(x_i, 0.01 median(x))`` (``n`` records, mean ``m``, standard
-deviation ``s``), a later record of the same turbine and bin alerts when
+**Rule** (one-sided Gaussian prediction bound on the shifted log of each indicator). With
+``c`` the median of the baseline values ``x_i`` (``n`` records) and ``y_i = ln(x_i + c)``
+(mean ``m``, standard deviation ``s``; the shift keeps values at or near 0, such as an
+envelope line at its floor, from spreading the logs over decades), a later record of the
+same turbine and bin alerts when
 
-    ln x > m + t_{1 - alpha, n - 1} s sqrt(1 + 1/n),    alpha = false_alert_rate / K
+    ln(x + c) > m + t_{1 - alpha, n - 1} s sqrt(1 + 1/n),    alpha = false_alert_rate / K
 
 with ``K`` the number of monitored indicators (Bonferroni): under the model a healthy record
 raises any alert with probability at most ``false_alert_rate``. The threshold in the
-indicator's unit is ``exp`` of the bound. Only increases alert (every monitored indicator
+indicator's unit is ``exp(bound) - c``. Only increases alert (every monitored indicator
 grows with damage).
 
 **NA4 / NB4.** When the frame has the moment columns of :func:`gear_indicators`
@@ -249,11 +251,11 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
             pos = raw[np.isfinite(raw) & (raw > 0)]
             if len(pos) < 3:
                 continue
-            tiny = 0.01 * float(np.median(pos))     # values at or near 0 (a line at its floor)
-            y = np.log(np.maximum(raw[np.isfinite(raw)], tiny))
+            shift = float(np.median(pos))          # ln(x + median): values at or near 0 (a
+            y = np.log(np.maximum(raw[np.isfinite(raw)], 0.0) + shift)   # line at its floor)
             m, s = float(np.mean(y)), float(np.std(y, ddof=1))
             bound = m + scipy.stats.t.ppf(1 - alpha, len(y) - 1) * s * math.sqrt(1 + 1 / len(y))
-            thr = float(np.exp(bound))
+            thr = float(np.exp(bound) - shift)
             th_rows.append({"turbine": turb, "bin": int(b), "indicator": c, "baseline_n": len(y),
                             "log_mean": m, "log_std": s, "threshold": thr})
             later = g[~g["baseline"]]
@@ -288,6 +290,7 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
                 "n_speed_bins": int(n_speed_bins), "n_load_bins": int(n_load_bins),
                 "load_column": load_col, "false_alert_rate": float(false_alert_rate),
                 "alpha_per_indicator": alpha,
-                "rule": "ln x > mean + t(1-alpha, n-1) std sqrt(1 + 1/n) of the turbine's baseline "
+                "rule": "ln(x + c) > mean + t(1-alpha, n-1) std sqrt(1 + 1/n) of ln(x_i + c) over the "
+                        "turbine's baseline x_i in its operating bin, c = median(x_i); "
                         "in its operating bin; zone worse than the previous record"}
     return FleetAlarms(al, th, f.drop(columns="_t"), cols, settings)

@@ -55,13 +55,13 @@ def print_frame(frame: pd.DataFrame, fmt: str, *, float_format: str = "{:.6g}") 
 def campbell_options(args):
     """``(campbell, natural_frequencies_hz)`` for build_report/run_batch from the CLI options
     ``--natural-frequencies`` and ``--campbell-drivetrain``: with a Campbell drivetrain the
-    frequencies are that drivetrain's (and not the record's drivetrain's)."""
+    frequencies are that drivetrain's (and not the record's drivetrain's); without them that
+    drivetrain is screened with its own dynamic model or published natural frequencies."""
     from cmtools.report._inputs import read_natural_frequencies
 
     nat = (read_natural_frequencies(args.natural_frequencies)
            if args.natural_frequencies else None)
     if not args.campbell_drivetrain:
         return "auto", nat
-    if nat is None:
-        return None, None
+    # without a list the Campbell drivetrain is screened with its own model (or published set)
     return {"drivetrain": args.campbell_drivetrain, "natural_frequencies_hz": nat}, None

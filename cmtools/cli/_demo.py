@@ -6,8 +6,8 @@
    record's ground truth is dense (5-9 lines per Hz): at 1/60 Hz resolution a random
    frequency falls on one of its lines about 7 % of the time, against 42 % at 1/10 Hz, so the
    report's ground-truth matches mean something;
-3. the automated frequency report on that record, with the Campbell screening of
-   ``zhang2017-2mw`` against seed 002 Table 7's natural frequencies.
+3. the automated frequency report on that record, with the Campbell screening of the
+   record's own drivetrain from its dynamic model (as ``cmtools campbell -d srikanth2016``).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ def register(sub) -> None:
         description="Run the main job on shipped defaults: the frequency table of "
                     "zhang2017-2mw at 1790 rpm, a simulated srikanth2016 record (seed 003 "
                     "Table 1 wind) and its automated frequency report with the Campbell "
-                    "screening of zhang2017-2mw (seed 002 Table 7).")
+                    "screening of srikanth2016 from its dynamic model.")
     p.add_argument("-o", "--output", default="reports/demo", metavar="DIR",
                    help="output folder (default reports/demo)")
     p.add_argument("--duration", type=float, default=60.0, metavar="S",
@@ -40,7 +40,6 @@ def run(args) -> int:
     from types import SimpleNamespace
 
     from cmtools.cli import _frequencies
-    from cmtools.drivetrain import load_drivetrain
     from cmtools.errors import InputError
     from cmtools.report import build_report, write_report
     from cmtools.simulation import simulate
@@ -69,13 +68,9 @@ def run(args) -> int:
     print(f"wrote {record_path}: {len(record.names)} channels, {md['steps']} Newmark steps of "
           f"{md['dt_s'] * 1e6:.3g} us in {time.perf_counter() - t0:.1f} s")
 
-    _step("3/3 automated frequency report (+ Campbell screening of zhang2017-2mw, seed 002 Table 7)")
+    _step("3/3 automated frequency report (+ Campbell screening of srikanth2016's model)")
     t0 = time.perf_counter()
-    zhang = load_drivetrain("zhang2017-2mw")
-    table7 = zhang.natural_frequency_set("zhang2017-table7")
-    report = build_report(record, "srikanth2016", source_path=record_path,
-                          campbell={"drivetrain": zhang,
-                                    "natural_frequencies_hz": list(table7.frequencies_hz)})
+    report = build_report(record, "srikanth2016", source_path=record_path)
     folder = write_report(report, out / "report")
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     s = report.summary()
@@ -87,8 +82,11 @@ def run(args) -> int:
     if gt:
         print(f"ground truth: {gt['found']} of {gt['lines_below_nyquist']} lines below Nyquist "
               f"found ({gt['mesh_found']} of {gt['mesh_lines']} mesh lines)")
-    print(f"Campbell (zhang2017-2mw, seed 002 Table 7): {s['crossings_to_check']} crossings "
-          f"to check in the widened operating range, {len(s['risk_flags'])} risk flags")
+    if report.campbell is not None:
+        print(f"Campbell ({report.campbell.drivetrain}, {report.campbell.basis}): "
+              f"{report.campbell.verdict}")
+        for flag in s["risk_flags"]:
+            print(f"  {flag}")
     print(f"\nreport: {(folder / 'report.html').resolve()}")
     print(f"        {(folder / 'report.md').resolve()}")
     print(f"        {(folder / 'report.json').resolve()}")

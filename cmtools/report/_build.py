@@ -19,7 +19,8 @@ from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_gro
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
 from cmtools.report._skirt import ModulationSpectrum, explain_skirts
-from cmtools.report._sections import campbell_section, wavelet_section
+from cmtools.report._resonance import campbell_section
+from cmtools.report._sections import wavelet_section
 
 __all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
 
@@ -220,10 +221,15 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         Channels to analyse. Default: every channel of a vibration-like quantity
         (:data:`ANALYSED_QUANTITIES`), at most ``max_channels``.
     campbell : "auto", None, dict or CampbellResult
-        Campbell screening: ``"auto"`` screens ``drivetrain`` when
-        ``natural_frequencies_hz`` is given; a dict ``{"drivetrain": ..., "natural_frequencies_hz":
-        [...], "margin": 0.05}`` screens another drivetrain (e.g. zhang2017-2mw with seed 002
-        Table 7); a ready :class:`cmtools.screening.CampbellResult` is used as is; None skips.
+        Resonance screening. ``"auto"`` (default) screens the record's own ``drivetrain``:
+        with ``natural_frequencies_hz`` when given (mode shapes from its dynamic model where
+        every given frequency pairs with a model mode within 10 %, so verdicts can be
+        reached), else the modes of its dynamic model (the same verdicts as ``cmtools
+        campbell -d NAME``), else its published natural frequencies; with none of these a
+        note says so. A dict ``{"drivetrain": ..., "natural_frequencies_hz": [...],
+        "margin": 0.05}`` screens the drivetrain named (another one is labelled as such; without
+        frequencies its own model or published set); a ready
+        :class:`cmtools.screening.CampbellResult` is used as is; None skips.
     natural_frequencies_hz : sequence of float, optional
         Natural frequencies of ``drivetrain``. Units: Hz. They explain unmatched peaks
         (natural-frequency candidates) and feed the Campbell screening.
@@ -335,9 +341,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     except InputError as exc:
         notes.append(f"wavelet-packet section skipped: {exc}")
 
-    camp = campbell_section(campbell, dt, nat, opts["margin"])
-    if camp is None:
-        notes.append("Campbell section skipped: no natural frequencies or modes were given")
+    camp = campbell_section(campbell, dt, nat, opts["margin"], notes, record_label=dt_label)
+    if camp is None and campbell in (None, False):
+        notes.append("resonance not screened (campbell=None)")
 
     if not any(s.internal for s in spectra):
         notes.append("no internal-torque channel in the record (quantity internal_torque, or "

@@ -112,6 +112,13 @@ class CampbellSection:
         The screening result, kept to draw the diagram.
     method : str
         ``cmtools.screening.campbell`` or the fallback used.
+    notes : list of str
+    basis : str
+        What was screened: the model's modes, published or given natural frequencies.
+    own_drivetrain : bool
+        True when ``drivetrain`` is the record's; False for another one, on request.
+    record_drivetrain : str
+        The record's drivetrain.
     """
 
     drivetrain: str
@@ -125,6 +132,9 @@ class CampbellSection:
     result: object = None
     method: str = "cmtools.screening.campbell"
     notes: list = field(default_factory=list)
+    basis: str = ""
+    own_drivetrain: bool = True
+    record_drivetrain: str = ""
 
     def _flags(self, verdicts) -> list[str]:
         out = []
@@ -150,8 +160,41 @@ class CampbellSection:
         potential resonances to check."""
         return self._flags(("unassessed",))
 
+    def counts(self) -> dict:
+        """Verdicts of the crossings inside the margin range: ``{verdict: count}``."""
+        r = self.risks
+        out = {v: 0 for v in ("risk", "unassessed", "low")}
+        if r is None or not len(r) or "verdict" not in r.columns:
+            return out
+        inside = r[r["in_margin_range"].astype(bool)] if "in_margin_range" in r.columns else r
+        for v, n in inside["verdict"].value_counts().items():
+            out[str(v)] = int(n)
+        return out
+
+    @property
+    def verdict(self) -> str:
+        """One line: the screening's verdict on the operating range (widened by the margin)."""
+        c = self.counts()
+        if c["risk"]:
+            head = f"RISK: {c['risk']} crossing(s) with a coupled mode"
+        elif c["unassessed"]:
+            head = f"CHECK: {c['unassessed']} crossing(s) unassessed (no mode shapes)"
+        else:
+            head = "clear: no crossing with a coupled mode"
+        return (f"{head} in {self.margin_range_rpm[0]:.4g}-{self.margin_range_rpm[1]:.4g} rpm "
+                f"({c['low']} with low coupling)")
+
+    @property
+    def margin_range_rpm(self) -> tuple:
+        """The operating range widened by the margin. Units: rpm."""
+        lo, hi = self.operating_range_rpm
+        return ((1 - self.margin) * lo, (1 + self.margin) * hi)
+
     def to_dict(self) -> dict:
         return clean({"drivetrain": self.drivetrain, "method": self.method,
+                      "basis": self.basis, "own_drivetrain": self.own_drivetrain,
+                      "record_drivetrain": self.record_drivetrain, "verdict": self.verdict,
+                      "verdict_counts": self.counts(),
                       "natural_frequencies_hz": list(self.natural_frequencies_hz),
                       "margin": self.margin, "operating_range_rpm": list(self.operating_range_rpm),
                       "speed_range_rpm": list(self.speed_range_rpm), "rated_rpm": self.rated_rpm,

@@ -1,15 +1,13 @@
-"""Report sections that call other parts of cmtools (private): wavelet packets, Campbell,
-and the adapter to :func:`cmtools.analysis.identify` when it exists."""
+"""Report sections that call other parts of cmtools (private): wavelet packets (the
+Campbell section is in ``_resonance``)."""
 
 from __future__ import annotations
-
-import importlib
 
 import numpy as np
 import pandas as pd
 
-from cmtools.errors import InputError, field_error
-from cmtools.report._model import CampbellSection, WaveletSection
+from cmtools.report._model import WaveletSection
+from cmtools.report._resonance import campbell_section  # noqa: F401 - re-exported
 
 __all__ = ["wavelet_section", "campbell_section"]
 
@@ -70,71 +68,3 @@ def wavelet_section(channel, fs_hz: float, table: pd.DataFrame, *, wavelet: str,
     band_peaks = pd.DataFrame(rows, columns=["node", "frequency_hz", "amplitude", "match_name"])
     return WaveletSection(channel.name, channel.unit, wp.wavelet, wp.level, wp.band_width_hz,
                           bands, emap, t, selected, ns, band_peaks)
-
-
-def _campbell_function():
-    for mod in ("cmtools.screening", "cmtools.screening.campbell"):
-        try:
-            m = importlib.import_module(mod)
-        except ImportError:
-            continue
-        if hasattr(m, "campbell"):
-            return m.campbell
-    return None
-
-
-def _frame(result, name):
-    v = getattr(result, name, None)
-    if isinstance(v, pd.DataFrame):
-        return v
-    try:
-        return result.to_frame(name)
-    except Exception:  # noqa: BLE001 - an object without that table
-        return pd.DataFrame(list(v) if v is not None else [])
-
-
-def campbell_section(spec, default_drivetrain, default_frequencies, margin) -> CampbellSection | None:
-    """Normalise the ``campbell=`` argument of :func:`build_report` into a section.
-
-    ``spec`` is ``"auto"`` (screen the report's drivetrain when natural frequencies are
-    given), ``None``/``False`` (no section), a screening result (kept as is), or a dict with
-    ``drivetrain``, ``natural_frequencies_hz`` (or ``modes``) and optional ``margin``.
-    """
-    if spec is None or spec is False:
-        return None
-    if spec == "auto":
-        if default_frequencies is None:
-            return None
-        spec = {"drivetrain": default_drivetrain, "natural_frequencies_hz": default_frequencies}
-    if isinstance(spec, dict):
-        from cmtools.drivetrain import load_drivetrain
-
-        unknown = set(spec) - {"drivetrain", "natural_frequencies_hz", "modes", "margin"}
-        if unknown:
-            raise field_error("campbell", "must be a dict with keys drivetrain, "
-                              "natural_frequencies_hz (or modes), margin", sorted(unknown))
-        dt = spec.get("drivetrain", default_drivetrain)
-        dt = load_drivetrain(dt) if isinstance(dt, str) else dt
-        modes = spec.get("modes", spec.get("natural_frequencies_hz"))
-        if modes is None:
-            raise field_error("campbell.natural_frequencies_hz", "must be given (Hz) or modes",
-                              None)
-        func = _campbell_function()
-        if func is None:
-            raise InputError("campbell: needs cmtools.screening.campbell, which this "
-                             "installation lacks")
-        result = func(dt, modes, margin=spec.get("margin", margin))
-    else:
-        result = spec
-    crossings = _frame(result, "crossings")
-    risks = _frame(result, "risks")
-    modes = getattr(result, "modes", None)
-    freqs = list(np.asarray(getattr(modes, "frequencies_hz", []), dtype=float))
-    dt = getattr(result, "drivetrain", None)
-    return CampbellSection(
-        drivetrain=getattr(dt, "name", str(dt)), natural_frequencies_hz=freqs,
-        margin=float(getattr(result, "margin", margin)),
-        operating_range_rpm=tuple(getattr(result, "operating_range_rpm", (np.nan, np.nan))),
-        speed_range_rpm=tuple(getattr(result, "speed_range_rpm", (np.nan, np.nan))),
-        rated_rpm=float(getattr(result, "rated_rpm", np.nan)), crossings=crossings,
-        risks=risks, result=result, notes=list(getattr(result, "notes", ())))

@@ -135,11 +135,22 @@ def _warm_up():
     amplitude_spectrum(np.sin(np.arange(64.0)), 64.0)
 
 
-def _local(tasks, workers, notes):
+def _tell(progress, k, n, task, row):
+    if progress is not None and row is not None:
+        e = row.get("elapsed_s")
+        progress(f"record {k}/{n}: {task['name']} {row.get('status', '')}"
+                 + (f" in {e:.1f} s" if isinstance(e, (int, float)) else ""))
+
+
+def _local(tasks, workers, notes, progress=None):
     from cmtools.batch._task import report_one
 
     if workers == 1 or len(tasks) <= 1:
-        return [report_one(t) for t in tasks]
+        rows = []
+        for k, t in enumerate(tasks):
+            rows.append(report_one(t))
+            _tell(progress, k + 1, len(tasks), t, rows[-1])
+        return rows
     import concurrent.futures as cf
     import multiprocessing as mp
 
@@ -151,6 +162,7 @@ def _local(tasks, workers, notes):
         for i, (f, t) in enumerate(zip(futures, tasks)):
             try:
                 rows[i] = f.result()
+                _tell(progress, i + 1, len(tasks), t, rows[i])
             except cf.process.BrokenProcessPool:
                 broken.append(i)       # a worker died: which record killed it is unknown
             except Exception:  # noqa: BLE001
@@ -204,7 +216,7 @@ def _dask(tasks, scheduler, notes):
 def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
               speed_rpm: float | None = None, channels=None, natural_frequencies_hz=None,
               campbell="auto", skip_complete: bool = True, read_options: dict | None = None,
-              **settings) -> BatchResult:
+              progress=None, **settings) -> BatchResult:
     """Report every record of a fleet and write the fleet summary.
 
     Each record gets its own folder ``out_dir/<file stem>/`` (a full report, see
@@ -241,6 +253,8 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         Skip records whose report is complete for the same input hash and settings.
     read_options : dict, optional
         Importer options for every file (e.g. ``{"fs_hz": 25600}``).
+    progress : callable, optional
+        Called with one line per finished record (local runs), e.g. a printer to stderr.
 
     Notes
     -----
@@ -288,7 +302,7 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         rows = _dask(tasks, scheduler, notes)
         where = str(getattr(scheduler, "scheduler_address", scheduler))
     else:
-        rows = _local(tasks, workers, notes)
+        rows = _local(tasks, workers, notes, progress)
         where = None
     rows = list(rows)
     written = write_summary(rows, out, {**hashed, "settings_sha256": digest})

@@ -34,7 +34,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from cmtools.batch import run_batch
-    from cmtools.cli._common import campbell_options
+    from cmtools.cli._common import campbell_options, progress_printer
 
     campbell, nat = campbell_options(args)
     inputs = args.inputs[0] if len(args.inputs) == 1 else args.inputs
@@ -43,7 +43,8 @@ def run(args) -> int:
                     channels=args.channels.split(",") if args.channels else None,
                     natural_frequencies_hz=nat, campbell=campbell,
                     skip_complete=not args.force,
-                    read_options={"fs_hz": args.fs} if args.fs else None)
+                    read_options={"fs_hz": args.fs} if args.fs else None,
+                    progress=progress_printer("batch"))
     n = len(res.rows)
     print(f"batch: {n - res.n_errors} of {n} records reported ({res.n_skipped} up to date), "
           f"{res.n_errors} failed, {res.wall_time_s:.1f} s")

@@ -12,7 +12,10 @@ from cmtools._json import frame_rows
 from cmtools.errors import InputError
 
 __all__ = ["parse_speeds", "print_frame", "add_drivetrain_argument",
-           "campbell_options"]
+           "campbell_options", "progress_printer"]
+
+#: progress lines start once a command has run this long (s): quick runs stay quiet
+PROGRESS_AFTER_S = 2.0
 
 
 def add_drivetrain_argument(parser, required: bool = True) -> None:
@@ -50,6 +53,28 @@ def print_frame(frame: pd.DataFrame, fmt: str, *, float_format: str = "{:.6g}") 
                 shown[col] = shown[col].map(lambda x: "" if pd.isna(x) else float_format.format(x))
         shown = shown.astype(object).where(shown.notna(), "")
         sys.stdout.write(shown.to_string(index=False) + "\n")
+
+
+def progress_printer(command: str, after_s: float = PROGRESS_AFTER_S):
+    """A ``progress(line)`` callback printing ``command: [12.3 s] line`` on stderr, silent
+    during the first ``after_s`` seconds (the last line held back is printed when the
+    first one is due, so the reader sees where the run is)."""
+    import time
+
+    t0 = time.perf_counter()
+    held = []
+
+    def progress(line: str) -> None:
+        t = time.perf_counter() - t0
+        if t < after_s:
+            held[:] = [(t, line)]
+            return
+        if held:
+            print(f"{command}: [{held[0][0]:5.1f} s] {held[0][1]}", file=sys.stderr, flush=True)
+            held.clear()
+        print(f"{command}: [{t:5.1f} s] {line}", file=sys.stderr, flush=True)
+
+    return progress
 
 
 def campbell_options(args):

@@ -28,12 +28,16 @@ def register(sub) -> None:
                         "some MAT files)")
     p.add_argument("--confidence-threshold", type=float, default=None, metavar="C",
                    help="confidence (0-1) from which peaks are reported (default 0.5)")
+    p.add_argument("--link-figures", action="store_true",
+                   help="link figures/*.png from report.html instead of embedding them "
+                        "(a lighter page for records with many channels)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from cmtools.cli._common import campbell_options
+    from cmtools.cli._common import campbell_options, progress_printer
     from cmtools.report import build_report, write_report
 
     campbell, nat_for_report = campbell_options(args)
@@ -41,10 +45,14 @@ def run(args) -> int:
     if args.confidence_threshold is not None:
         settings["confidence_threshold"] = args.confidence_threshold
     channels = args.channels.split(",") if args.channels else None
+    progress = None if args.quiet else progress_printer("report")
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
-                          read_options={"fs_hz": args.fs} if args.fs else None, **settings)
-    out = write_report(report, args.output)
+                          read_options={"fs_hz": args.fs} if args.fs else None,
+                          progress=progress, **settings)
+    if progress is not None:
+        progress("figures and pages")
+    out = write_report(report, args.output, embed_figures=not args.link_figures)
     s = report.summary()
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "

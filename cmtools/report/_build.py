@@ -18,6 +18,7 @@ from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_gro
                                      modulated_lines, note_combinations, note_unresolved)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
+from cmtools.report._overview import channel_overview, record_warnings, speed_spread
 from cmtools.report._skirt import ModulationSpectrum, explain_skirts
 from cmtools.report._resonance import campbell_section
 from cmtools.report._sections import wavelet_section
@@ -186,6 +187,10 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
     if opts["combinations"]:
         ident = note_combinations(ident, res.combinations)
     det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
+    warns = getattr(res, "warnings", None)          # the identification's own, when it has them
+    if warns:
+        det["warnings"] = [w if isinstance(w, dict) else {"code": "identification",
+                                                           "message": str(w)} for w in warns]
     det["speed_rpm_used"] = float(res.speed_rpm)
     det["combinations"] = int(len(res.combinations))
     return res.spectrum, ident, det
@@ -204,7 +209,7 @@ def _versions() -> dict:
 def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,
                  campbell="auto", natural_frequencies_hz=None, title: str | None = None,
                  source_path=None, source_sha256: str | None = None,
-                 read_options: dict | None = None, **settings) -> Report:
+                 read_options: dict | None = None, progress=None, **settings) -> Report:
     """Analyse a record into an automated frequency report (data only; see write_report).
 
     Parameters
@@ -243,6 +248,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     read_options : dict, optional
         Importer options for a path (e.g. ``{"fs_hz": 12000}`` for a CSV without a time
         column), see :func:`cmtools.records.read_record`.
+    progress : callable, optional
+        Called with one line of text per step (each channel, then the sections), e.g.
+        ``lambda line: print(line, file=sys.stderr)``.
     **settings
         Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
         detection threshold over the local median floor, 6), ``max_peaks`` per channel (200),
@@ -289,11 +297,14 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                             mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
-    spectra, frames, details = [], [], {}
+    say = progress if callable(progress) else (lambda line: None)
+    spectra, frames, details, ident_warnings = [], [], {}, []
     skirt = ModulationSpectrum.from_record(rec, window=opts["window"])
     gt_modulated = modulated_lines(rec.ground_truth) if skirt is not None else None
-    for ch in chans:
+    for k, ch in enumerate(chans):
+        say(f"channel {k + 1}/{len(chans)}: {ch.name}")
         spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
+        ident_warnings += det.pop("warnings", [])
         ident = explain_by_ground_truth(
             ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
             line_tolerance_bins=float(opts["ground_truth_line_tolerance_bins"]),
@@ -329,6 +340,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                                   tolerance_bins=float(opts["tolerance_bins"]),
                                   tolerance_rel=float(opts["ground_truth_tolerance_rel"]))
 
+    say("wavelet packets, resonance screening")
     wavelet = None
     vib = [c for c in chans if not _is_internal(c)] or chans
     try:
@@ -349,6 +361,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         notes.append("no internal-torque channel in the record (quantity internal_torque, or "
                      "torque with 'internal' in the name)")
 
+    spread = speed_spread(rec, dt, speed)
+    warnings = record_warnings(rec, dt, dt_label, speed, spread, notes, ident_warnings)
+    overview = channel_overview(spectra, float(opts["confidence_threshold"]))
     summary_rows = rec.summary()
     summary_rows["analysed"] = summary_rows["name"].isin([c.name for c in chans])
     record_info = {
@@ -379,7 +394,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   drivetrain=clean(dt_info), speed_rpm=speed, speed_source=speed_source,
                   kinematics=table, spectra=spectra, identified=identified, wavelet=wavelet,
                   ground_truth=gt, campbell=camp, settings=settings_out,
-                  provenance=clean(provenance), notes=notes)
+                  provenance=clean(provenance), notes=notes, warnings=warnings,
+                  overview=overview, speed_spread=clean(spread) if spread else None)
 
 
 def _describe_campbell(spec):

@@ -39,7 +39,7 @@ def _unit(u: str) -> str:
     return f" [{u}]" if u else ""
 
 
-def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
+def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, natural=None):
     s = cs.spectrum
     f, a = s.frequency_hz, s.values
     m = (f >= fmin) & (f <= fmax)
@@ -65,9 +65,12 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     ax.set_ylim(floor / 5, top * 400)
     ax.set_xlim(fmin, fmax)
     shown_markers = []
+    # the legend counts what the headline counts: confident peaks (weaker ones are in
+    # tables/peaks.csv, not marked); every confident peak in view is marked up to
+    # MAX_MARKERS per category, lines before skirt peaks (only lines get labels)
+    conf = pk[pk["confidence"] >= threshold]
     for cat in ("matched", "natural_candidate", "unexplained"):
-        allc = pk[pk["category"] == cat]
-        # the strongest, not a carpet; lines before skirt peaks (only lines get labels)
+        allc = conf[conf["category"] == cat]
         order = allc.assign(_skirt=is_skirt(allc["match_name"]))
         sub = order.sort_values(["_skirt", "amplitude"], ascending=[True, False]).head(MAX_MARKERS)
         if len(sub):
@@ -76,6 +79,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
             ax.plot(sub["frequency_hz"], sub["amplitude"] * 1.25, _MARKERS[cat], ms=5,
                     color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(allc)}{shown})", mfc="none"
                     if cat != "unexplained" else None)
+    _natural_lines(ax, natural, fmin, fmax)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(f"{(s.quantity or '').replace('_', ' ')} amplitude (peak){_unit(s.unit)}".strip())
     if title:
@@ -86,8 +90,32 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     top5 = pk[pk["confidence"] >= threshold].nlargest(5, "amplitude")["frequency_hz"]
     x = (top5.to_numpy(float) - fmin) / max(fmax - fmin, 1e-300)
     loc = "upper left" if np.any(x > 0.6) and not np.any(x < 0.4) else "upper right"
-    leg = ax.legend(loc=loc, fontsize=7, framealpha=0.9)
+    leg = ax.legend(loc=loc, fontsize=6.5, framealpha=0.9)
     return pk, leg, shown_markers
+
+
+def _natural_lines(ax, natural, fmin, fmax):
+    """Natural frequencies ``[(f_hz, mode)]`` in view as dotted lines, each carrying its
+    frequency; modes closer than 1.5 % of the view share one label."""
+    inside = sorted((f, m) for f, m in (natural or ()) if fmin <= f <= fmax)
+    if not inside:
+        return
+    groups, gap = [], 0.015 * (fmax - fmin)
+    for f, m in inside:
+        ax.axvline(f, color="#8250df", lw=0.6, ls=":")
+        if groups and f - groups[-1][-1][0] < gap:
+            groups[-1].append((f, m))
+        else:
+            groups.append([(f, m)])
+    for g in groups:
+        if len(g) == 1:
+            text = f"mode {g[0][1]} {g[0][0]:.4g} Hz"
+        else:
+            text = (f"modes {', '.join(str(m) for _, m in g)}: "
+                    f"{', '.join(f'{f:.4g}' for f, _ in g)} Hz")
+        ax.text(g[0][0], 0.02, f" {text}", transform=ax.get_xaxis_transform(), rotation=90,
+                va="bottom", ha="right", fontsize=6, color="#8250df",
+                bbox={"boxstyle": "square,pad=0.05", "fc": "white", "ec": "none", "alpha": 0.7})
 
 
 def _peak_label(row) -> str:
@@ -106,16 +134,37 @@ def _label_peaks(ax, pk, threshold, leg, markers, n_labels):
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
     renderer = ax.figure.canvas.get_renderer()
-    place_labels(ax, items, fontsize=6.5, tiers=5, step_pt=19,
-                 avoid=[leg.get_window_extent(renderer).expanded(1.02, 1.05)], markers=markers)
+    avoid = [] if leg is None else [leg.get_window_extent(renderer).expanded(1.02, 1.05)]
+    place_labels(ax, items, fontsize=6.5, tiers=5, step_pt=19, avoid=avoid, markers=markers)
 
 
-def spectrum_figure(cs, table, threshold):
-    """Full-band spectrum and a low-frequency zoom, peaks marked and labelled."""
+#: half width of the mesh-region zoom around its centre line, fraction of its frequency
+#: (shows the shaft sidebands of a mesh line: the slowest carrier shaft of srikanth2016 at
+#: 18 rpm modulates its 1x mesh at 0.3 Hz, 1 % of 29 Hz)
+MESH_ZOOM_REL = 0.06
+
+
+def _mesh_centre(cs, table, threshold, nyq):
+    """The strongest confident mesh line of the channel, else the lowest 1x mesh line."""
+    pk = cs.peaks[(cs.peaks["confidence"] >= threshold) & (cs.peaks["category"] == "matched")]
+    mesh = pk[pk["match_kind"].astype(str) == "mesh"] if "match_kind" in pk.columns else pk[:0]
+    if len(mesh):
+        return float(mesh.loc[mesh["amplitude"].astype(float).idxmax(), "frequency_hz"])
+    t = table[(table["kind"] == "mesh") & table["name"].str.endswith(".mesh.1x")
+              & (table["frequency_hz"] > 0) & (table["frequency_hz"] < nyq)]
+    return float(t["frequency_hz"].min()) if len(t) else None
+
+
+def spectrum_figure(cs, table, threshold, natural=None):
+    """Full-band spectrum with a zoom of the mesh region beside it, and a low-frequency zoom
+    below; confident peaks marked and labelled, natural frequencies (``[(f_hz, mode)]``)
+    drawn as dotted lines carrying their frequency."""
     s = cs.spectrum
     nyq = float(s.frequency_hz[-1])
-    fig = _figure(10, 7.2)
-    ax1, ax2 = fig.add_axes([0.08, 0.57, 0.9, 0.37]), fig.add_axes([0.08, 0.08, 0.9, 0.37])
+    fig = _figure(11.0, 6.4)
+    ax1 = fig.add_axes([0.065, 0.57, 0.6, 0.37])
+    ax3 = fig.add_axes([0.69, 0.57, 0.295, 0.37])
+    ax2 = fig.add_axes([0.065, 0.08, 0.92, 0.37])
     mesh = table[(table["kind"] == "mesh") & (table["frequency_hz"] < nyq)]["frequency_hz"]
     strong = cs.peaks[cs.peaks["confidence"] >= threshold]["frequency_hz"]
     top = max([float(mesh.max()) if len(mesh) else 0.0,
@@ -124,12 +173,23 @@ def spectrum_figure(cs, table, threshold):
     shafts = table[table["kind"].isin(["shaft", "rotor"]) & table["name"].str.endswith(("1x", "1p"))]
     flow = min(fmax, max(4.0 * float(shafts["frequency_hz"].max()) if len(shafts) else fmax / 10,
                          20 * s.resolution_hz))
-    pk1, leg1, mk1 = _spectrum_panel(ax1, cs, threshold, fmax,
-                                title=f"{cs.channel}: 0 to {fmax:.4g} Hz")
-    pk2, leg2, mk2 = _spectrum_panel(ax2, cs, threshold, flow,
-                                title=f"{cs.channel}: low-frequency zoom (shaft and rotor lines), "
-                                      f"0 to {flow:.3g} Hz")
-    _label_peaks(ax1, pk1, threshold, leg1, mk1, 12)
+    pk1, leg1, mk1 = _spectrum_panel(ax1, cs, threshold, fmax, natural=natural,
+                                     title=f"{cs.channel}: 0 to {fmax:.4g} Hz")
+    _label_peaks(ax1, pk1, threshold, leg1, mk1, 10)
+    fc = _mesh_centre(cs, table, threshold, nyq)
+    if fc is not None:
+        half = max(MESH_ZOOM_REL * fc, 15 * s.resolution_hz)
+        lo, hi = max(0.0, fc - half), min(nyq, fc + half)
+        pk3, leg3, mk3 = _spectrum_panel(ax3, cs, threshold, hi, fmin=lo, natural=natural,
+                                         title=f"mesh region {lo:.4g}-{hi:.4g} Hz")
+        leg3.remove()
+        ax3.set_ylabel("")
+        _label_peaks(ax3, pk3, threshold, None, mk3, 4)
+    else:
+        ax3.set_axis_off()
+    pk2, leg2, mk2 = _spectrum_panel(ax2, cs, threshold, flow, natural=natural,
+                                     title=f"{cs.channel}: low-frequency zoom (shaft and rotor "
+                                           f"lines), 0 to {flow:.3g} Hz")
     _label_peaks(ax2, pk2, threshold, leg2, mk2, 10)
     return fig
 
@@ -252,6 +312,18 @@ def _own_campbell(ax, cs):
     ax.legend(loc="upper left", fontsize=7)
 
 
+def _quantise(path) -> None:
+    """Rewrite a PNG with a 256-colour palette (line drawings lose nothing visible; about
+    3x smaller, so the self-contained page stays small)."""
+    try:
+        from PIL import Image
+    except ImportError:  # pragma: no cover - Pillow comes with matplotlib
+        return
+    with Image.open(path) as im:
+        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=0)
+    q.save(path, compress_level=6)
+
+
 def render_figures(report, folder) -> list[dict]:
     """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list."""
     from pathlib import Path
@@ -264,17 +336,28 @@ def render_figures(report, folder) -> list[dict]:
         path = folder / f"{name}.png"
         extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
         fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)
+        _quantise(path)
         out.append({"id": name, "file": f"figures/{name}.png", "title": title,
                     "section": section, "caption": caption})
 
     thr = report.confidence_threshold
+    natural = None
+    if report.campbell is not None:
+        res = report.campbell.result
+        orders = getattr(getattr(res, "modes", None), "orders", None)
+        f_n = report.campbell.natural_frequencies_hz
+        orders = list(orders) if orders is not None and len(orders) == len(f_n) else \
+            list(range(1, len(f_n) + 1))
+        natural = list(zip(f_n, orders))
     for cs in report.spectra:
         sec = "internal_torque" if cs.internal else "spectra"
-        save(spectrum_figure(cs, report.kinematics, thr), f"spectrum_{slug(cs.channel)}",
+        save(spectrum_figure(cs, report.kinematics, thr, natural), f"spectrum_{slug(cs.channel)}",
              f"Spectrum of {cs.channel}", sec,
-             f"Amplitude spectrum of {cs.channel}; peaks above confidence {thr:g} labelled "
-             "(green: explained by the kinematic table or ground truth, orange: natural-frequency "
-             "candidate, red: unexplained).")
+             f"Amplitude spectrum of {cs.channel}, full band (left), mesh region (right), "
+             f"low frequencies (below); peaks of confidence >= {thr:g} marked (green: explained "
+             "by the kinematic table, ground truth or load skirt; orange: natural-frequency "
+             "candidate; red: unexplained); dotted: the natural frequencies of the resonance "
+             "screening.")
     ws = report.wavelet
     if ws is not None:
         save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",

@@ -241,6 +241,16 @@ class Report:
         cmtools version, library versions, input SHA-256, identification method.
     notes : list of str
         Remarks (sections skipped and why).
+    warnings : list of dict
+        ``{"code", "message"}``: what the engineer must see first (speed variation,
+        drivetrain mismatch, short record, channels left out, the identification's own).
+    overview : pandas.DataFrame
+        One row per analysed vibration channel: confident-peak counts, the strongest lines
+        (``lines``: name, frequency_hz, amplitude, category) and for translational
+        accelerations ``velocity_rms_mm_s`` over 10-1000 Hz (mm/s) and its ``zone``.
+    speed_spread : dict or None
+        Speed over the record from a speed channel (mean, std, min, max in rpm of the
+        reference shaft; ``spread`` = std / mean).
     """
 
     title: str
@@ -258,6 +268,9 @@ class Report:
     settings: dict
     provenance: dict
     notes: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+    overview: pd.DataFrame | None = None
+    speed_spread: dict | None = None
 
     # ---- views -------------------------------------------------------------------------
     @property
@@ -330,4 +343,6 @@ class Report:
             "ground_truth": frame_rows(self.ground_truth) if self.ground_truth is not None else None,
             "campbell": self.campbell.to_dict() if self.campbell is not None else None,
             "settings": self.settings, "provenance": self.provenance, "notes": list(self.notes),
+            "warnings": list(self.warnings), "speed_spread": self.speed_spread,
+            "overview": (frame_rows(self.overview) if self.overview is not None else []),
         })

@@ -43,24 +43,28 @@ def validate_report_json(data: dict) -> None:
         raise InputError(f"report.json {where}: must match the report schema, {e.message}")
 
 
-def _render_into(report, folder: Path) -> list[dict]:
+def _render_into(report, folder: Path, embed_figures: bool = True) -> list[dict]:
     from cmtools.report._figures import render_figures
     from cmtools.report._render import render_html, render_markdown
+    from cmtools.report._tables import write_tables
 
     figures = render_figures(report, folder / "figures")
+    tables = write_tables(report, folder)
     data = report.to_dict()
     data["figures"] = figures
+    data["tables"] = tables
     validate_report_json(data)
-    (folder / "report.md").write_text(render_markdown(report, figures), encoding="utf-8")
-    (folder / "report.html").write_text(render_html(report, figures, folder), encoding="utf-8")
+    (folder / "report.md").write_text(render_markdown(report, figures, tables), encoding="utf-8")
+    (folder / "report.html").write_text(render_html(report, figures, folder, tables,
+                                                    embed_figures), encoding="utf-8")
     (folder / "report.json").write_text(json.dumps(data, indent=1, allow_nan=False) + "\n",
                                         encoding="utf-8")
     return figures
 
 
-def write_report(report, out_dir) -> Path:
-    """Write ``report.html`` (self-contained), ``report.md``, ``report.json`` and
-    ``figures/*.png`` into ``out_dir``.
+def write_report(report, out_dir, *, embed_figures: bool = True) -> Path:
+    """Write ``report.html`` (self-contained), ``report.md``, ``report.json``,
+    ``figures/*.png`` and ``tables/*.csv`` (the long tables) into ``out_dir``.
 
     Everything is first written into a temporary folder beside (or inside) ``out_dir``.
     A new or empty ``out_dir`` is then created by one rename, so a crash leaves either
@@ -75,6 +79,9 @@ def write_report(report, out_dir) -> Path:
         From :func:`cmtools.report.build_report`.
     out_dir : path-like
         Target folder (created when missing).
+    embed_figures : bool
+        True: the figures are embedded in report.html (one self-contained file); False:
+        linked from ``figures/`` (a lighter page for large reports).
 
     Returns
     -------
@@ -92,20 +99,21 @@ def write_report(report, out_dir) -> Path:
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)
     try:
-        _render_into(report, tmp)
+        _render_into(report, tmp, embed_figures)
         if fresh:
             with contextlib.suppress(FileNotFoundError):
                 out.rmdir()
             os.replace(tmp, out)
             return out
-        old = None
-        if (out / "figures").exists():
-            old = out / f".figures-old-{tmp.name}"
-            os.replace(out / "figures", old)
-        os.replace(tmp / "figures", out / "figures")
+        olds = []
+        for sub in ("figures", "tables"):
+            if (out / sub).exists():
+                olds.append(out / f".{sub}-old-{tmp.name}")
+                os.replace(out / sub, olds[-1])
+            os.replace(tmp / sub, out / sub)
         for name in ("report.md", "report.html", "report.json"):
             os.replace(tmp / name, out / name)
-        if old is not None:
+        for old in olds:
             shutil.rmtree(old, ignore_errors=True)
         return out
     finally:

@@ -1,0 +1,175 @@
+"""The first screen of a report as data (private): speed and its spread, warnings, and per
+vibration channel its strongest lines and overall velocity (ISO 10816 / VDI 3834 band).
+
+Nothing here decides what a peak is: the lines are the identification's confident peaks,
+named as the identification named them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from cmtools.report._skirt import is_skirt
+
+__all__ = ["speed_spread", "record_warnings", "channel_overview", "velocity_rms_mm_s",
+           "VELOCITY_BAND_HZ", "N_LINES", "N_CHANNELS_SHOWN", "SPEED_SPREAD_WARN",
+           "MIN_REVOLUTIONS"]
+
+#: overall vibration velocity band (ISO 10816-21 / VDI 3834-1 for wind-turbine gearboxes
+#: and generators: 10-1000 Hz). Units: Hz.
+VELOCITY_BAND_HZ = (10.0, 1000.0)
+#: strongest lines shown per channel on the first screen
+N_LINES = 5
+#: vibration channels summarised on the first screen (the rest are linked)
+N_CHANNELS_SHOWN = 8
+#: relative speed spread (standard deviation / mean of the speed channel) above which the
+#: report warns: the identification's speed tolerance (2 %) is then exceeded by the record
+SPEED_SPREAD_WARN = 0.02
+#: fewer reference-shaft revolutions than this is a short record: the 1P line sits below
+#: bin 10 and its sidebands on a mesh line are not resolved from it
+MIN_REVOLUTIONS = 10.0
+
+_TRANSLATIONAL_UNITS = {"m/s^2": 1.0, "m/s2": 1.0, "mm/s^2": 1e-3, "g": 9.80665,
+                        "mg": 9.80665e-3}
+
+
+def speed_spread(record, drivetrain, speed_rpm: float) -> dict | None:
+    """Spread of the speed over the record from a speed channel, referred to the reference
+    shaft: ``{"channel", "mean_rpm", "std_rpm", "min_rpm", "max_rpm", "spread"}`` (spread =
+    std / mean, a fraction), or None without a speed channel."""
+    chans = [c for c in record.channels if c.quantity == "speed"]
+    if not chans:
+        return None
+    ref = [c for c in chans if c.component == drivetrain.reference]
+    ch = (ref or chans)[0]
+    d = np.asarray(ch.data, float)
+    mean = float(np.mean(d))
+    if not math.isfinite(mean) or mean == 0:
+        return None
+    k = speed_rpm / mean if ch.component != drivetrain.reference else 1.0
+    std = float(np.std(d))
+    return {"channel": ch.name, "mean_rpm": k * mean, "std_rpm": abs(k) * std,
+            "min_rpm": k * float(np.min(d)), "max_rpm": k * float(np.max(d)),
+            "spread": abs(std / mean)}
+
+
+def record_warnings(record, drivetrain, dt_label: str, speed_rpm: float, spread,
+                    notes: list, identification_warnings=()) -> list[dict]:
+    """The warnings an engineer must see first: ``[{"code", "message"}]``.
+
+    Codes: ``speed_variation``, ``drivetrain_mismatch``, ``short_record``,
+    ``channels_left_out``, ``dense_ground_truth``, and any the identification returns.
+    """
+    out = []
+    if spread is not None and spread["spread"] > SPEED_SPREAD_WARN:
+        out.append({"code": "speed_variation", "message": (
+            f"the speed varies by {100 * spread['spread']:.2g} % (std/mean of "
+            f"{spread['channel']}; {spread['min_rpm']:.4g}-{spread['max_rpm']:.4g} rpm), more "
+            f"than {100 * SPEED_SPREAD_WARN:g} %: lines smear over several bins; order "
+            "tracking would sharpen them")})
+    meta = record.metadata.get("drivetrain")
+    if isinstance(meta, str) and meta and meta not in (dt_label, drivetrain.name):
+        out.append({"code": "drivetrain_mismatch", "message": (
+            f"the record says it was taken on {meta!r}, the report uses {dt_label!r}")})
+    revs = record.duration_s * speed_rpm / 60.0
+    if revs < MIN_REVOLUTIONS:
+        out.append({"code": "short_record", "message": (
+            f"{record.duration_s:.3g} s is {revs:.3g} revolutions of the {drivetrain.reference} "
+            f"shaft (< {MIN_REVOLUTIONS:g}): its 1P line and the shaft sidebands are not "
+            "resolved")})
+    for n in notes:
+        if "vibration channels could be analysed" in n:
+            out.append({"code": "channels_left_out", "message": n})
+        elif n.startswith("the ground truth is dense"):
+            out.append({"code": "short_record", "message": n})
+    for w in identification_warnings or ():
+        if isinstance(w, dict) and "message" in w:
+            out.append({"code": str(w.get("code", "identification")),
+                        "message": str(w["message"])})
+        elif w:
+            out.append({"code": "identification", "message": str(w)})
+    seen, uniq = set(), []
+    for w in out:
+        key = (w["code"], w["message"])
+        if key not in seen:
+            seen.add(key)
+            uniq.append(w)
+    return uniq
+
+
+def is_translational_acceleration(channel) -> bool:
+    """An acceleration channel (not angular) in a unit the velocity integration knows."""
+    return channel.quantity == "acceleration" and channel.unit in _TRANSLATIONAL_UNITS
+
+
+def velocity_rms_mm_s(spectrum, band_hz=VELOCITY_BAND_HZ) -> float:
+    """Overall velocity RMS in ``band_hz`` from an acceleration amplitude spectrum.
+
+    ``v_rms^2 = sum_k (a_k / (2 pi f_k))^2 / (2 ENBW / df)`` over the bins in the band
+    (``df`` the bin spacing): the amplitude spectrum (coherent gain divided out) reads a
+    tone's peak amplitude and spreads its power over ``ENBW / df`` bins, so this is the
+    band's mean square (Parseval). Units: mm/s.
+    """
+    f = np.asarray(spectrum.frequency_hz, float)
+    a = np.asarray(spectrum.amplitude, float)
+    k = _TRANSLATIONAL_UNITS[spectrum.unit] * 1e3
+    m = (f >= band_hz[0]) & (f <= band_hz[1])
+    if not m.any():
+        return float("nan")
+    v = a[m] * k / (2 * np.pi * f[m])
+    enbw_bins = float(spectrum.enbw_hz) / float(spectrum.bin_width_hz)
+    return float(np.sqrt(np.sum(v ** 2) / 2.0 / enbw_bins))
+
+
+def _zone(component: str, v_mm_s: float):
+    """VDI 3834 zone from :mod:`cmtools.indicators` when that package provides one
+    (``vdi3834_zone(component, velocity_rms_mm_s)``); None otherwise (then the velocity RMS
+    is shown alone)."""
+    try:
+        from cmtools import indicators
+    except ImportError:
+        return None
+    func = getattr(indicators, "vdi3834_zone", None)
+    if func is None or not math.isfinite(v_mm_s):
+        return None
+    try:
+        z = func(component, v_mm_s)
+    except Exception:  # noqa: BLE001 - component unknown to the standard: no zone
+        return None
+    return None if z is None else str(getattr(z, "zone", z))
+
+
+def channel_overview(spectra, threshold: float, n_lines: int = N_LINES) -> pd.DataFrame:
+    """One row per analysed vibration channel (internal torque excluded): channel, quantity,
+    unit, counts of confident peaks per category, the ``n_lines`` strongest confident
+    lines (load skirts left out) and, for translational accelerations, the velocity RMS
+    over :data:`VELOCITY_BAND_HZ` (mm/s) and its zone when known."""
+    rows = []
+    for cs in spectra:
+        if cs.internal:
+            continue
+        pk = cs.peaks
+        strong = pk[pk["confidence"] >= threshold]
+        lines = strong[~is_skirt(strong["match_name"])].copy()
+        lines["amplitude"] = lines["amplitude"].astype(float)
+        lines = lines.dropna(subset=["amplitude"]).nlargest(n_lines, "amplitude")
+        top = [{"name": (r.match_name if r.category == "matched" and isinstance(r.match_name, str)
+                         else "fn?" if r.category == "natural_candidate" else "?"),
+                "frequency_hz": float(r.frequency_hz), "amplitude": float(r.amplitude),
+                "category": r.category} for r in lines.itertuples(index=False)]
+        v = z = None
+        if is_translational_acceleration(cs):
+            v = velocity_rms_mm_s(cs.spectrum)
+            z = _zone(cs.channel.split("/")[0], v)
+        counts = strong["category"].value_counts()
+        rows.append({"channel": cs.channel, "quantity": cs.quantity, "unit": cs.unit,
+                     "n_matched": int(counts.get("matched", 0)),
+                     "n_natural_candidates": int(counts.get("natural_candidate", 0)),
+                     "n_unexplained": int(counts.get("unexplained", 0)),
+                     "velocity_rms_mm_s": v, "zone": z, "lines": top})
+    return pd.DataFrame(rows, columns=["channel", "quantity", "unit", "n_matched",
+                                       "n_natural_candidates", "n_unexplained",
+                                       "velocity_rms_mm_s", "zone", "lines"])

@@ -10,6 +10,7 @@ import pytest
 from matplotlib.text import Annotation
 
 from cmtools.batch._synthetic import synthetic_record
+from cmtools.drivetrain import load_drivetrain
 from cmtools.kinematics import frequency_table
 from cmtools.records import Channel, Record
 from cmtools.report import build_report
@@ -31,7 +32,7 @@ def report():
     """A synthetic record (known tones) plus one foreign tone (unexplained) and one tone
     near a given natural frequency (a candidate), so every category is present."""
     rec = synthetic_record(SPEED, duration_s=4.0, fs_hz=2048.0, noise=0.02, seed=3)
-    table = frequency_table("srikanth2016", SPEED)
+    table = frequency_table(load_drivetrain("srikanth2016"), SPEED)
     f_bad = _free(table, 130.0, 160.0, 2.0)
     f_nat = _free(table, 400.0, 450.0, 2.0)
     t = rec.time_s()

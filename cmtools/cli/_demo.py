@@ -29,7 +29,42 @@ def register(sub) -> None:
                    help="output folder (default reports/demo)")
     p.add_argument("--duration", type=float, default=60.0, metavar="S",
                    help="simulated record length in s (default 60; seed 003 analyses 10)")
+    p.add_argument("--resimulate", action="store_true",
+                   help="simulate again even when DIR/srikanth2016.h5 holds the same record "
+                        "(same settings and simulator source)")
     p.set_defaults(func=run)
+
+
+def _simulator_stamp(duration_s: float) -> dict:
+    """What determines the demo record: its settings and the source of the simulator (a
+    changed simulator, dynamic model, wind model or drivetrain preset simulates again)."""
+    import hashlib
+
+    import cmtools
+
+    root = Path(cmtools.__file__).parent
+    h = hashlib.sha256()
+    for sub in ("simulation", "dynamics", "wind", "drivetrain"):
+        for f in sorted((root / sub).rglob("*")):
+            if f.suffix in (".py", ".toml") and f.is_file():
+                h.update(f.relative_to(root).as_posix().encode())
+                h.update(f.read_bytes())
+    return {"drivetrain": "srikanth2016", "duration_s": float(duration_s), "fs_hz": 1000.0,
+            "seed": 1, "wind": "srikanth2016", "source_sha256": h.hexdigest()}
+
+
+def _cached(path: Path, stamp: dict):
+    """The record at ``path`` when it was simulated with ``stamp``, else None."""
+    from cmtools.errors import InputError
+    from cmtools.records import Record
+
+    if not path.is_file():
+        return None
+    try:
+        rec = Record.load(path)
+    except (InputError, OSError, ValueError, KeyError):
+        return None
+    return rec if rec.metadata.get("demo") == stamp else None
 
 
 def _step(text: str) -> None:
@@ -57,20 +92,31 @@ def run(args) -> int:
 
     _step(f"2/3 simulating srikanth2016: seed 003 Table 1 wind, {args.duration:g} s at 1000 Hz")
     t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        record = simulate("srikanth2016", args.duration, 1000.0, 1,
-                          wind=WindSpec.srikanth2016())
-    for w in caught:
-        print(f"note: {w.message}")
-    record_path = record.save(out / "srikanth2016.h5", compression=None)
-    md = record.metadata["simulator"]
-    print(f"wrote {record_path}: {len(record.names)} channels, {md['steps']} Newmark steps of "
-          f"{md['dt_s'] * 1e6:.3g} us in {time.perf_counter() - t0:.1f} s")
+    stamp = _simulator_stamp(args.duration)
+    record_path = out / "srikanth2016.h5"
+    record = None if args.resimulate else _cached(record_path, stamp)
+    if record is not None:
+        print(f"reusing {record_path}: simulated earlier with the same settings and simulator "
+              "source (--resimulate simulates again)")
+    else:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            record = simulate("srikanth2016", args.duration, 1000.0, 1,
+                              wind=WindSpec.srikanth2016())
+        for w in caught:
+            print(f"note: {w.message}")
+        record.metadata["demo"] = stamp
+        record_path = record.save(record_path, compression=None)
+        md = record.metadata["simulator"]
+        print(f"wrote {record_path}: {len(record.names)} channels, {md['steps']} Newmark steps "
+              f"of {md['dt_s'] * 1e6:.3g} us in {time.perf_counter() - t0:.1f} s")
 
     _step("3/3 automated frequency report (+ Campbell screening of srikanth2016's model)")
     t0 = time.perf_counter()
-    report = build_report(record, "srikanth2016", source_path=record_path)
+    from cmtools.cli._common import progress_printer
+
+    report = build_report(record, "srikanth2016", source_path=record_path,
+                          progress=progress_printer("demo"))
     folder = write_report(report, out / "report")
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     s = report.summary()

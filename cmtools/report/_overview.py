@@ -29,8 +29,9 @@ N_CHANNELS_SHOWN = 8
 #: report warns: the identification's speed tolerance (2 %) is then exceeded by the record
 SPEED_SPREAD_WARN = 0.02
 #: fewer reference-shaft revolutions than this is a short record: the 1P line sits below
-#: bin 10 and its sidebands on a mesh line are not resolved from it
-MIN_REVOLUTIONS = 10.0
+#: bin 5, so its sidebands on a line fall inside the line's Hann main lobe (+-2 bins) and
+#: its own low-order lines crowd the lowest bins
+MIN_REVOLUTIONS = 5.0
 
 _TRANSLATIONAL_UNITS = {"m/s^2": 1.0, "m/s2": 1.0, "mm/s^2": 1e-3, "g": 9.80665,
                         "mg": 9.80665e-3}

@@ -1,0 +1,89 @@
+"""First screen as data: velocity RMS against closed forms, warnings with controls, the
+strongest lines of each channel."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cmtools.analysis import amplitude_spectrum
+from cmtools.analysis.units import integrate_to_velocity
+from cmtools.batch._synthetic import TONES, synthetic_record
+from cmtools.records import Channel, Record
+from cmtools.report import build_report
+from cmtools.report._overview import velocity_rms_mm_s
+
+FS = 2048.0
+
+
+def test_velocity_rms_of_tones_is_the_closed_form():
+    t = np.arange(int(8 * FS)) / FS
+    # 5 Hz lies outside 10-1000 Hz and must not count; in g, so the unit is converted
+    x = 0.3 * np.sin(2 * np.pi * 120.3 * t) + 0.05 * np.sin(2 * np.pi * 5.0 * t) \
+        + 0.1 * np.sin(2 * np.pi * 640.7 * t)
+    s = amplitude_spectrum(x, FS, unit="g", quantity="acceleration")
+    g = 9.80665
+    exact = 1e3 * g * np.sqrt(0.5 * (0.3 / (2 * np.pi * 120.3)) ** 2
+                              + 0.5 * (0.1 / (2 * np.pi * 640.7)) ** 2)
+    # Parseval over the Hann window's main lobe: the leakage left outside the band from
+    # tones 110 Hz (880 bins) from its edges is below 1e-6 of the power
+    assert velocity_rms_mm_s(s) == pytest.approx(exact, rel=1e-4)
+
+
+def test_velocity_rms_of_noise_agrees_with_time_domain_integration():
+    x = np.random.default_rng(4).standard_normal(int(16 * FS))
+    s = amplitude_spectrum(x, FS, unit="m/s^2", quantity="acceleration")
+    v = integrate_to_velocity(x, FS, unit="m/s^2", f_min_hz=10.0, f_max_hz=1000.0)
+    # the two differ by the window's weighting of a random signal: std of the estimate of a
+    # 16 s, 990 Hz band mean square ~ 1/sqrt(B T) = 0.8 %; 3 sigma
+    assert velocity_rms_mm_s(s) == pytest.approx(float(np.sqrt(np.mean(v ** 2))), rel=0.025)
+
+
+@pytest.fixture(scope="module")
+def record():
+    return synthetic_record(18.0, duration_s=8.0, fs_hz=FS, noise=0.02, seed=3)
+
+
+def _codes(rep):
+    return {w["code"] for w in rep.warnings}
+
+
+def test_a_steady_long_enough_record_of_the_right_drivetrain_has_no_warning():
+    # 20 s at 18 rpm: 6 rotor revolutions
+    record = synthetic_record(18.0, duration_s=20.0, fs_hz=1024.0, noise=0.02, seed=3)
+    rep = build_report(record, "srikanth2016", campbell=None)
+    assert _codes(rep) == set()
+    ov = rep.overview
+    assert list(ov["channel"]) == ["gearbox/acceleration/y"]   # internal torque not listed
+    row = ov.iloc[0]
+    assert [ln["name"] for ln in row["lines"]] == [n for n, _ in sorted(
+        TONES, key=lambda nt: -nt[1])][:5]
+    amps = [ln["amplitude"] for ln in row["lines"]]
+    np.testing.assert_allclose(amps, sorted([a for _, a in TONES], reverse=True)[:5], rtol=0.01)
+    assert row["unit"] == "m/s^2"
+    # the overall velocity is the spectrum's, recomputed independently in the time domain
+    v = integrate_to_velocity(record["gearbox/acceleration/y"], record.fs_hz, f_min_hz=10.0,
+                              f_max_hz=1000.0)
+    assert row["velocity_rms_mm_s"] == pytest.approx(float(np.sqrt(np.mean(v ** 2))), rel=0.02)
+
+
+def test_warnings_speed_variation_mismatch_short_record_channels_left_out(record):
+    n = record.n_samples
+    t = record.time_s()
+    vib = record.channel("gearbox/acceleration/y")
+    speed = Channel("rotor/speed", 18.0 * (1 + 0.08 * np.sin(2 * np.pi * 0.25 * t)), "speed",
+                    "rpm")
+    second = Channel("gearbox/acceleration/z", vib.data[::-1].copy(), "acceleration", "m/s^2")
+    rec = Record([vib, second, speed], record.fs_hz,
+                 metadata={"speed_rpm": 18.0, "drivetrain": "nrel5mw"})
+    rep = build_report(rec, "srikanth2016", campbell=None, max_channels=1)
+    assert _codes(rep) == {"speed_variation", "drivetrain_mismatch", "short_record",
+                           "channels_left_out"}
+    sv = next(w for w in rep.warnings if w["code"] == "speed_variation")
+    # std/mean of 1 + 0.08 sin over whole periods (2 in 8 s) = 0.08 / sqrt(2) = 5.7 %
+    assert "5.7 %" in sv["message"]
+    assert rep.speed_spread["spread"] == pytest.approx(0.08 / np.sqrt(2), rel=0.01)
+    # 8 s at 18 rpm is 2.4 rotor revolutions
+    assert "2.4 revolutions" in next(w["message"] for w in rep.warnings
+                                     if w["code"] == "short_record")
+    del n

@@ -115,9 +115,9 @@ def run(args) -> int:
     t0 = time.perf_counter()
     from cmtools.cli._common import progress_printer
 
-    report = build_report(record, "srikanth2016", source_path=record_path,
-                          progress=progress_printer("demo"))
-    folder = write_report(report, out / "report")
+    progress = progress_printer("demo")
+    report = build_report(record, "srikanth2016", source_path=record_path, progress=progress)
+    folder = write_report(report, out / "report", progress=progress)
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     s = report.summary()
     gt = s.get("ground_truth") or {}

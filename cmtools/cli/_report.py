@@ -50,9 +50,8 @@ def run(args) -> int:
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
                           read_options={"fs_hz": args.fs} if args.fs else None,
                           progress=progress, **settings)
-    if progress is not None:
-        progress("figures and pages")
-    out = write_report(report, args.output, embed_figures=not args.link_figures)
+    out = write_report(report, args.output, embed_figures=not args.link_figures,
+                       progress=progress)
     s = report.summary()
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "

@@ -14,6 +14,8 @@ __all__ = ["render_figures", "DPI"]
 DPI = 100
 #: peaks marked per category and panel (all are in the tables)
 MAX_MARKERS = 40
+#: spectrum points drawn per panel (a panel is at most 1000 px wide)
+MAX_POINTS = 4000
 _COLORS = {"matched": "#1a7f37", "natural_candidate": "#d9822b", "unexplained": "#cf222e"}
 _MARKERS = {"matched": "v", "natural_candidate": "D", "unexplained": "x"}
 _LABELS = {"matched": "explained (kinematic table or ground truth)", "natural_candidate":
@@ -30,9 +32,12 @@ def _figure(w=10.0, h=4.6):
 
 
 def _no_minor(ax):
-    from matplotlib.ticker import NullLocator
+    """No minor ticks on a log axis, and plain tick labels (1e-05, 0.001, 100): mathtext
+    powers of ten cost a parse per label and figure."""
+    from matplotlib.ticker import FuncFormatter, NullLocator
 
     ax.yaxis.set_minor_locator(NullLocator())
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
 
 
 def _unit(u: str) -> str:
@@ -44,8 +49,8 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, 
     f, a = s.frequency_hz, s.values
     m = (f >= fmin) & (f <= fmax)
     f, a = f[m], a[m]
-    if len(a) > 40000:
-        k = int(np.ceil(len(a) / 20000))
+    if len(a) > 2 * MAX_POINTS:      # the maximum of each block: peaks stay, the drawing
+        k = int(np.ceil(len(a) / MAX_POINTS))       # has a few points per pixel
         nn = len(a) // k * k
         idx = np.argmax(a[:nn].reshape(-1, k), axis=1) + np.arange(0, nn, k)
         f, a = f[idx], a[idx]
@@ -81,7 +86,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, 
                     if cat != "unexplained" else None)
     _natural_lines(ax, natural, fmin, fmax)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"{(s.quantity or '').replace('_', ' ')} amplitude (peak){_unit(s.unit)}".strip())
+    ax.set_ylabel(f"amplitude (peak){_unit(s.unit)}")
     if title:
         ax.set_title(title, fontsize=9, loc="left")
     ax.grid(True, which="major", lw=0.3, alpha=0.6)
@@ -324,8 +329,9 @@ def _quantise(path) -> None:
     q.save(path, compress_level=6)
 
 
-def render_figures(report, folder) -> list[dict]:
-    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list."""
+def render_figures(report, folder, progress=None) -> list[dict]:
+    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list
+    (``progress(line)`` is called before each channel's figure)."""
     from pathlib import Path
 
     folder = Path(folder)
@@ -349,7 +355,9 @@ def render_figures(report, folder) -> list[dict]:
         orders = list(orders) if orders is not None and len(orders) == len(f_n) else \
             list(range(1, len(f_n) + 1))
         natural = list(zip(f_n, orders))
-    for cs in report.spectra:
+    for k, cs in enumerate(report.spectra):
+        if progress is not None:
+            progress(f"figure {k + 1}/{len(report.spectra)}: {cs.channel}")
         sec = "internal_torque" if cs.internal else "spectra"
         save(spectrum_figure(cs, report.kinematics, thr, natural), f"spectrum_{slug(cs.channel)}",
              f"Spectrum of {cs.channel}", sec,

@@ -83,7 +83,8 @@ def place_labels(ax, items, *, fontsize: float = 7.0, tiers: int = 5, step_pt: f
                     va="bottom", fontsize=fontsize, color=color,
                     bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.75},
                     arrowprops={"arrowstyle": "-", "lw": 0.4, "color": color, "shrinkA": 0,
-                                "shrinkB": 1})
+                                "shrinkB": 0, "patchA": None})   # a plain leader line: no
+        # clipping at the text box (the box is opaque anyway), which cost most of the drawing
         placed.extend([pad, stem])
         count += 1
     probe.remove()

@@ -144,14 +144,18 @@ def _zone(component: str, v_mm_s: float):
 
 
 def channel_overview(spectra, threshold: float, n_lines: int = N_LINES) -> pd.DataFrame:
-    """One row per analysed vibration channel (internal torque excluded): channel, quantity,
+    """One row per analysed vibration channel (internal torque excluded; translational
+    accelerations first): channel, quantity,
     unit, counts of confident peaks per category, the ``n_lines`` strongest confident
     lines (load skirts left out) and, for translational accelerations, the velocity RMS
     over :data:`VELOCITY_BAND_HZ` (mm/s) and its zone when known."""
     rows = []
-    for cs in spectra:
-        if cs.internal:
-            continue
+    # translational accelerations first (they carry the overall velocity and its zone),
+    # then the other vibration channels, each group in record order
+    vib = [cs for cs in spectra if not cs.internal]
+    vib = [cs for cs in vib if is_translational_acceleration(cs)] + \
+        [cs for cs in vib if not is_translational_acceleration(cs)]
+    for cs in vib:
         pk = cs.peaks
         strong = pk[pk["confidence"] >= threshold]
         lines = strong[~is_skirt(strong["match_name"])].copy()

@@ -68,7 +68,7 @@ def _fmt(v) -> str:
 
 
 def _amp(v: float) -> str:
-    return f"{v:.3g}"
+    return f"{v:.4g}" if 1e-3 <= abs(v) < 1e5 else f"{v:.3g}"
 
 
 def _cols(frame, cols):
@@ -195,9 +195,9 @@ def _channel_summary(report) -> str:
               "(name, frequency: amplitude, peak)</th></tr>")
     rows = []
     for r in ov.head(N_CHANNELS_SHOWN).itertuples(index=False):
-        v = "" if r.velocity_rms_mm_s is None or (isinstance(r.velocity_rms_mm_s, float) and
-                                                  math.isnan(r.velocity_rms_mm_s)) \
-            else f"{r.velocity_rms_mm_s:.3g}"
+        v = ("&ndash;" if r.velocity_rms_mm_s is None or (isinstance(r.velocity_rms_mm_s, float)
+                                                          and math.isnan(r.velocity_rms_mm_s))
+             else f"{r.velocity_rms_mm_s:.3g}")
         counts = (f'{r.n_matched} / <span class="warn">{r.n_natural_candidates}</span> / '
                   f'<span class="{"bad" if r.n_unexplained else "ok"}">{r.n_unexplained}</span>')
         rows.append(f'<tr><td><a href="#ch-{slug(r.channel)}">{html.escape(r.channel)}</a></td>'
@@ -205,10 +205,13 @@ def _channel_summary(report) -> str:
                     + (f"<td>{html.escape(r.zone or '')}</td>" if zones else "")
                     + f'<td class="num">{counts}</td>'
                     f'<td class="lines">{_lines_text(r.lines, r.unit)}</td></tr>')
-    more = ""
+    more = ('<p class="note">&ndash;: no overall velocity (not a translational acceleration). '
+            "Lines: confident peaks by amplitude, named by the identification (fn?: "
+            "natural-frequency candidate, ?: unexplained).")
     if len(ov) > N_CHANNELS_SHOWN:
-        more = (f'<p class="note">{len(ov) - N_CHANNELS_SHOWN} more vibration channels: '
-                '<a href="#spectra">all channels</a></p>')
+        more += (f' {len(ov) - N_CHANNELS_SHOWN} more vibration channels: '
+                 '<a href="#spectra">all channels</a>.')
+    more += "</p>"
     return (f'<table id="channel-summary" data-table="channel_summary"><thead>{head}</thead>'
             f"<tbody>{''.join(rows)}</tbody></table>{more}")
 

@@ -101,6 +101,8 @@ def _modes_for(dt, frequencies, label):
     if frequencies is None:
         if modal is not None:
             name = getattr(modal, "model_name", "") or "dynamic"
+            if name.endswith(")") and "(" in name:      # "<drivetrain> (torsional-lateral)"
+                name = name.rsplit("(", 1)[-1][:-1]
             return modal, (f"modes of the {name} model of {label} (as `cmtools campbell -d "
                            f"{label}`)"), notes
         if published is not None:

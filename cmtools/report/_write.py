@@ -43,12 +43,12 @@ def validate_report_json(data: dict) -> None:
         raise InputError(f"report.json {where}: must match the report schema, {e.message}")
 
 
-def _render_into(report, folder: Path, embed_figures: bool = True) -> list[dict]:
+def _render_into(report, folder: Path, embed_figures: bool = True, progress=None) -> list[dict]:
     from cmtools.report._figures import render_figures
     from cmtools.report._render import render_html, render_markdown
     from cmtools.report._tables import write_tables
 
-    figures = render_figures(report, folder / "figures")
+    figures = render_figures(report, folder / "figures", progress)
     tables = write_tables(report, folder)
     data = report.to_dict()
     data["figures"] = figures
@@ -62,7 +62,7 @@ def _render_into(report, folder: Path, embed_figures: bool = True) -> list[dict]
     return figures
 
 
-def write_report(report, out_dir, *, embed_figures: bool = True) -> Path:
+def write_report(report, out_dir, *, embed_figures: bool = True, progress=None) -> Path:
     """Write ``report.html`` (self-contained), ``report.md``, ``report.json``,
     ``figures/*.png`` and ``tables/*.csv`` (the long tables) into ``out_dir``.
 
@@ -82,6 +82,8 @@ def write_report(report, out_dir, *, embed_figures: bool = True) -> Path:
     embed_figures : bool
         True: the figures are embedded in report.html (one self-contained file); False:
         linked from ``figures/`` (a lighter page for large reports).
+    progress : callable, optional
+        Called with one line per figure drawn.
 
     Returns
     -------
@@ -99,7 +101,7 @@ def write_report(report, out_dir, *, embed_figures: bool = True) -> Path:
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)
     try:
-        _render_into(report, tmp, embed_figures)
+        _render_into(report, tmp, embed_figures, progress)
         if fresh:
             with contextlib.suppress(FileNotFoundError):
                 out.rmdir()

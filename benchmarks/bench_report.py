@@ -7,7 +7,8 @@ channel, in the same process. Goal (issue #16): ``build_report`` + ``write_repor
 20x the yardstick. The steps' times come from the report's own progress lines; with
 ``--profile`` the 25 most expensive functions are printed too. Nothing is asserted.
 
-Run: ``python benchmarks/bench_report.py [--quick] [--profile]`` (quick: 1-minute channels).
+Run: ``PYTHONPATH=. python benchmarks/bench_report.py [--quick] [--profile]`` (quick:
+1-minute channels).
 """
 
 from __future__ import annotations
@@ -26,11 +27,12 @@ GOAL = 20.0
 
 
 def _record(seconds: float):
+    from cmtools.drivetrain import load_drivetrain
     from cmtools.kinematics import frequency_table
     from cmtools.records import Channel, Record
 
     n = int(seconds * FS)
-    table = frequency_table("zhang2017-2mw", SPEED_RPM, kinds=["mesh"], mesh_harmonics=3,
+    table = frequency_table(load_drivetrain("zhang2017-2mw"), SPEED_RPM, kinds=["mesh"], mesh_harmonics=3,
                             sidebands=1)
     tones = table[(table["frequency_hz"] > 0) & (table["frequency_hz"] < FS / 2)]
     f = tones["frequency_hz"].to_numpy(float)

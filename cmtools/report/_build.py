@@ -18,7 +18,8 @@ from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_gro
                                      modulated_lines, note_combinations, note_unresolved)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
-from cmtools.report._overview import channel_overview, record_warnings, speed_spread
+from cmtools.report._overview import (channel_overview, envelope_entry, record_warnings,
+                                     speed_spread)
 from cmtools.report._skirt import ModulationSpectrum, explain_skirts
 from cmtools.report._resonance import campbell_section
 from cmtools.report._sections import wavelet_section
@@ -187,6 +188,9 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
     if opts["combinations"]:
         ident = note_combinations(ident, res.combinations)
     det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
+    envs = getattr(res, "envelopes", None)          # envelope spectra per bearing, when it has them
+    if envs:
+        det["_envelopes"] = list(envs)
     warns = getattr(res, "warnings", None)          # the identification's own, when it has them
     if warns:
         det["warnings"] = [w if isinstance(w, dict) else {"code": "identification",
@@ -298,13 +302,14 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
     say = progress if callable(progress) else (lambda line: None)
-    spectra, frames, details, ident_warnings = [], [], {}, []
+    spectra, frames, details, ident_warnings, envelopes = [], [], {}, [], []
     skirt = ModulationSpectrum.from_record(rec, window=opts["window"])
     gt_modulated = modulated_lines(rec.ground_truth) if skirt is not None else None
     for k, ch in enumerate(chans):
         say(f"channel {k + 1}/{len(chans)}: {ch.name}")
         spec, ident, det = _identify_analysis(rec, dt, ch, speed, opts, nat)
         ident_warnings += det.pop("warnings", [])
+        envelopes += [envelope_entry(ch.name, e) for e in det.pop("_envelopes", [])]
         ident = explain_by_ground_truth(
             ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
             line_tolerance_bins=float(opts["ground_truth_line_tolerance_bins"]),
@@ -395,7 +400,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   kinematics=table, spectra=spectra, identified=identified, wavelet=wavelet,
                   ground_truth=gt, campbell=camp, settings=settings_out,
                   provenance=clean(provenance), notes=notes, warnings=warnings,
-                  overview=overview, speed_spread=clean(spread) if spread else None)
+                  overview=overview, speed_spread=clean(spread) if spread else None,
+                  envelopes=[e for e in envelopes if e is not None])
 
 
 def _describe_campbell(spec):

@@ -251,6 +251,10 @@ class Report:
     speed_spread : dict or None
         Speed over the record from a speed channel (mean, std, min, max in rpm of the
         reference shaft; ``spread`` = std / mean).
+    envelopes : list of dict
+        Envelope spectra per bearing as the identification returns them: ``channel``,
+        ``bearing``, ``spectrum`` (frequency_hz, amplitude, unit), ``band_hz``, ``lines``
+        (``[{"name", "frequency_hz"}]``, the bearing's defect lines). Drawn, not judged.
     """
 
     title: str
@@ -271,6 +275,7 @@ class Report:
     warnings: list = field(default_factory=list)
     overview: pd.DataFrame | None = None
     speed_spread: dict | None = None
+    envelopes: list = field(default_factory=list)
 
     # ---- views -------------------------------------------------------------------------
     @property

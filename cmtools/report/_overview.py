@@ -14,7 +14,7 @@ import pandas as pd
 
 from cmtools.report._skirt import is_skirt
 
-__all__ = ["speed_spread", "record_warnings", "channel_overview", "velocity_rms_mm_s",
+__all__ = ["envelope_entry", "speed_spread", "record_warnings", "channel_overview", "velocity_rms_mm_s",
            "VELOCITY_BAND_HZ", "N_LINES", "N_CHANNELS_SHOWN", "SPEED_SPREAD_WARN",
            "MIN_REVOLUTIONS"]
 
@@ -178,3 +178,39 @@ def channel_overview(spectra, threshold: float, n_lines: int = N_LINES) -> pd.Da
     return pd.DataFrame(rows, columns=["channel", "quantity", "unit", "n_matched",
                                        "n_natural_candidates", "n_unexplained",
                                        "velocity_rms_mm_s", "zone", "lines"])
+
+
+def _get(obj, *names):
+    for n in names:
+        if isinstance(obj, dict) and n in obj:
+            return obj[n]
+        if not isinstance(obj, dict) and hasattr(obj, n):
+            return getattr(obj, n)
+    return None
+
+
+def envelope_entry(channel: str, item):
+    """Normalise one envelope spectrum the identification returns (read defensively: an
+    object or dict with ``bearing``, ``envelope``/``spectrum`` (frequency_hz and amplitude
+    or values), optional ``band_hz`` and ``lines`` / ``defect_lines`` (``{name: Hz}`` or
+    ``[{name, frequency_hz}]``)) into the report's form, or None when it has no spectrum."""
+    env = _get(item, "envelope", "spectrum", "envelope_spectrum") or item
+    f = _get(env, "frequency_hz")
+    a = _get(env, "amplitude", "values")
+    if f is None or a is None:
+        return None
+    f, a = np.asarray(f, float), np.asarray(a, float)
+    if f.shape != a.shape or f.size < 2:
+        return None
+    raw = _get(item, "lines", "defect_lines", "defect_frequencies_hz") or {}
+    if isinstance(raw, dict):
+        lines = [{"name": str(k), "frequency_hz": float(v)} for k, v in raw.items()]
+    else:
+        lines = [{"name": str(_get(r, "name")), "frequency_hz": float(_get(r, "frequency_hz"))}
+                 for r in raw if _get(r, "frequency_hz") is not None]
+    band = _get(item, "band_hz") or _get(env, "band_hz")
+    unit = _get(env, "unit") or _get(_get(env, "spectrum") or {}, "unit") or ""
+    return {"channel": channel, "bearing": str(_get(item, "bearing", "name") or "bearing"),
+            "frequency_hz": f, "amplitude": a, "unit": str(unit),
+            "band_hz": None if band is None else tuple(float(v) for v in band),
+            "lines": lines}

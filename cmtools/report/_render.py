@@ -260,7 +260,7 @@ def _channel_details(report, figs, folder, embed) -> list[str]:
                 f"unexplained{extra}")
         body = [_html_figure(by_id[fid], folder, embed)] if fid in by_id else []
         for f in figs:
-            if f["id"].startswith(f"envelope_{slug(cs.channel)}"):
+            if f["id"].startswith(f"envelope_{slug(cs.channel)}_"):
                 body.append(_html_figure(f, folder, embed))
         top = pk.sort_values("amplitude", ascending=False)
         body.append(_html_table(_cols(top, _PEAK_COLS), f"peaks_{slug(cs.channel)}", 15))

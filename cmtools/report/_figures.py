@@ -88,7 +88,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, 
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(f"amplitude (peak){_unit(s.unit)}")
     if title:
-        ax.set_title(title, fontsize=9, loc="left")
+        ax.set_title(title, fontsize=9, loc="left", y=1.0)
     ax.grid(True, which="major", lw=0.3, alpha=0.6)
     # the legend goes in the upper corner away from the strongest peaks, whose labels
     # need the space above them
@@ -222,7 +222,7 @@ def wavelet_map_figure(ws):
     ax.set_xlabel("time [s]")
     ax.set_ylabel("frequency (nominal node band) [Hz]")
     ax.set_title(f"{ws.channel}: wavelet-packet band energy, {ws.wavelet} level {ws.level}, "
-                 f"{ws.band_width_hz:.4g} Hz bands", fontsize=9, loc="left")
+                 f"{ws.band_width_hz:.4g} Hz bands", fontsize=9, loc="left", y=1.0)
     frac = ws.bands["energy_fraction"].to_numpy()
     colors = ["#cf222e" if b in ws.selected else "#54aeff" for b in range(len(frac))]
     axb.barh(nb[:, 0], 100 * frac, height=nb[:, 1] - nb[:, 0], align="edge", color=colors,
@@ -266,7 +266,7 @@ def wavelet_bands_figure(ws):
         ax.tick_params(labelsize=7)
         ax.set_title(f"node {b} ({ws.bands.loc[b, 'path']}): {lo:.4g}-{hi:.4g} Hz, "
                      f"{100 * ws.bands.loc[b, 'energy_fraction']:.3g} % of energy",
-                     fontsize=8, loc="left")
+                     fontsize=8, loc="left", y=1.0)
         bp = ws.band_peaks[ws.band_peaks["node"] == b].sort_values("amplitude", ascending=False)
         items = []
         for p in bp.itertuples(index=False):
@@ -297,7 +297,7 @@ def envelope_figure(entry):
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(f"envelope amplitude (peak){_unit(entry['unit'])}")
     ax.set_title(f"{entry['channel']}: envelope spectrum, bearing {entry['bearing']}",
-                 fontsize=9, loc="left")
+                 fontsize=9, loc="left", y=1.0)
     ax.grid(True, lw=0.3, alpha=0.6)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     return fig

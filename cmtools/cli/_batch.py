@@ -23,7 +23,8 @@ def register(sub) -> None:
     p.add_argument("--natural-frequencies", metavar="FILE",
                    help="natural frequencies in Hz (see `cmtools report --help`)")
     p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
-                   help="screen this drivetrain with --natural-frequencies")
+                   help="screen another drivetrain (with --natural-frequencies, else its "
+                        "own model or published natural frequencies)")
     p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
     p.add_argument("--fs", type=float, metavar="HZ",
                    help="sample rate for files that do not carry it")

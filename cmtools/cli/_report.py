@@ -20,8 +20,9 @@ def register(sub) -> None:
                         "column, or one number per line): Campbell screening and "
                         "natural-frequency candidates")
     p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
-                   help="screen this drivetrain with --natural-frequencies instead of "
-                        "--drivetrain (e.g. zhang2017-2mw)")
+                   help="screen another drivetrain instead of --drivetrain (e.g. "
+                        "zhang2017-2mw), with --natural-frequencies or else its own model "
+                        "or published natural frequencies; labelled as another drivetrain")
     p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
     p.add_argument("--fs", type=float, metavar="HZ",
                    help="sample rate for files that do not carry it (CSV without time column, "

@@ -25,7 +25,8 @@ def register(sub) -> None:
     p.add_argument("--natural-frequencies", metavar="FILE",
                    help="natural frequencies in Hz (see `cmtools report --help`)")
     p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
-                   help="screen this drivetrain with --natural-frequencies")
+                   help="screen another drivetrain (with --natural-frequencies, else its "
+                        "own model or published natural frequencies)")
     p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
     p.add_argument("--fs", type=float, metavar="HZ",
                    help="sample rate for files that do not carry it")
@@ -36,7 +37,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from cmtools.batch import run_batch
-    from cmtools.cli._common import campbell_options
+    from cmtools.cli._common import campbell_options, progress_printer
 
     campbell, nat = campbell_options(args)
     inputs = args.inputs[0] if len(args.inputs) == 1 else args.inputs
@@ -45,7 +46,8 @@ def run(args) -> int:
                     channels=args.channels.split(",") if args.channels else None,
                     natural_frequencies_hz=nat, campbell=campbell,
                     skip_complete=not args.force,
-                    read_options={"fs_hz": args.fs} if args.fs else None)
+                    read_options={"fs_hz": args.fs} if args.fs else None,
+                    progress=progress_printer("batch"))
     n = len(res.rows)
     print(f"batch: {n - res.n_errors} of {n} records reported ({res.n_skipped} up to date), "
           f"{res.n_errors} failed, {res.wall_time_s:.1f} s")

@@ -6,8 +6,8 @@
    record's ground truth is dense (5-9 lines per Hz): at 1/60 Hz resolution a random
    frequency falls on one of its lines about 7 % of the time, against 42 % at 1/10 Hz, so the
    report's ground-truth matches mean something;
-3. the automated frequency report on that record, with the Campbell screening of
-   ``zhang2017-2mw`` against seed 002 Table 7's natural frequencies.
+3. the automated frequency report on that record, with the Campbell screening of the
+   record's own drivetrain from its dynamic model (as ``cmtools campbell -d srikanth2016``).
 """
 
 from __future__ import annotations
@@ -24,12 +24,47 @@ def register(sub) -> None:
         description="Run the main job on shipped defaults: the frequency table of "
                     "zhang2017-2mw at 1790 rpm, a simulated srikanth2016 record (seed 003 "
                     "Table 1 wind) and its automated frequency report with the Campbell "
-                    "screening of zhang2017-2mw (seed 002 Table 7).")
+                    "screening of srikanth2016 from its dynamic model.")
     p.add_argument("-o", "--output", default="reports/demo", metavar="DIR",
                    help="output folder (default reports/demo)")
     p.add_argument("--duration", type=float, default=60.0, metavar="S",
                    help="simulated record length in s (default 60; seed 003 analyses 10)")
+    p.add_argument("--resimulate", action="store_true",
+                   help="simulate again even when DIR/srikanth2016.h5 holds the same record "
+                        "(same settings and simulator source)")
     p.set_defaults(func=run)
+
+
+def _simulator_stamp(duration_s: float) -> dict:
+    """What determines the demo record: its settings and the source of the simulator (a
+    changed simulator, dynamic model, wind model or drivetrain preset simulates again)."""
+    import hashlib
+
+    import cmtools
+
+    root = Path(cmtools.__file__).parent
+    h = hashlib.sha256()
+    for sub in ("simulation", "dynamics", "wind", "drivetrain"):
+        for f in sorted((root / sub).rglob("*")):
+            if f.suffix in (".py", ".toml") and f.is_file():
+                h.update(f.relative_to(root).as_posix().encode())
+                h.update(f.read_bytes())
+    return {"drivetrain": "srikanth2016", "duration_s": float(duration_s), "fs_hz": 1000.0,
+            "seed": 1, "wind": "srikanth2016", "source_sha256": h.hexdigest()}
+
+
+def _cached(path: Path, stamp: dict):
+    """The record at ``path`` when it was simulated with ``stamp``, else None."""
+    from cmtools.errors import InputError
+    from cmtools.records import Record
+
+    if not path.is_file():
+        return None
+    try:
+        rec = Record.load(path)
+    except (InputError, OSError, ValueError, KeyError):
+        return None
+    return rec if rec.metadata.get("demo") == stamp else None
 
 
 def _step(text: str) -> None:
@@ -40,7 +75,6 @@ def run(args) -> int:
     from types import SimpleNamespace
 
     from cmtools.cli import _frequencies
-    from cmtools.drivetrain import load_drivetrain
     from cmtools.errors import InputError
     from cmtools.report import build_report, write_report
     from cmtools.simulation import simulate
@@ -58,25 +92,32 @@ def run(args) -> int:
 
     _step(f"2/3 simulating srikanth2016: seed 003 Table 1 wind, {args.duration:g} s at 1000 Hz")
     t0 = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        record = simulate("srikanth2016", args.duration, 1000.0, 1,
-                          wind=WindSpec.srikanth2016())
-    for w in caught:
-        print(f"note: {w.message}")
-    record_path = record.save(out / "srikanth2016.h5", compression=None)
-    md = record.metadata["simulator"]
-    print(f"wrote {record_path}: {len(record.names)} channels, {md['steps']} Newmark steps of "
-          f"{md['dt_s'] * 1e6:.3g} us in {time.perf_counter() - t0:.1f} s")
+    stamp = _simulator_stamp(args.duration)
+    record_path = out / "srikanth2016.h5"
+    record = None if args.resimulate else _cached(record_path, stamp)
+    if record is not None:
+        print(f"reusing {record_path}: simulated earlier with the same settings and simulator "
+              "source (--resimulate simulates again)")
+    else:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            record = simulate("srikanth2016", args.duration, 1000.0, 1,
+                              wind=WindSpec.srikanth2016())
+        for w in caught:
+            print(f"note: {w.message}")
+        record.metadata["demo"] = stamp
+        record_path = record.save(record_path, compression=None)
+        md = record.metadata["simulator"]
+        print(f"wrote {record_path}: {len(record.names)} channels, {md['steps']} Newmark steps "
+              f"of {md['dt_s'] * 1e6:.3g} us in {time.perf_counter() - t0:.1f} s")
 
-    _step("3/3 automated frequency report (+ Campbell screening of zhang2017-2mw, seed 002 Table 7)")
+    _step("3/3 automated frequency report (+ Campbell screening of srikanth2016's model)")
     t0 = time.perf_counter()
-    zhang = load_drivetrain("zhang2017-2mw")
-    table7 = zhang.natural_frequency_set("zhang2017-table7")
-    report = build_report(record, "srikanth2016", source_path=record_path,
-                          campbell={"drivetrain": zhang,
-                                    "natural_frequencies_hz": list(table7.frequencies_hz)})
-    folder = write_report(report, out / "report")
+    from cmtools.cli._common import progress_printer
+
+    progress = progress_printer("demo")
+    report = build_report(record, "srikanth2016", source_path=record_path, progress=progress)
+    folder = write_report(report, out / "report", progress=progress)
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     s = report.summary()
     gt = s.get("ground_truth") or {}
@@ -87,8 +128,11 @@ def run(args) -> int:
     if gt:
         print(f"ground truth: {gt['found']} of {gt['lines_below_nyquist']} lines below Nyquist "
               f"found ({gt['mesh_found']} of {gt['mesh_lines']} mesh lines)")
-    print(f"Campbell (zhang2017-2mw, seed 002 Table 7): {s['crossings_to_check']} crossings "
-          f"to check in the widened operating range, {len(s['risk_flags'])} risk flags")
+    if report.campbell is not None:
+        print(f"Campbell ({report.campbell.drivetrain}, {report.campbell.basis}): "
+              f"{report.campbell.verdict}")
+        for flag in s["risk_flags"]:
+            print(f"  {flag}")
     print(f"\nreport: {(folder / 'report.html').resolve()}")
     print(f"        {(folder / 'report.md').resolve()}")
     print(f"        {(folder / 'report.json').resolve()}")

@@ -20,8 +20,9 @@ def register(sub) -> None:
                         "column, or one number per line): Campbell screening and "
                         "natural-frequency candidates")
     p.add_argument("--campbell-drivetrain", metavar="NAME_OR_FILE",
-                   help="screen this drivetrain with --natural-frequencies instead of "
-                        "--drivetrain (e.g. zhang2017-2mw)")
+                   help="screen another drivetrain instead of --drivetrain (e.g. "
+                        "zhang2017-2mw), with --natural-frequencies or else its own model "
+                        "or published natural frequencies; labelled as another drivetrain")
     p.add_argument("--channels", metavar="NAME[,NAME...]", help="channels to analyse")
     p.add_argument("--fs", type=float, metavar="HZ",
                    help="sample rate for files that do not carry it (CSV without time column, "
@@ -32,12 +33,16 @@ def register(sub) -> None:
                         "--threshold (default 0.5)")
     p.add_argument("--max-peaks", type=int, default=None, metavar="N",
                    help="strongest peaks kept per channel (default 200)")
+    p.add_argument("--link-figures", action="store_true",
+                   help="link figures/*.png from report.html instead of embedding them "
+                        "(a lighter page for records with many channels)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from cmtools.cli._common import campbell_options
+    from cmtools.cli._common import campbell_options, progress_printer
     from cmtools.report import build_report, write_report
 
     campbell, nat_for_report = campbell_options(args)
@@ -47,10 +52,13 @@ def run(args) -> int:
     if args.max_peaks is not None:
         settings["max_peaks"] = args.max_peaks
     channels = args.channels.split(",") if args.channels else None
+    progress = None if args.quiet else progress_printer("report")
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
-                          read_options={"fs_hz": args.fs} if args.fs else None, **settings)
-    out = write_report(report, args.output)
+                          read_options={"fs_hz": args.fs} if args.fs else None,
+                          progress=progress, **settings)
+    out = write_report(report, args.output, embed_figures=not args.link_figures,
+                       progress=progress)
     s = report.summary()
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "

@@ -18,7 +18,10 @@ from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_gro
                                      note_unresolved, score_identification)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
-from cmtools.report._sections import campbell_section, wavelet_section
+from cmtools.report._overview import (channel_overview, envelope_entry, record_warnings,
+                                     speed_spread)
+from cmtools.report._resonance import campbell_section
+from cmtools.report._sections import wavelet_section
 
 __all__ = ["build_report", "ANALYSED_QUANTITIES", "DEFAULTS"]
 
@@ -187,6 +190,9 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
     if opts["combinations"]:
         ident = note_combinations(ident, res.combinations)
     det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
+    envs = getattr(res, "envelopes", None)          # envelope spectra per bearing, when it has them
+    if envs:
+        det["_envelopes"] = list(envs)
     det["speed_rpm_used"] = float(res.speed_rpm)
     det["combinations"] = int(len(res.combinations))
     det["method_used"] = res.method
@@ -207,7 +213,7 @@ def _versions() -> dict:
 def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,
                  campbell="auto", natural_frequencies_hz=None, title: str | None = None,
                  source_path=None, source_sha256: str | None = None,
-                 read_options: dict | None = None, **settings) -> Report:
+                 read_options: dict | None = None, progress=None, **settings) -> Report:
     """Analyse a record into an automated frequency report (data only; see write_report).
 
     Parameters
@@ -224,10 +230,15 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         Channels to analyse. Default: every channel of a vibration-like quantity
         (:data:`ANALYSED_QUANTITIES`), at most ``max_channels``.
     campbell : "auto", None, dict or CampbellResult
-        Campbell screening: ``"auto"`` screens ``drivetrain`` when
-        ``natural_frequencies_hz`` is given; a dict ``{"drivetrain": ..., "natural_frequencies_hz":
-        [...], "margin": 0.05}`` screens another drivetrain (e.g. zhang2017-2mw with seed 002
-        Table 7); a ready :class:`cmtools.screening.CampbellResult` is used as is; None skips.
+        Resonance screening. ``"auto"`` (default) screens the record's own ``drivetrain``:
+        with ``natural_frequencies_hz`` when given (mode shapes from its dynamic model where
+        every given frequency pairs with a model mode within 10 %, so verdicts can be
+        reached), else the modes of its dynamic model (the same verdicts as ``cmtools
+        campbell -d NAME``), else its published natural frequencies; with none of these a
+        note says so. A dict ``{"drivetrain": ..., "natural_frequencies_hz": [...],
+        "margin": 0.05}`` screens the drivetrain named (another one is labelled as such; without
+        frequencies its own model or published set); a ready
+        :class:`cmtools.screening.CampbellResult` is used as is; None skips.
     natural_frequencies_hz : sequence of float, optional
         Natural frequencies of ``drivetrain``. Units: Hz. They explain unmatched peaks
         (natural-frequency candidates) and feed the Campbell screening.
@@ -241,6 +252,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     read_options : dict, optional
         Importer options for a path (e.g. ``{"fs_hz": 12000}`` for a CSV without a time
         column), see :func:`cmtools.records.read_record`.
+    progress : callable, optional
+        Called with one line of text per step (each channel, then the sections), e.g.
+        ``lambda line: print(line, file=sys.stderr)``.
     **settings
         Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
         detection threshold over the local median floor, 6), ``max_peaks`` per channel (200),
@@ -287,9 +301,12 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                             mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
 
-    spectra, frames, details, warns = [], [], {}, []
-    for ch in chans:
+    say = progress if callable(progress) else (lambda line: None)
+    spectra, frames, details, warns, envelopes = [], [], {}, [], []
+    for k, ch in enumerate(chans):
+        say(f"channel {k + 1}/{len(chans)}: {ch.name}")
         spec, ident, det, w = _identify_analysis(rec, dt, ch, speed_rpm, opts, nat)
+        envelopes += [envelope_entry(ch.name, e) for e in det.pop("_envelopes", [])]
         # the ground truth only scores: it names no peak and changes no confidence
         ident = name_ground_truth(
             ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
@@ -326,6 +343,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         score = score_identification(identified, gt, chance_rate=chance,
                                      threshold=float(opts["confidence_threshold"]))
 
+    say("wavelet packets, resonance screening")
     wavelet = None
     vib = [c for c in chans if not _is_internal(c)] or chans
     try:
@@ -338,14 +356,18 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     except InputError as exc:
         notes.append(f"wavelet-packet section skipped: {exc}")
 
-    camp = campbell_section(campbell, dt, nat, opts["margin"])
-    if camp is None:
-        notes.append("Campbell section skipped: no natural frequencies or modes were given")
+    camp = campbell_section(campbell, dt, nat, opts["margin"], notes, record_label=dt_label)
+    if camp is None and campbell in (None, False):
+        notes.append("resonance not screened (campbell=None)")
 
     if not any(s.internal for s in spectra):
         notes.append("no internal-torque channel in the record (quantity internal_torque, or "
                      "torque with 'internal' in the name)")
 
+    spread = speed_spread(rec, dt, speed)
+    warnings = record_warnings(rec, dt, dt_label, speed, spread, notes,
+                               _unique_warnings(warns))
+    overview = channel_overview(spectra, float(opts["confidence_threshold"]))
     summary_rows = rec.summary()
     summary_rows["analysed"] = summary_rows["name"].isin([c.name for c in chans])
     record_info = {
@@ -376,7 +398,9 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   drivetrain=clean(dt_info), speed_rpm=speed, speed_source=speed_source,
                   kinematics=table, spectra=spectra, identified=identified, wavelet=wavelet,
                   ground_truth=gt, campbell=camp, settings=settings_out,
-                  provenance=clean(provenance), notes=notes, warnings=_unique_warnings(warns),
+                  provenance=clean(provenance), notes=notes, warnings=warnings,
+                  overview=overview, speed_spread=clean(spread) if spread else None,
+                  envelopes=[e for e in envelopes if e is not None],
                   identification_score=clean(score) if score is not None else None)
 
 

@@ -14,6 +14,8 @@ __all__ = ["render_figures", "DPI"]
 DPI = 100
 #: peaks marked per category and panel (all are in the tables)
 MAX_MARKERS = 40
+#: spectrum points drawn per panel (a panel is at most 1000 px wide)
+MAX_POINTS = 4000
 _COLORS = {"matched": "#1a7f37", "natural_candidate": "#d9822b", "unexplained": "#cf222e"}
 _MARKERS = {"matched": "v", "natural_candidate": "D", "unexplained": "x"}
 _LABELS = {"matched": "explained (kinematic table or ground truth)", "natural_candidate":
@@ -30,22 +32,25 @@ def _figure(w=10.0, h=4.6):
 
 
 def _no_minor(ax):
-    from matplotlib.ticker import NullLocator
+    """No minor ticks on a log axis, and plain tick labels (1e-05, 0.001, 100): mathtext
+    powers of ten cost a parse per label and figure."""
+    from matplotlib.ticker import FuncFormatter, NullLocator
 
     ax.yaxis.set_minor_locator(NullLocator())
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
 
 
 def _unit(u: str) -> str:
     return f" [{u}]" if u else ""
 
 
-def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
+def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, natural=None):
     s = cs.spectrum
     f, a = s.frequency_hz, s.values
     m = (f >= fmin) & (f <= fmax)
     f, a = f[m], a[m]
-    if len(a) > 40000:
-        k = int(np.ceil(len(a) / 20000))
+    if len(a) > 2 * MAX_POINTS:      # the maximum of each block: peaks stay, the drawing
+        k = int(np.ceil(len(a) / MAX_POINTS))       # has a few points per pixel
         nn = len(a) // k * k
         idx = np.argmax(a[:nn].reshape(-1, k), axis=1) + np.arange(0, nn, k)
         f, a = f[idx], a[idx]
@@ -65,9 +70,12 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
     ax.set_ylim(floor / 5, top * 400)
     ax.set_xlim(fmin, fmax)
     shown_markers = []
+    # the legend counts what the headline counts: confident peaks (weaker ones are in
+    # tables/peaks.csv, not marked); every confident peak in view is marked up to
+    # MAX_MARKERS per category, lines before skirt peaks (only lines get labels)
+    conf = pk[pk["confidence"] >= threshold]
     for cat in ("matched", "natural_candidate", "unexplained"):
-        allc = pk[pk["category"] == cat]
-        # the strongest, not a carpet; lines before skirt peaks (only lines get labels)
+        allc = conf[conf["category"] == cat]
         order = allc.assign(_skirt=is_skirt(allc["match_name"]))
         sub = order.sort_values(["_skirt", "amplitude"], ascending=[True, False]).head(MAX_MARKERS)
         if len(sub):
@@ -76,18 +84,43 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None):
             ax.plot(sub["frequency_hz"], sub["amplitude"] * 1.25, _MARKERS[cat], ms=5,
                     color=_COLORS[cat], label=f"{_LABELS[cat]} ({len(allc)}{shown})", mfc="none"
                     if cat != "unexplained" else None)
+    _natural_lines(ax, natural, fmin, fmax)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"{(s.quantity or '').replace('_', ' ')} amplitude (peak){_unit(s.unit)}".strip())
+    ax.set_ylabel(f"amplitude (peak){_unit(s.unit)}")
     if title:
-        ax.set_title(title, fontsize=9, loc="left")
+        ax.set_title(title, fontsize=9, loc="left", y=1.0)
     ax.grid(True, which="major", lw=0.3, alpha=0.6)
     # the legend goes in the upper corner away from the strongest peaks, whose labels
     # need the space above them
     top5 = pk[pk["confidence"] >= threshold].nlargest(5, "amplitude")["frequency_hz"]
     x = (top5.to_numpy(float) - fmin) / max(fmax - fmin, 1e-300)
     loc = "upper left" if np.any(x > 0.6) and not np.any(x < 0.4) else "upper right"
-    leg = ax.legend(loc=loc, fontsize=7, framealpha=0.9)
+    leg = ax.legend(loc=loc, fontsize=6.5, framealpha=0.9)
     return pk, leg, shown_markers
+
+
+def _natural_lines(ax, natural, fmin, fmax):
+    """Natural frequencies ``[(f_hz, mode)]`` in view as dotted lines, each carrying its
+    frequency; modes closer than 1.5 % of the view share one label."""
+    inside = sorted((f, m) for f, m in (natural or ()) if fmin <= f <= fmax)
+    if not inside:
+        return
+    groups, gap = [], 0.015 * (fmax - fmin)
+    for f, m in inside:
+        ax.axvline(f, color="#8250df", lw=0.6, ls=":")
+        if groups and f - groups[-1][-1][0] < gap:
+            groups[-1].append((f, m))
+        else:
+            groups.append([(f, m)])
+    for g in groups:
+        if len(g) == 1:
+            text = f"mode {g[0][1]} {g[0][0]:.4g} Hz"
+        else:
+            text = (f"modes {', '.join(str(m) for _, m in g)}: "
+                    f"{', '.join(f'{f:.4g}' for f, _ in g)} Hz")
+        ax.text(g[0][0], 0.02, f" {text}", transform=ax.get_xaxis_transform(), rotation=90,
+                va="bottom", ha="right", fontsize=6, color="#8250df",
+                bbox={"boxstyle": "square,pad=0.05", "fc": "white", "ec": "none", "alpha": 0.7})
 
 
 def _peak_label(row) -> str:
@@ -106,16 +139,37 @@ def _label_peaks(ax, pk, threshold, leg, markers, n_labels):
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
     renderer = ax.figure.canvas.get_renderer()
-    place_labels(ax, items, fontsize=6.5, tiers=5, step_pt=19,
-                 avoid=[leg.get_window_extent(renderer).expanded(1.02, 1.05)], markers=markers)
+    avoid = [] if leg is None else [leg.get_window_extent(renderer).expanded(1.02, 1.05)]
+    place_labels(ax, items, fontsize=6.5, tiers=5, step_pt=19, avoid=avoid, markers=markers)
 
 
-def spectrum_figure(cs, table, threshold):
-    """Full-band spectrum and a low-frequency zoom, peaks marked and labelled."""
+#: half width of the mesh-region zoom around its centre line, fraction of its frequency
+#: (shows the shaft sidebands of a mesh line: the slowest carrier shaft of srikanth2016 at
+#: 18 rpm modulates its 1x mesh at 0.3 Hz, 1 % of 29 Hz)
+MESH_ZOOM_REL = 0.06
+
+
+def _mesh_centre(cs, table, threshold, nyq):
+    """The strongest confident mesh line of the channel, else the lowest 1x mesh line."""
+    pk = cs.peaks[(cs.peaks["confidence"] >= threshold) & (cs.peaks["category"] == "matched")]
+    mesh = pk[pk["match_kind"].astype(str) == "mesh"] if "match_kind" in pk.columns else pk[:0]
+    if len(mesh):
+        return float(mesh.loc[mesh["amplitude"].astype(float).idxmax(), "frequency_hz"])
+    t = table[(table["kind"] == "mesh") & table["name"].str.endswith(".mesh.1x")
+              & (table["frequency_hz"] > 0) & (table["frequency_hz"] < nyq)]
+    return float(t["frequency_hz"].min()) if len(t) else None
+
+
+def spectrum_figure(cs, table, threshold, natural=None):
+    """Full-band spectrum with a zoom of the mesh region beside it, and a low-frequency zoom
+    below; confident peaks marked and labelled, natural frequencies (``[(f_hz, mode)]``)
+    drawn as dotted lines carrying their frequency."""
     s = cs.spectrum
     nyq = float(s.frequency_hz[-1])
-    fig = _figure(10, 7.2)
-    ax1, ax2 = fig.add_axes([0.08, 0.57, 0.9, 0.37]), fig.add_axes([0.08, 0.08, 0.9, 0.37])
+    fig = _figure(11.0, 6.4)
+    ax1 = fig.add_axes([0.065, 0.57, 0.6, 0.37])
+    ax3 = fig.add_axes([0.69, 0.57, 0.295, 0.37])
+    ax2 = fig.add_axes([0.065, 0.08, 0.92, 0.37])
     mesh = table[(table["kind"] == "mesh") & (table["frequency_hz"] < nyq)]["frequency_hz"]
     strong = cs.peaks[cs.peaks["confidence"] >= threshold]["frequency_hz"]
     top = max([float(mesh.max()) if len(mesh) else 0.0,
@@ -124,12 +178,23 @@ def spectrum_figure(cs, table, threshold):
     shafts = table[table["kind"].isin(["shaft", "rotor"]) & table["name"].str.endswith(("1x", "1p"))]
     flow = min(fmax, max(4.0 * float(shafts["frequency_hz"].max()) if len(shafts) else fmax / 10,
                          20 * s.resolution_hz))
-    pk1, leg1, mk1 = _spectrum_panel(ax1, cs, threshold, fmax,
-                                title=f"{cs.channel}: 0 to {fmax:.4g} Hz")
-    pk2, leg2, mk2 = _spectrum_panel(ax2, cs, threshold, flow,
-                                title=f"{cs.channel}: low-frequency zoom (shaft and rotor lines), "
-                                      f"0 to {flow:.3g} Hz")
-    _label_peaks(ax1, pk1, threshold, leg1, mk1, 12)
+    pk1, leg1, mk1 = _spectrum_panel(ax1, cs, threshold, fmax, natural=natural,
+                                     title=f"{cs.channel}: 0 to {fmax:.4g} Hz")
+    _label_peaks(ax1, pk1, threshold, leg1, mk1, 10)
+    fc = _mesh_centre(cs, table, threshold, nyq)
+    if fc is not None:
+        half = max(MESH_ZOOM_REL * fc, 15 * s.resolution_hz)
+        lo, hi = max(0.0, fc - half), min(nyq, fc + half)
+        pk3, leg3, mk3 = _spectrum_panel(ax3, cs, threshold, hi, fmin=lo, natural=natural,
+                                         title=f"mesh region {lo:.4g}-{hi:.4g} Hz")
+        leg3.remove()
+        ax3.set_ylabel("")
+        _label_peaks(ax3, pk3, threshold, None, mk3, 4)
+    else:
+        ax3.set_axis_off()
+    pk2, leg2, mk2 = _spectrum_panel(ax2, cs, threshold, flow, natural=natural,
+                                     title=f"{cs.channel}: low-frequency zoom (shaft and rotor "
+                                           f"lines), 0 to {flow:.3g} Hz")
     _label_peaks(ax2, pk2, threshold, leg2, mk2, 10)
     return fig
 
@@ -157,7 +222,7 @@ def wavelet_map_figure(ws):
     ax.set_xlabel("time [s]")
     ax.set_ylabel("frequency (nominal node band) [Hz]")
     ax.set_title(f"{ws.channel}: wavelet-packet band energy, {ws.wavelet} level {ws.level}, "
-                 f"{ws.band_width_hz:.4g} Hz bands", fontsize=9, loc="left")
+                 f"{ws.band_width_hz:.4g} Hz bands", fontsize=9, loc="left", y=1.0)
     frac = ws.bands["energy_fraction"].to_numpy()
     colors = ["#cf222e" if b in ws.selected else "#54aeff" for b in range(len(frac))]
     axb.barh(nb[:, 0], 100 * frac, height=nb[:, 1] - nb[:, 0], align="edge", color=colors,
@@ -201,7 +266,7 @@ def wavelet_bands_figure(ws):
         ax.tick_params(labelsize=7)
         ax.set_title(f"node {b} ({ws.bands.loc[b, 'path']}): {lo:.4g}-{hi:.4g} Hz, "
                      f"{100 * ws.bands.loc[b, 'energy_fraction']:.3g} % of energy",
-                     fontsize=8, loc="left")
+                     fontsize=8, loc="left", y=1.0)
         bp = ws.band_peaks[ws.band_peaks["node"] == b].sort_values("amplitude", ascending=False)
         items = []
         for p in bp.itertuples(index=False):
@@ -212,6 +277,29 @@ def wavelet_bands_figure(ws):
         renderer = fig.canvas.get_renderer()
         place_labels(ax, items, fontsize=6.5, tiers=4, step_pt=9,
                      avoid=[leg.get_window_extent(renderer)])
+    return fig
+
+
+def envelope_figure(entry):
+    """Envelope spectrum of one bearing with its defect lines (dashed, each labelled with
+    its name and frequency in the legend), up to 3.5 times the highest line."""
+    fig = _figure(11.0, 3.0)
+    ax = fig.add_axes([0.065, 0.16, 0.7, 0.72])
+    f, a = entry["frequency_hz"], entry["amplitude"]
+    top = max([ln["frequency_hz"] for ln in entry["lines"]] or [float(f[-1]) / 3.5])
+    m = (f > 0) & (f <= min(float(f[-1]), 3.5 * top))
+    band = entry["band_hz"]
+    ax.plot(f[m], a[m], lw=0.6, color="0.35", label="envelope spectrum" + (
+        f", band {band[0]:.0f}-{band[1]:.0f} Hz" if band else ""))
+    for i, ln in enumerate(entry["lines"]):
+        ax.axvline(ln["frequency_hz"], ls="--", lw=0.8, color=f"C{i % 10}",
+                   label=f"{ln['name']} {ln['frequency_hz']:.4g} Hz")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"envelope amplitude (peak){_unit(entry['unit'])}")
+    ax.set_title(f"{entry['channel']}: envelope spectrum, bearing {entry['bearing']}",
+                 fontsize=9, loc="left", y=1.0)
+    ax.grid(True, lw=0.3, alpha=0.6)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     return fig
 
 
@@ -252,8 +340,21 @@ def _own_campbell(ax, cs):
     ax.legend(loc="upper left", fontsize=7)
 
 
-def render_figures(report, folder) -> list[dict]:
-    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list."""
+def _quantise(path) -> None:
+    """Rewrite a PNG with a 256-colour palette (line drawings lose nothing visible; about
+    3x smaller, so the self-contained page stays small)."""
+    try:
+        from PIL import Image
+    except ImportError:  # pragma: no cover - Pillow comes with matplotlib
+        return
+    with Image.open(path) as im:
+        q = im.convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=0)
+    q.save(path, compress_level=6)
+
+
+def render_figures(report, folder, progress=None) -> list[dict]:
+    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list
+    (``progress(line)`` is called before each channel's figure)."""
     from pathlib import Path
 
     folder = Path(folder)
@@ -264,17 +365,35 @@ def render_figures(report, folder) -> list[dict]:
         path = folder / f"{name}.png"
         extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
         fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)
+        _quantise(path)
         out.append({"id": name, "file": f"figures/{name}.png", "title": title,
                     "section": section, "caption": caption})
 
     thr = report.confidence_threshold
-    for cs in report.spectra:
+    natural = None
+    if report.campbell is not None:
+        res = report.campbell.result
+        orders = getattr(getattr(res, "modes", None), "orders", None)
+        f_n = report.campbell.natural_frequencies_hz
+        orders = list(orders) if orders is not None and len(orders) == len(f_n) else \
+            list(range(1, len(f_n) + 1))
+        natural = list(zip(f_n, orders))
+    for k, cs in enumerate(report.spectra):
+        if progress is not None:
+            progress(f"figure {k + 1}/{len(report.spectra)}: {cs.channel}")
         sec = "internal_torque" if cs.internal else "spectra"
-        save(spectrum_figure(cs, report.kinematics, thr), f"spectrum_{slug(cs.channel)}",
+        save(spectrum_figure(cs, report.kinematics, thr, natural), f"spectrum_{slug(cs.channel)}",
              f"Spectrum of {cs.channel}", sec,
-             f"Amplitude spectrum of {cs.channel}; peaks above confidence {thr:g} labelled "
-             "(green: explained by the kinematic table or ground truth, orange: natural-frequency "
-             "candidate, red: unexplained).")
+             f"Amplitude spectrum of {cs.channel}, full band (left), mesh region (right), "
+             f"low frequencies (below); peaks of confidence >= {thr:g} marked (green: explained "
+             "by the kinematic table, ground truth or load skirt; orange: natural-frequency "
+             "candidate; red: unexplained); dotted: the natural frequencies of the resonance "
+             "screening.")
+    for k, entry in enumerate(getattr(report, "envelopes", None) or ()):
+        save(envelope_figure(entry), f"envelope_{slug(entry['channel'])}_{k}",
+             f"Envelope spectrum, bearing {entry['bearing']}", "envelope",
+             f"Envelope spectrum of {entry['channel']} for bearing {entry['bearing']}, with its "
+             "defect lines (dashed).")
     ws = report.wavelet
     if ws is not None:
         save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",

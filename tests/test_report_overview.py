@@ -49,8 +49,8 @@ def _codes(rep):
 
 
 def test_a_steady_long_enough_record_of_the_right_drivetrain_has_no_warning():
-    # 20 s at 18 rpm: 6 rotor revolutions
-    record = synthetic_record(18.0, duration_s=20.0, fs_hz=1024.0, noise=0.02, seed=3)
+    # 36 s at 18 rpm: 10.8 rotor revolutions, over identify's short-record threshold of 10
+    record = synthetic_record(18.0, duration_s=36.0, fs_hz=1024.0, noise=0.02, seed=3)
     rep = build_report(record, "srikanth2016", campbell=None)
     assert _codes(rep) == set()
     ov = rep.overview
@@ -79,11 +79,13 @@ def test_warnings_speed_varies_mismatch_short_record_channels_left_out(record):
     rep = build_report(rec, "srikanth2016", campbell=None, max_channels=1)
     assert _codes(rep) == {"speed_varies", "drivetrain_mismatch", "short_record",
                            "channels_left_out"}
-    sv = next(w for w in rep.warnings if w["code"] == "speed_varies")
+    # identify's (the order domain used) and the record's own (the speed channel's spread)
+    assert any("order domain" in w["message"] for w in rep.warnings if w["code"] == "speed_varies")
+    sv = next(w for w in rep.warnings if w["code"] == "speed_varies" and "std/mean" in w["message"])
     # std/mean of 1 + 0.08 sin over whole periods (2 in 8 s) = 0.08 / sqrt(2) = 5.7 %
     assert "5.7 %" in sv["message"]
     assert rep.speed_spread["spread"] == pytest.approx(0.08 / np.sqrt(2), rel=0.01)
-    # 8 s at 18 rpm is 2.4 rotor revolutions
+    # 8 s at 18 rpm is 2.4 revolutions of the rotor, the slowest shaft (identify's warning)
     assert "2.4 revolutions" in next(w["message"] for w in rep.warnings
                                      if w["code"] == "short_record")
     del n

@@ -15,8 +15,7 @@ import pandas as pd
 from cmtools.report._skirt import is_skirt
 
 __all__ = ["envelope_entry", "speed_spread", "record_warnings", "channel_overview", "velocity_rms_mm_s",
-           "VELOCITY_BAND_HZ", "N_LINES", "N_CHANNELS_SHOWN", "SPEED_SPREAD_WARN",
-           "MIN_REVOLUTIONS"]
+           "VELOCITY_BAND_HZ", "N_LINES", "N_CHANNELS_SHOWN", "SPEED_SPREAD_WARN"]
 
 #: overall vibration velocity band (ISO 10816-21 / VDI 3834-1 for wind-turbine gearboxes
 #: and generators: 10-1000 Hz). Units: Hz.
@@ -28,10 +27,6 @@ N_CHANNELS_SHOWN = 8
 #: relative speed spread (standard deviation / mean of the speed channel) above which the
 #: report warns: the identification's speed tolerance (2 %) is then exceeded by the record
 SPEED_SPREAD_WARN = 0.02
-#: fewer reference-shaft revolutions than this is a short record: the 1P line sits below
-#: bin 5, so its sidebands on a line fall inside the line's Hann main lobe (+-2 bins) and
-#: its own low-order lines crowd the lowest bins
-MIN_REVOLUTIONS = 5.0
 
 _TRANSLATIONAL_UNITS = {"m/s^2": 1.0, "m/s2": 1.0, "mm/s^2": 1e-3, "g": 9.80665,
                         "mg": 9.80665e-3}
@@ -64,7 +59,7 @@ def record_warnings(record, drivetrain, dt_label: str, speed_rpm: float, spread,
     Codes: identify's (``speed_varies``, ``drivetrain_mismatch``, ``speed_tracking_poor``,
     ``short_record``, with the channels that raised them) first, then the record's own:
     ``speed_varies`` from the speed channel's spread, ``drivetrain_mismatch`` from the
-    record's metadata, ``short_record`` in revolutions, ``channels_left_out`` (each says what
+    record's metadata, ``channels_left_out`` (each says what
     it measured, so a code may appear once from identify and once from the record).
     """
     out = []
@@ -85,12 +80,6 @@ def record_warnings(record, drivetrain, dt_label: str, speed_rpm: float, spread,
     if isinstance(meta, str) and meta and meta not in (dt_label, drivetrain.name):
         own.append({"code": "drivetrain_mismatch", "message": (
             f"the record says it was taken on {meta!r}, the report uses {dt_label!r}")})
-    revs = record.duration_s * speed_rpm / 60.0
-    if revs < MIN_REVOLUTIONS:
-        own.append({"code": "short_record", "message": (
-            f"{record.duration_s:.3g} s is {revs:.3g} revolutions of the {drivetrain.reference} "
-            f"shaft (< {MIN_REVOLUTIONS:g}): its 1P line and the shaft sidebands are not "
-            "resolved")})
     for n in notes:
         if "vibration channels could be analysed" in n:
             own.append({"code": "channels_left_out", "message": n})
@@ -171,7 +160,9 @@ def channel_overview(spectra, threshold: float, n_lines: int = N_LINES) -> pd.Da
                 "frequency_hz": float(r.frequency_hz), "amplitude": float(r.amplitude),
                 "category": r.category} for r in lines.itertuples(index=False)]
         v = z = None
-        if is_translational_acceleration(cs):
+        # an order-domain spectrum (identify's answer to a varying speed) has no Hz bins of
+        # its own unit: no overall value is read from it
+        if is_translational_acceleration(cs) and cs.spectrum.unit in _TRANSLATIONAL_UNITS:
             v = velocity_rms_mm_s(cs.spectrum)
             z = _zone(cs.channel.split("/")[0], v)
         counts = strong["category"].value_counts()

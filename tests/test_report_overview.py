@@ -65,6 +65,10 @@ def test_a_steady_long_enough_record_of_the_right_drivetrain_has_no_warning():
     v = integrate_to_velocity(record["gearbox/acceleration/y"], record.fs_hz, f_min_hz=10.0,
                               f_max_hz=1000.0)
     assert row["velocity_rms_mm_s"] == pytest.approx(float(np.sqrt(np.mean(v ** 2))), rel=0.02)
+    # the channel's component (gearbox, from its name) gives the VDI 3834 zone of that value:
+    # gearbox velocity 10-1000 Hz, B/C 3.5 mm/s, C/D 5.6 mm/s, a boundary value in the upper zone
+    vr = row["velocity_rms_mm_s"]
+    assert row["zone"] == ("A/B" if vr < 3.5 else "C" if vr < 5.6 else "D")
 
 
 def test_warnings_speed_varies_mismatch_short_record_channels_left_out(record):

@@ -367,7 +367,11 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     spread = speed_spread(rec, dt, speed)
     warnings = record_warnings(rec, dt, dt_label, speed, spread, notes,
                                _unique_warnings(warns))
-    overview = channel_overview(spectra, float(opts["confidence_threshold"]))
+    from cmtools.indicators import channel_component
+
+    overview = channel_overview(spectra, float(opts["confidence_threshold"]),
+                                components={c.name: channel_component(rec, c.name)
+                                            for c in chans})
     summary_rows = rec.summary()
     summary_rows["analysed"] = summary_rows["name"].isin([c.name for c in chans])
     record_info = {

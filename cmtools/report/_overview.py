@@ -119,30 +119,28 @@ def velocity_rms_mm_s(spectrum, band_hz=VELOCITY_BAND_HZ) -> float:
     return float(np.sqrt(np.sum(v ** 2) / 2.0 / enbw_bins))
 
 
-def _zone(component: str, v_mm_s: float):
-    """VDI 3834 zone from :mod:`cmtools.indicators` when that package provides one
-    (``vdi3834_zone(component, velocity_rms_mm_s)``); None otherwise (then the velocity RMS
-    is shown alone)."""
-    try:
-        from cmtools import indicators
-    except ImportError:
+def _zone(component, v_mm_s: float):
+    """VDI 3834 zone (``A/B``, ``C``, ``D``) of the 10-1000 Hz velocity RMS for a channel of a
+    known component (:mod:`cmtools.indicators.zones`); None for an unknown component or a
+    non-finite value (the velocity RMS is then shown alone)."""
+    from cmtools.indicators import COMPONENTS, zone_of, zone_table
+
+    if component not in COMPONENTS or not math.isfinite(v_mm_s):
         return None
-    func = getattr(indicators, "vdi3834_zone", None)
-    if func is None or not math.isfinite(v_mm_s):
-        return None
-    try:
-        z = func(component, v_mm_s)
-    except Exception:  # noqa: BLE001 - component unknown to the standard: no zone
-        return None
-    return None if z is None else str(getattr(z, "zone", z))
+    for row in zone_table(component):
+        if row["quantity"] == "velocity" and tuple(row["band_hz"]) == VELOCITY_BAND_HZ:
+            return zone_of(v_mm_s, row["bc"], row["cd"])
+    return None
 
 
-def channel_overview(spectra, threshold: float, n_lines: int = N_LINES) -> pd.DataFrame:
+def channel_overview(spectra, threshold: float, n_lines: int = N_LINES,
+                     components: dict | None = None) -> pd.DataFrame:
     """One row per analysed vibration channel (internal torque excluded; translational
     accelerations first): channel, quantity,
     unit, counts of confident peaks per category, the ``n_lines`` strongest confident
     lines (load skirts left out) and, for translational accelerations, the velocity RMS
-    over :data:`VELOCITY_BAND_HZ` (mm/s) and its zone when known."""
+    over :data:`VELOCITY_BAND_HZ` (mm/s) and its VDI 3834 zone when ``components`` (channel
+    -> ``gearbox``, ``generator``, ``rotor_bearing``, ``nacelle_tower``) knows the channel's."""
     rows = []
     # translational accelerations first (they carry the overall velocity and its zone),
     # then the other vibration channels, each group in record order
@@ -164,7 +162,7 @@ def channel_overview(spectra, threshold: float, n_lines: int = N_LINES) -> pd.Da
         # its own unit: no overall value is read from it
         if is_translational_acceleration(cs) and cs.spectrum.unit in _TRANSLATIONAL_UNITS:
             v = velocity_rms_mm_s(cs.spectrum)
-            z = _zone(cs.channel.split("/")[0], v)
+            z = _zone((components or {}).get(cs.channel), v)
         counts = strong["category"].value_counts()
         rows.append({"channel": cs.channel, "quantity": cs.quantity, "unit": cs.unit,
                      "n_matched": int(counts.get("matched", 0)),

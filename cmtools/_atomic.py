@@ -1,7 +1,9 @@
 """Atomic file output: write to a temporary name in the target folder, then rename.
 
 A crash, an exception or Ctrl-C inside the ``with`` block leaves no file under the target
-name (an existing file stays as it was) and removes the temporary file.
+name (an existing file stays as it was) and removes the temporary file. A SIGKILL leaves the
+temporary ``.<name>.cmtools-<host>-<pid>-<random><suffix>.part``, which
+:func:`cmtools.outputs.clean_stale` removes once that pid is gone.
 """
 
 from __future__ import annotations
@@ -12,7 +14,17 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "temp_tag"]
+
+
+def temp_tag() -> str:
+    """``<host hash>-<pid>``: the owner part of every temporary name, so that
+    :func:`cmtools.outputs.clean_stale` can tell a dead run's leftovers from a live run's."""
+    import hashlib
+    import socket
+
+    host = hashlib.sha256(socket.gethostname().encode("utf-8")).hexdigest()[:8]
+    return f"{host}-{os.getpid()}"
 
 
 @contextlib.contextmanager
@@ -30,7 +42,7 @@ def atomic_path(target: str | os.PathLike, suffix: str | None = None) -> Iterato
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=(target.suffix if suffix is None else suffix) + ".part",
+        prefix=f".{target.name}.cmtools-{temp_tag()}-", suffix=(target.suffix if suffix is None else suffix) + ".part",
         dir=target.parent,
     )
     os.close(fd)

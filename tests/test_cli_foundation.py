@@ -82,7 +82,7 @@ def test_bad_description_file_names_the_field(tmp_path):
     res = run_cli("frequencies", "-d", str(path), "--speed", "100")
     assert res.returncode == 2
     assert res.stderr.strip() == ("cmtools frequencies: error: stages[0].pinion: must be a "
-                                  "positive integer, got 0")
+                                  "positive integer up to 10000, got 0")
 
 
 def test_help_everywhere():

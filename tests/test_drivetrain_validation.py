@@ -81,13 +81,13 @@ def test_missing_field():
 
 def test_wrong_type():
     msg = _error(lambda d: d["stages"][0].update(sun="21"))
-    assert msg == "stages[0].sun: must be a positive integer, got '21'"
+    assert msg == "stages[0].sun: must be a positive integer up to 10000, got '21'"
 
 
 @pytest.mark.parametrize("bad", [0, -3, 23.5])
 def test_zero_negative_fractional_teeth(bad):
     msg = _error(lambda d: d["stages"][1].update(pinion=bad))
-    assert msg == f"stages[1].pinion: must be a positive integer, got {bad!r}"
+    assert msg == f"stages[1].pinion: must be a positive integer up to 10000, got {bad!r}"
 
 
 def test_planets_that_cannot_be_assembled_equally_spaced():

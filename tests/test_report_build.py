@@ -141,7 +141,10 @@ def test_write_keeps_other_files_and_fails_cleanly(report, tmp_path, monkeypatch
     write_report(report, folder)                    # overwrite in place
     assert (folder / "record.h5").read_bytes() == b"keep me"
     assert sorted(p.name for p in folder.iterdir()) == [
-        "figures", "record.h5", "report.html", "report.json", "report.md"]
+        "figures", "manifest.json", "record.h5", "report.html", "report.json", "report.md"]
+    from cmtools.outputs import verify_output_set
+
+    assert verify_output_set(folder) == (True, [])
 
     import cmtools.report._render as render
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import hashlib
 import os
@@ -97,12 +98,19 @@ def discover_inputs(inputs) -> list[Path]:
 
 
 def _names(paths: list[Path]) -> list[str]:
+    """One report-folder name per input: its stem made safe (never ``.``/``..``, no
+    separators, nothing outside the output folder) and distinct from every other input's,
+    also case-insensitively (two files of one stem in different folders, ``a`` and ``A``)."""
+    from cmtools.outputs import safe_stem
+
     stems = [p.stem for p in paths]
+    dup = {s.casefold() for s in stems if sum(t.casefold() == s.casefold() for t in stems) > 1}
+    taken: set[str] = set()
     out = []
     for p, s in zip(paths, stems):
-        if stems.count(s) > 1:
+        if s.casefold() in dup:
             s = f"{s}-{hashlib.sha256(str(p.resolve()).encode()).hexdigest()[:8]}"
-        out.append(s)
+        out.append(safe_stem(s, taken))
     return out
 
 
@@ -135,18 +143,40 @@ def _warm_up():
     amplitude_spectrum(np.sin(np.arange(64.0)), 64.0)
 
 
-def _local(tasks, workers, notes):
+def _worker_init():
+    """Pool workers leave Ctrl-C and SIGTERM to the parent, which stops them."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _interrupted_row(task):
+    from cmtools.batch._task import _base_row
+
+    row = _base_row(task)
+    row.update(error="interrupted: not reported (run the batch again to finish it)",
+               elapsed_s=None)
+    return row
+
+
+def _local(tasks, workers, notes, rows):
+    """Fill ``rows`` (one per task, None until done) in place; Ctrl-C / SIGTERM stop the
+    pool within seconds and propagate after the finished rows are kept."""
     from cmtools.batch._task import report_one
 
     if workers == 1 or len(tasks) <= 1:
-        return [report_one(t) for t in tasks]
+        for i, t in enumerate(tasks):
+            rows[i] = report_one(t)
+        return rows
     import concurrent.futures as cf
     import multiprocessing as mp
 
     _warm_up()
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-    rows, broken = [None] * len(tasks), []
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    broken = []
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
+    try:
         futures = [pool.submit(report_one, t) for t in tasks]
         for i, (f, t) in enumerate(zip(futures, tasks)):
             try:
@@ -155,10 +185,25 @@ def _local(tasks, workers, notes):
                 broken.append(i)       # a worker died: which record killed it is unknown
             except Exception:  # noqa: BLE001
                 rows[i] = _result(f.result, t)
+    except BaseException:              # KeyboardInterrupt, Terminated: stop the workers now
+        for i, f in enumerate(futures if "futures" in locals() else []):
+            if rows[i] is None and f.done() and not f.cancelled() and f.exception() is None:
+                rows[i] = f.result()
+        procs = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            with contextlib.suppress(Exception):
+                p.terminate()
+        for p in procs:
+            with contextlib.suppress(Exception):
+                p.join(5)
+        raise
+    pool.shutdown(wait=True)
     if broken:
         notes.append(f"a worker process died; {len(broken)} records were re-run one per process")
     for i in broken:                   # isolate each: only the culprit fails again
-        with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as one:
+        with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx,
+                                    initializer=_worker_init) as one:
             rows[i] = _result(one.submit(report_one, tasks[i]).result, tasks[i])
     return rows
 
@@ -204,7 +249,7 @@ def _dask(tasks, scheduler, notes):
 def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
               speed_rpm: float | None = None, channels=None, natural_frequencies_hz=None,
               campbell="auto", skip_complete: bool = True, read_options: dict | None = None,
-              **settings) -> BatchResult:
+              on_wait=None, **settings) -> BatchResult:
     """Report every record of a fleet and write the fleet summary.
 
     Each record gets its own folder ``out_dir/<file stem>/`` (a full report, see
@@ -241,6 +286,13 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         Skip records whose report is complete for the same input hash and settings.
     read_options : dict, optional
         Importer options for every file (e.g. ``{"fs_hz": 25600}``).
+    on_wait : callable, optional
+        Called with one line when another batch holds ``out_dir``'s lock (this one waits
+        for it: runs on one folder are serialised).
+
+    Interruption: Ctrl-C or SIGTERM stop the workers within seconds; ``summary.json`` then
+    lists the finished records and marks the others ``interrupted`` (``settings`` has
+    ``"interrupted": true``), and the KeyboardInterrupt propagates.
 
     Notes
     -----
@@ -262,9 +314,10 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
     unknown = set(settings) - set(DEFAULTS)
     if unknown:
         raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
+    from cmtools.outputs import check_output_dir, clean_stale, folder_lock
+
+    out = check_output_dir(out_dir, "out_dir")
     paths = discover_inputs(inputs)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     dt_arg, dt_id = _drivetrain_identity(drivetrain)
     camp = campbell
     if isinstance(campbell, dict) and isinstance(campbell.get("drivetrain"), (str, os.PathLike)):
@@ -284,14 +337,27 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
              for p, n in zip(paths, _names(paths))]
     notes: list[str] = []
     t0 = time.perf_counter()
-    if scheduler is not None:
-        rows = _dask(tasks, scheduler, notes)
-        where = str(getattr(scheduler, "scheduler_address", scheduler))
-    else:
-        rows = _local(tasks, workers, notes)
-        where = None
-    rows = list(rows)
-    written = write_summary(rows, out, {**hashed, "settings_sha256": digest})
+    with folder_lock(out, on_wait=on_wait) as lock:
+        if lock.stale_owner:
+            notes.append(f"took over the lock of a run that ended without releasing it "
+                         f"(pid {lock.stale_owner.get('pid')})")
+        for name in [".", *(t["name"] for t in tasks)]:
+            clean_stale(out / name)
+        rows: list = [None] * len(tasks)
+        try:
+            if scheduler is not None:
+                rows = _dask(tasks, scheduler, notes)
+                where = str(getattr(scheduler, "scheduler_address", scheduler))
+            else:
+                _local(tasks, workers, notes, rows)
+                where = None
+        except KeyboardInterrupt:       # Ctrl-C or SIGTERM: the summary of what finished
+            done = [r if r is not None else _interrupted_row(t) for r, t in zip(rows, tasks)]
+            write_summary(done, out, {**hashed, "settings_sha256": digest,
+                                      "interrupted": True})
+            raise
+        rows = list(rows)
+        written = write_summary(rows, out, {**hashed, "settings_sha256": digest})
     wall = time.perf_counter() - t0
     return BatchResult(out, rows, pd.read_csv(written["csv"]), written, wall, workers,
                        where, notes)

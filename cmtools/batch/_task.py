@@ -33,19 +33,32 @@ def settings_hash(settings: dict) -> str:
 
 
 def is_complete(folder: Path, input_sha256: str, settings_sha256: str):
-    """The manifest of a complete report for the same input and settings, else None."""
-    m = folder / MANIFEST
-    try:
-        man = json.loads(m.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    """The manifest of a complete report for the same input and settings, else None
+    (a set the manifest marks incomplete, or whose files differ from it, is not complete)."""
+    from cmtools.outputs import read_manifest, verify_output_set
+
+    man = read_manifest(folder)
+    if man is None or man.get("input_sha256") != input_sha256 \
+            or man.get("settings_sha256") != settings_sha256 or "row" not in man:
         return None
-    if man.get("input_sha256") != input_sha256 or man.get("settings_sha256") != settings_sha256:
+    ok, _ = verify_output_set(folder)
+    return man if ok else None
+
+
+def _json_safe(v):
+    import math
+
+    import numpy as np
+
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
         return None
-    for name, size in man.get("files", {}).items():
-        p = folder / name
-        if not p.is_file() or p.stat().st_size != size:
-            return None
-    return man
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_safe(x) for x in v]
+    return v
 
 
 def _error_line(exc: BaseException) -> str:
@@ -85,7 +98,6 @@ def report_one(task: dict) -> dict:
                            natural_frequencies_hz=task.get("natural_frequencies_hz"),
                            source_sha256=digest, read_options=task.get("read_options"),
                            **task.get("settings", {}))
-        write_report(rep, folder)
         s = rep.summary()
         gt = s.get("ground_truth") or {}
         row.update(
@@ -98,16 +110,10 @@ def report_one(task: dict) -> dict:
             gt_lines=gt.get("lines_below_nyquist"), gt_found=gt.get("found"),
             matched_lines=s["matched_lines"], risk_flags=s["risk_flags"])
         stored = {k: v for k, v in row.items() if k not in ("elapsed_s", "skipped")}
-        files = {}
-        for p in sorted(folder.rglob("*")):
-            if p.is_file() and p.name != MANIFEST:
-                files[p.relative_to(folder).as_posix()] = p.stat().st_size
-        manifest = {"input": str(path), "input_sha256": digest,
-                    "settings_sha256": task["settings_sha256"], "cmtools": __version__,
-                    "files": files, "row": stored}
-        from cmtools._atomic import atomic_write_text
-
-        atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=1) + "\n")
+        # one manifest, written last by write_report: files + this input and its row
+        write_report(rep, folder, manifest_extra={
+            "input": str(path), "input_sha256": digest,
+            "settings_sha256": task["settings_sha256"], "row": _json_safe(stored)})
     except Exception as exc:  # noqa: BLE001 - one bad record must not stop the batch
         row.update(status="error", error=_error_line(exc))
         if os.environ.get("CMTOOLS_BATCH_TRACEBACK"):

@@ -44,14 +44,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; return the exit status (0 ok, 1 failure reported, 2 bad input)."""
+    """Run the CLI; return the exit status (0 ok, 1 failure reported, 2 bad input, 130
+    interrupted by Ctrl-C, 143 terminated by SIGTERM)."""
+    from cmtools.guard import Terminated, handle_sigterm, library_messages
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    handle_sigterm()
     try:
-        return int(args.func(args) or 0)
+        with library_messages() as messages:
+            status = int(args.func(args) or 0)
+        for m in dict.fromkeys(messages):   # library warnings, once each, after the output
+            print(f"cmtools {args.command}: warning: {m}", file=sys.stderr)
+        return status
     except InputError as exc:
-        print(f"cmtools {args.command}: error: {exc}", file=sys.stderr)
+        line = " ".join(str(exc).split())
+        print(f"cmtools {args.command}: error: {line}", file=sys.stderr)
         return 2
+    except Terminated:
+        print(f"cmtools {args.command}: terminated (SIGTERM)", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print(f"cmtools {args.command}: interrupted", file=sys.stderr)
         return 130

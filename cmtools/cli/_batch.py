@@ -36,6 +36,16 @@ def run(args) -> int:
     from cmtools.batch import run_batch
     from cmtools.cli._common import campbell_options
 
+    import sys
+
+    from cmtools.guard import check_number
+    from cmtools.outputs import check_output_dir
+
+    check_output_dir(args.output, "--output")
+    check_number(args.workers, "--workers", low=1, high=256, integer=True)
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
     campbell, nat = campbell_options(args)
     inputs = args.inputs[0] if len(args.inputs) == 1 else args.inputs
     res = run_batch(inputs, args.drivetrain, args.output, workers=args.workers,
@@ -43,7 +53,8 @@ def run(args) -> int:
                     channels=args.channels.split(",") if args.channels else None,
                     natural_frequencies_hz=nat, campbell=campbell,
                     skip_complete=not args.force,
-                    read_options={"fs_hz": args.fs} if args.fs else None)
+                    read_options={"fs_hz": args.fs} if args.fs else None,
+                    on_wait=lambda line: print(f"batch: {line}", file=sys.stderr))
     n = len(res.rows)
     print(f"batch: {n - res.n_errors} of {n} records reported ({res.n_skipped} up to date), "
           f"{res.n_errors} failed, {res.wall_time_s:.1f} s")

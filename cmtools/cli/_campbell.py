@@ -75,6 +75,13 @@ def run(args) -> int:
     from cmtools.drivetrain import load_drivetrain
     from cmtools.screening import campbell, read_natural_frequencies
 
+    from cmtools.guard import LIMITS, check_number
+    from cmtools.outputs import check_output_dir
+
+    check_output_dir(args.output, "--output")
+    check_number(args.sidebands, "--sidebands", low=0, high=LIMITS.sidebands, integer=True)
+    check_number(args.strain_threshold, "--strain-threshold", low=0, high=1)
+    check_number(args.kinetic_threshold, "--kinetic-threshold", low=0, high=1)
     dt = load_drivetrain(args.drivetrain)
     if args.natural_frequencies:
         modes = read_natural_frequencies(args.natural_frequencies)

@@ -46,8 +46,13 @@ def run(args) -> int:
     from cmtools.simulation import simulate
     from cmtools.wind import WindSpec
 
+    from cmtools.guard import check_number
+    from cmtools.outputs import check_output_dir
+
     if not args.duration > 0:
         raise InputError(f"--duration: must be positive (s), got {args.duration!r}")
+    check_number(args.duration, "--duration", low=0, high=600, low_open=True, unit="s")
+    check_output_dir(args.output, "--output")
     t_start = time.perf_counter()
     out = Path(args.output)
 

@@ -28,6 +28,9 @@ def run(args) -> int:
     from cmtools.errors import InputError
     from cmtools.kinematics import frequency_table
 
+    from cmtools.guard import LIMITS, check_number
+
+    check_number(args.sidebands, "--sidebands", low=0, high=LIMITS.sidebands, integer=True)
     dt = load_drivetrain(args.drivetrain)
     if args.speed is not None:
         speeds = parse_speeds(args.speed)

@@ -40,6 +40,15 @@ def run(args) -> int:
     from cmtools.cli._common import print_frame
     from cmtools.records import read_record
 
+    from cmtools.guard import check_number
+
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    check_number(args.speed_tolerance, "--speed-tolerance", low=0, high=0.5)
+    check_number(args.min_snr, "--min-snr", low=0, high=1e6, low_open=True)
+    check_number(args.threshold, "--threshold", low=0, high=1)
+    check_number(args.max_peaks, "--max-peaks", low=1, high=100_000, integer=True)
     options = {} if args.fs is None else {"fs_hz": args.fs}
     record = read_record(args.record, **options)
     res = identify(record, args.drivetrain, channel=args.channel, speed_rpm=args.speed,

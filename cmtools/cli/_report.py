@@ -36,6 +36,15 @@ def run(args) -> int:
     from cmtools.cli._common import campbell_options
     from cmtools.report import build_report, write_report
 
+    from cmtools.guard import check_number
+    from cmtools.outputs import check_output_dir
+
+    check_output_dir(args.output, "--output")
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    check_number(args.confidence_threshold, "--confidence-threshold", low=0, high=1,
+                 allow_none=True)
     campbell, nat_for_report = campbell_options(args)
     settings = {}
     if args.confidence_threshold is not None:

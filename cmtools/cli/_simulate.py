@@ -3,6 +3,7 @@ mesh stiffness) and write it, with its ground truth, to an HDF5 file."""
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -33,6 +34,9 @@ def register(sub) -> None:
                    default="rectangular")
     p.add_argument("--engine", choices=("auto", "numba", "numpy"), default="auto")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--yes", action="store_true",
+                   help="run a big simulation (over 2 GiB of output or an estimated 10 min) "
+                        "instead of refusing it")
     p.add_argument("-o", "--output", required=True, metavar="FILE.h5", help="output record")
     p.set_defaults(func=run)
 
@@ -62,6 +66,8 @@ def _wind(args):
                 changes[key] = value
         except ValueError:
             raise InputError(f"--wind-set: {key} must be a number, got {value!r}") from None
+        if isinstance(changes[key], float) and not math.isfinite(changes[key]):
+            raise InputError(f"--wind-set: {key} must be a finite number, got {value!r}")
     return WindSpec.srikanth2016(**changes)
 
 
@@ -83,11 +89,57 @@ class _Bar:
             sys.stderr.flush()
 
 
+#: bytes held per output sample: up to 64 channels of float64, plus the copy being saved
+BYTES_PER_SAMPLE = 64 * 8 * 1.5
+
+
+def check_args(args) -> None:
+    """Every option checked before any work (the output path first)."""
+    from cmtools.guard import check_allocation, check_number
+    from cmtools.outputs import check_output_file
+
+    check_output_file(args.output, "--output", suffixes=(".h5", ".hdf5"))
+    check_number(args.duration, "--duration", low=0, high=1e6, low_open=True, unit="s")
+    check_number(args.fs, "--fs", low=0, high=1e6, low_open=True, unit="Hz")
+    check_number(args.seed, "--seed", low=0, high=2**63 - 1, integer=True)
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    n_out = args.duration * args.fs
+    check_allocation(n_out * BYTES_PER_SAMPLE, "--duration",
+                     f"the record ({n_out:.3g} samples per channel at --fs {args.fs:g})",
+                     yes=args.yes, value=args.duration)
+
+
+class _RunTime:
+    """Progress callback that refuses a run whose projected time exceeds the limit (from
+    the first second of stepping) unless --yes."""
+
+    def __init__(self, bar, yes, duration_s):
+        self.bar, self.yes, self.duration_s = bar, yes, duration_s
+        self.t0 = None
+        self.checked = yes
+
+    def __call__(self, done, total):
+        from cmtools.guard import check_run_time
+
+        now = time.perf_counter()
+        if self.t0 is None:
+            self.t0 = (now, done)
+        elif not self.checked and now - self.t0[0] > 1.0 and done > self.t0[1]:
+            rate = (now - self.t0[0]) / (done - self.t0[1])
+            self.checked = True
+            check_run_time(rate * total, "--duration",
+                           f"the simulation ({total:.3g} internal steps)", yes=self.yes,
+                           value=self.duration_s)
+        self.bar(done, total)
+
+
 def run(args) -> int:
     import warnings
 
     from cmtools.simulation import simulate
 
+    check_args(args)
     wind = _wind(args)
     long_run = args.duration * args.fs > 2e5 or args.duration > 30
     bar = _Bar(enabled=not args.quiet and long_run and sys.stderr.isatty())
@@ -96,7 +148,8 @@ def run(args) -> int:
         t0 = time.perf_counter()
         record = simulate(args.drivetrain, args.duration, args.fs, args.seed, wind=wind,
                           speed_rpm=args.speed, planets=args.planets,
-                          mesh_waveform=args.mesh_waveform, engine=args.engine, progress=bar)
+                          mesh_waveform=args.mesh_waveform, engine=args.engine,
+                          progress=_RunTime(bar, args.yes, args.duration))
     for w in caught:
         print(f"cmtools simulate: warning: {w.message}", file=sys.stderr)
     elapsed_s = time.perf_counter() - t0

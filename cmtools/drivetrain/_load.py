@@ -31,14 +31,28 @@ def preset_path(name: str) -> Path:
 
 
 def _read_toml(path: Path) -> dict:
+    from cmtools.guard import LIMITS, check_nesting, decode_text, text_nesting_depth
+
     try:
-        text = path.read_text(encoding="utf-8")
+        if path.stat().st_size > LIMITS.text_bytes:
+            raise InputError(f"drivetrain: must be a TOML file under {LIMITS.text_bytes} bytes, "
+                             f"got {path.stat().st_size} bytes in {path.name}")
+        data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"drivetrain: cannot read {path}: {exc.strerror}") from None
+    text = decode_text(data, f"drivetrain {path.name}")
+    if text_nesting_depth(text) > LIMITS.nesting:
+        raise InputError(f"drivetrain {path.name}: must nest arrays and tables at most "
+                         f"{LIMITS.nesting} deep, got {text_nesting_depth(text)}")
     try:
-        return tomllib.loads(text)
+        out = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path.name}: TOML syntax error: {exc}") from None
+    except RecursionError:
+        raise InputError(f"drivetrain {path.name}: must nest arrays and tables at most "
+                         f"{LIMITS.nesting} deep") from None
+    check_nesting(out, f"drivetrain {path.name}")
+    return out
 
 
 def load_drivetrain(name_or_path: str | os.PathLike | Drivetrain) -> Drivetrain:

@@ -60,18 +60,43 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
+#: largest physical value of a field, by the unit its name ends in (FORMAT.md "Ranges"):
+#: a value beyond it is a typing error (1e308 mm, 2e30 N/m), not a machine
+_RANGES = (("_nm_per_rad", 1e14, "N m/rad"), ("_nms_per_rad", 1e12, "N m s/rad"),
+           ("_n_per_m", 1e13, "N/m"), ("_ns_per_m", 1e12, "N s/m"),
+           ("_kg_m2", 1e12, "kg m^2"), ("_kg", 1e9, "kg"), ("_mm", 1e5, "mm"),
+           ("_m", 100.0, "m"), ("_rpm", 1e5, "rpm"), ("_hz", 1e6, "Hz"),
+           ("contact_ratio", 10.0, ""), ("ratio", 1e4, ""), ("_deg", 360.0, "deg"))
+#: largest tooth count (and rolling-element count, planet count)
+_MAX_TEETH = 10_000
+_MAX_PLANETS = 100
+
+
+def _range_for(field: str):
+    name = re.sub(r"\[\d+\]$", "", field)
+    parts = name.split(".")
+    for suffix, high, unit in _RANGES:
+        if any(p.endswith(suffix) for p in reversed(parts[-2:])):
+            return high, unit
+    return None, ""
+
+
 def _positive_int(v: Any, field: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or v <= 0:
-        raise field_error(field, "must be a positive integer", v)
+    high = _MAX_PLANETS if field.endswith(".planets") else _MAX_TEETH
+    if isinstance(v, bool) or not isinstance(v, int) or v <= 0 or v > high:
+        raise field_error(field, f"must be a positive integer up to {high}", v)
     return v
 
 
 def _number(v: Any, field: str, *, positive: bool = True, allow_zero: bool = False) -> float:
     if not _is_number(v):
-        raise field_error(field, "must be a number", v)
+        raise field_error(field, "must be a finite number", v)
     v = float(v)
     if positive and (v < 0 or (v == 0 and not allow_zero)):
         raise field_error(field, "must be " + ("non-negative" if allow_zero else "positive"), v)
+    high, unit = _range_for(field)
+    if high is not None and abs(v) > high:
+        raise field_error(field, f"must be at most {high:g} {unit}".rstrip(), v)
     return v
 
 
@@ -426,11 +451,15 @@ def parse_drivetrain(data: dict, *, default_name: str = "drivetrain") -> Drivetr
     aliases_raw = _table(data.get("aliases", {}), "aliases")
     aliases = {k: _strings(v, f"aliases.{k}") for k, v in aliases_raw.items()}
     notes = [n for st in stages for n in getattr(st, "notes", ())]
+    nat_sets = _natural_frequencies(data.get("natural_frequencies", []))
+    if not stages and not bearings and not rotor_raw and not nat_sets:
+        raise InputError("stages: a description must declare at least one stage, bearing, rotor or "
+                         "natural-frequency set, got an empty description")
     return Drivetrain(
         name=name, reference=reference, rotor=rotor, stages=stages, shafts=shafts,
         generator=generator, bearings=bearings, operating=operating,
         damping=Damping(ratio=ratio, frequencies_hz=freqs), aliases=aliases,
-        natural_frequencies=_natural_frequencies(data.get("natural_frequencies", [])),
+        natural_frequencies=nat_sets,
         source=str(data.get("source", "")),
         assumed=_strings(data.get("assumed", []), "assumed"),
         notes=tuple(notes) + _strings(data.get("notes", []), "notes"),

@@ -210,6 +210,7 @@ def load_record(path, names=None):
                                       f"({', '.join(order)})", unknown)
                 order = names
             grp = f["channels"]
+            _check_shapes(f, grp, order, path)
             chans = []
             for name in order:
                 ds = grp[_dataset_name(name)]
@@ -223,6 +224,28 @@ def load_record(path, names=None):
     except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
         raise InputError(f"path: must be an intact cmtools record file ({_short(exc)}), got "
                          f"{str(path)!r}") from None
+
+
+def _check_shapes(f, grp, order, path) -> None:
+    """Every channel 1-D, of the declared ``n_samples``, and all of them fitting in memory,
+    checked from the header before any data is read."""
+    from cmtools.guard import check_allocation
+
+    declared = f.attrs.get("n_samples")
+    total = 0
+    for name in order:
+        ds = grp[_dataset_name(name)]
+        if ds.ndim != 1:
+            raise field_error(f"channels/{name}", "must be a 1-D dataset", ds.shape)
+        if ds.dtype.kind not in "fiu":
+            raise field_error(f"channels/{name}", "must hold numbers", str(ds.dtype))
+        if declared is not None and int(ds.shape[0]) != int(declared):
+            raise InputError(f"n_samples: must equal the length of every channel, got "
+                             f"{int(declared)} with {ds.shape[0]} samples in {name!r} of "
+                             f"{path.name}")
+        total += int(ds.shape[0]) * 8
+    check_allocation(total, "path", f"the channels of {path.name} ({len(order)} channels)",
+                     yes=True, value=str(path))
 
 
 def _short(exc: BaseException) -> str:

@@ -282,6 +282,11 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     table = frequency_table(dt, speed, sidebands=int(opts["sidebands"]),
                             mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
+    positive = table["frequency_hz"][table["frequency_hz"] > 0]
+    if len(positive) and not (positive < nyq).any():
+        raise field_error("fs_hz", f"must exceed twice the lowest kinematic line "
+                          f"({positive.min():.4g} Hz at {speed:g} rpm) for a report; every "
+                          f"line is above the record's Nyquist frequency {nyq:g} Hz", rec.fs_hz)
 
     spectra, frames, details = [], [], {}
     skirt = ModulationSpectrum.from_record(rec, window=opts["window"])

@@ -260,7 +260,16 @@ def render_figures(report, folder) -> list[dict]:
     folder.mkdir(parents=True, exist_ok=True)
     out = []
 
+    taken: set[str] = set()
+
     def save(fig, name, title, section, caption, tight=False):
+        if name.casefold() in taken or len(name.encode("utf-8")) > 120:
+            import hashlib      # names that differ only in punctuation or case, or too long
+
+            while len(name.encode("utf-8")) > 110:
+                name = name[:-1]
+            name = f"{name}-{hashlib.sha256(title.encode('utf-8')).hexdigest()[:8]}"
+        taken.add(name.casefold())
         path = folder / f"{name}.png"
         extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
         fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)

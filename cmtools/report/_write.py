@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 from cmtools.errors import InputError
@@ -25,15 +21,21 @@ def load_schema() -> dict:
     return json.loads(text)
 
 
-def validate_report_json(data: dict) -> None:
+def validate_report_json(data: dict, *, required: bool = True) -> bool:
     """Validate ``report.json`` data against the schema; raise InputError on the first error.
 
-    Needs ``jsonschema`` (in the ``test`` extra); without it nothing is checked.
+    Needs ``jsonschema`` (in the ``test`` extra). Without it, ``required=True`` raises an
+    InputError saying so (a check is never skipped silently) and ``required=False`` returns
+    False (:func:`write_report` then records ``"schema_validated": false`` in the manifest).
+    Returns True when the data were validated.
     """
     try:
         import jsonschema
-    except ImportError:  # pragma: no cover - jsonschema is a test dependency
-        return
+    except ImportError:
+        if required:
+            raise InputError("report.json: must be validated with the package 'jsonschema', "
+                             "which is not installed (pip install jsonschema)") from None
+        return False
     schema = load_schema()
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
@@ -41,33 +43,36 @@ def validate_report_json(data: dict) -> None:
         e = errors[0]
         where = "/".join(str(p) for p in e.absolute_path) or "(root)"
         raise InputError(f"report.json {where}: must match the report schema, {e.message}")
+    return True
 
 
-def _render_into(report, folder: Path) -> list[dict]:
+def _render_into(report, output_set) -> list[dict]:
     from cmtools.report._figures import render_figures
     from cmtools.report._render import render_html, render_markdown
 
-    figures = render_figures(report, folder / "figures")
+    figures = render_figures(report, output_set.path("figures"))
     data = report.to_dict()
     data["figures"] = figures
-    validate_report_json(data)
-    (folder / "report.md").write_text(render_markdown(report, figures), encoding="utf-8")
-    (folder / "report.html").write_text(render_html(report, figures, folder), encoding="utf-8")
-    (folder / "report.json").write_text(json.dumps(data, indent=1, allow_nan=False) + "\n",
-                                        encoding="utf-8")
+    output_set.extra["schema_validated"] = validate_report_json(data, required=False)
+    output_set.path("report.md").write_text(render_markdown(report, figures), encoding="utf-8")
+    output_set.path("report.html").write_text(render_html(report, figures, output_set.stage),
+                                              encoding="utf-8")
+    output_set.path("report.json").write_text(
+        json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return figures
 
 
-def write_report(report, out_dir) -> Path:
-    """Write ``report.html`` (self-contained), ``report.md``, ``report.json`` and
-    ``figures/*.png`` into ``out_dir``.
+def write_report(report, out_dir, *, manifest_extra: dict | None = None) -> Path:
+    """Write ``report.html`` (self-contained), ``report.md``, ``report.json``,
+    ``figures/*.png`` and, last, ``manifest.json`` into ``out_dir``.
 
-    Everything is first written into a temporary folder beside (or inside) ``out_dir``.
-    A new or empty ``out_dir`` is then created by one rename, so a crash leaves either
-    no report or a whole one. In a folder that already holds other files (e.g. the record
-    itself) the report's own entries are replaced one by one, each by a rename (the
-    figures folder first, ``report.json`` last), so every file present is whole; other
-    files are left alone.
+    The files are written into a staging folder and put in place as one unit by
+    :class:`cmtools.outputs.OutputSet`: a new ``out_dir`` appears by one rename; in an
+    existing one the manifest says ``"complete": false`` while the files are being replaced
+    and lists every file with its size and SHA-256 once they all are
+    (:func:`cmtools.outputs.verify_output_set` checks it). Files of a previous report that
+    the new one lacks are removed; files cmtools did not write (e.g. the record itself) are
+    left alone.
 
     Parameters
     ----------
@@ -75,39 +80,18 @@ def write_report(report, out_dir) -> Path:
         From :func:`cmtools.report.build_report`.
     out_dir : path-like
         Target folder (created when missing).
+    manifest_extra : dict, optional
+        More entries for ``manifest.json`` (a batch stores the input hash and its row).
 
     Returns
     -------
     pathlib.Path
         ``out_dir``.
     """
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"out_dir: must be a folder, got the file {str(out)!r}")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fresh = not out.exists() or not any(out.iterdir())
-    base = out.parent if fresh else out
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.report-", dir=base))
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)
-    try:
-        _render_into(report, tmp)
-        if fresh:
-            with contextlib.suppress(FileNotFoundError):
-                out.rmdir()
-            os.replace(tmp, out)
-            return out
-        old = None
-        if (out / "figures").exists():
-            old = out / f".figures-old-{tmp.name}"
-            os.replace(out / "figures", old)
-        os.replace(tmp / "figures", out / "figures")
-        for name in ("report.md", "report.html", "report.json"):
-            os.replace(tmp / name, out / name)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        return out
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+    from cmtools import __version__
+    from cmtools.outputs import OutputSet
+
+    extra = {"cmtools": __version__, **(manifest_extra or {})}
+    with OutputSet(out_dir, option="--output", kind="cmtools-report", extra=extra) as out:
+        _render_into(report, out)
+    return Path(out_dir)

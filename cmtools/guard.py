@@ -316,7 +316,7 @@ def library_messages() -> Iterator[list[str]]:
         except InputError as exc:
             msgs = [" ".join(str(w.message).split()) for w in caught] + handler.messages
             msgs = [m for m in msgs if m]
-            if msgs and "library said" not in str(exc):
+            if msgs and "library said" not in str(exc) and msgs[0][:40] not in str(exc):
                 first = msgs[0] if len(msgs[0]) < 160 else msgs[0][:157] + "..."
                 raise InputError(f"{exc} (library said: {first})") from None
             raise

@@ -59,6 +59,6 @@ def test_modes_state_space_models(capsys):
     assert sum(r["rigid"] for r in rows) == 1                     # s9 = 0
     assert min(r["pole_im"] for r in rows if r["pole_im"] > 0) == pytest.approx(1.18, abs=0.02)
     assert main(["modes", "--model", "seed000", "--kh", "-1"]) == 2
-    assert "K_H: must be positive" in capsys.readouterr().err
+    assert "--kh: must be positive" in capsys.readouterr().err
     assert main(["modes"]) == 2
     assert "--drivetrain: required" in capsys.readouterr().err

@@ -89,9 +89,15 @@ def run(args) -> int:
         from cmtools.screening._model import model_modes
         modes = model_modes(dt, model=args.model)
     kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
-    res = campbell(dt, modes, args.speed_range, _margin(args.margin), kinds=kinds,
-                   sidebands=args.sidebands, strain_threshold=args.strain_threshold,
-                   kinetic_threshold=args.kinetic_threshold)
+    from cmtools.cli._common import option_names
+
+    with option_names({"speed_range_rpm": "--speed-range", "margin": "--margin",
+                       "kinds": "--kinds", "sidebands": "--sidebands",
+                       "strain_threshold": "--strain-threshold",
+                       "kinetic_threshold": "--kinetic-threshold"}):
+        res = campbell(dt, modes, args.speed_range, _margin(args.margin), kinds=kinds,
+                       sidebands=args.sidebands, strain_threshold=args.strain_threshold,
+                       kinetic_threshold=args.kinetic_threshold)
     files = _write(Path(args.output), res)
     counts = {v: len(res.verdicts(v)) for v in ("risk", "unassessed", "low", "clear")}
     lo, hi = res.speed_range_rpm

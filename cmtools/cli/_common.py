@@ -12,7 +12,26 @@ from cmtools._json import frame_rows
 from cmtools.errors import InputError
 
 __all__ = ["parse_speeds", "print_frame", "add_drivetrain_argument",
-           "campbell_options"]
+           "campbell_options", "option_names"]
+
+
+class option_names:
+    """Context manager: an InputError whose field is a Python argument of the API is
+    re-raised with the CLI option's name (``speed_range_rpm: ...`` -> ``--speed-range:
+    ...``), so messages name what the user typed."""
+
+    def __init__(self, mapping: dict):
+        self.mapping = mapping
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None and issubclass(exc_type, InputError):
+            field, sep, rest = str(exc).partition(": ")
+            if sep and field in self.mapping:
+                raise InputError(f"{self.mapping[field]}: {rest}") from None
+        return False
 
 
 def add_drivetrain_argument(parser, required: bool = True) -> None:

@@ -81,7 +81,10 @@ def _state_space(args) -> int:
     if args.model == "seed000":
         from cmtools.dynamics.powersplit import power_split_model
 
-        ss = power_split_model(K_H=args.kh)
+        from cmtools.cli._common import option_names
+
+        with option_names({"K_H": "--kh"}):
+            ss = power_split_model(K_H=args.kh)
     else:
         from cmtools.dynamics.nrel5mw import nrel5mw_model
 

@@ -51,6 +51,14 @@ def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, star
     warned = _Warnings()
     log = logging.getLogger("nptdms")
     log.addHandler(warned)
+    # npTDMS's own handlers print to stderr: silence them while reading (their messages
+    # reach ``warned`` and go into the one error line)
+    own = {name: (lg, lg.handlers[:]) for name, lg in logging.root.manager.loggerDict.items()
+           if name.startswith("nptdms") and isinstance(lg, logging.Logger)}
+    for lg, handlers in own.values():
+        for h in handlers:
+            if h is not warned:
+                lg.removeHandler(h)
     try:
         f = nptdms.TdmsFile.read(p)
         found = {}
@@ -67,6 +75,10 @@ def from_tdms(path, *, channels=None, fs_hz=None, quantity=None, unit=None, star
         raise InputError(f"path: must be a readable TDMS file ({msg}), got {str(p)!r}") from None
     finally:
         log.removeHandler(warned)
+        for lg, handlers in own.values():
+            for h in handlers:
+                if h is not warned and h not in lg.handlers:
+                    lg.addHandler(h)
     if warned.messages and not allow_truncated:
         raise InputError(f"path: must be a complete TDMS file ({warned.messages[0]}; pass "
                          f"allow_truncated=True to read what is there), got {str(p)!r}")

@@ -144,6 +144,8 @@ def _mesh_harmonics(value, dt, speed, nyq) -> int:
     from cmtools.kinematics import frequency_table
 
     t = frequency_table(dt, speed, kinds=["mesh"], mesh_harmonics=1, sidebands=0)
+    if t.empty:                         # no gear stage (a bearing rig)
+        return 3
     first = t[t["name"].str.endswith(".mesh.1x") & (t["frequency_hz"] > 0)]["frequency_hz"]
     if not len(first):
         return 3

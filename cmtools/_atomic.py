@@ -41,6 +41,7 @@ def atomic_path(target: str | os.PathLike, suffix: str | None = None) -> Iterato
     """
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
+    _clean_stale_temps(target)
     fd, tmp = tempfile.mkstemp(
         prefix=f".{target.name}.cmtools-{temp_tag()}-", suffix=(target.suffix if suffix is None else suffix) + ".part",
         dir=target.parent,
@@ -56,6 +57,26 @@ def atomic_path(target: str | os.PathLike, suffix: str | None = None) -> Iterato
         with contextlib.suppress(FileNotFoundError):
             tmp_path.unlink()
         raise
+
+
+def _clean_stale_temps(target: Path) -> None:
+    """Remove temporaries of ``target`` left by runs that died (SIGKILL, power loss)."""
+    import contextlib
+
+    from cmtools.outputs import _TEMP, _pid_alive
+
+    host = temp_tag().split("-")[0]
+    for p in target.parent.glob(f".{glob_escape(target.name)}.cmtools-*"):
+        m = _TEMP.match(p.name)
+        if m and p.is_file() and m["host"] == host and not _pid_alive(int(m["pid"])):
+            with contextlib.suppress(OSError):
+                p.unlink()
+
+
+def glob_escape(name: str) -> str:
+    import glob
+
+    return glob.escape(name)
 
 
 def _umask() -> int:

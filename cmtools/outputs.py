@@ -16,6 +16,8 @@ Public API::
     clean_stale(folder)                 remove temporary files of cmtools runs that died
     folder_lock(folder)                 serialise runs on one folder (owner pid recorded)
     atomic_path, atomic_write_text      one file written atomically (temporary name + rename)
+    frame_rows(frame)                   a table as JSON-ready rows (NaN -> null)
+    sha256_file(path)                   hex SHA-256 of a file
 
 Temporary names are ``.<name>.cmtools-<host>-<pid>-<random>.part`` (files) and
 ``...stage`` (folders): the owner's host and pid tell :func:`clean_stale` whether the run that
@@ -38,11 +40,12 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 from cmtools._atomic import atomic_path, atomic_write_text, temp_tag
+from cmtools._json import frame_rows
 from cmtools.errors import InputError
 
 __all__ = ["check_output_file", "check_output_dir", "safe_stem", "OutputSet",
            "verify_output_set", "read_manifest", "clean_stale", "folder_lock", "atomic_path",
-           "atomic_write_text", "MANIFEST"]
+           "atomic_write_text", "frame_rows", "sha256_file", "MANIFEST"]
 
 #: name of the manifest written last into every output set
 MANIFEST = "manifest.json"
@@ -211,6 +214,11 @@ def clean_stale(folder, *, max_age_s_other_host: float = 7 * 86400) -> list[Path
 
 
 # --------------------------------------------------------------------------- manifests
+def sha256_file(path) -> str:
+    """Hex SHA-256 of a file, read in 1 MiB blocks."""
+    return _sha256(Path(path))
+
+
 def _sha256(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as fh:

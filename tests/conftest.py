@@ -1,7 +1,8 @@
 """Shared test fixtures.
 
-``shared_dir`` is the project's ``../shared`` folder (papers' reference numbers, real
-bearing records). On a user's machine it is absent: tests that need it skip with that reason.
+``shared_dir`` is the project's ``../shared`` folder (real bearing records). On a user's
+machine it is absent: tests that need it skip with that reason. ``reference`` gives the
+papers' numbers shipped in ``tests/reference`` (always there).
 """
 
 from __future__ import annotations
@@ -28,15 +29,22 @@ def shared_dir() -> Path:
     return SHARED
 
 
+#: the papers' reference numbers, shipped with the tests (tests/reference/extract.py)
+REFERENCE = Path(__file__).resolve().parent / "reference"
+
+
 @pytest.fixture(scope="session")
-def reference(shared_dir):
-    """Load a seed paper's reference JSON by short name, e.g. ``reference('seed002_zhang2017')``."""
+def reference():
+    """Load a seed paper's reference numbers by short name, e.g.
+    ``reference('seed002_zhang2017')``: the shipped ``tests/reference/<name>.json`` (the
+    numbers of ``../shared/reference/<name>.json``), so the paper checks run on a clone."""
 
     def load(name: str) -> dict:
-        path = shared_dir / "reference" / f"{name}.json"
+        path = REFERENCE / f"{name}.json"
         if not path.is_file():
-            pytest.skip(f"reference file {path} not found")
-        return json.loads(path.read_text())
+            raise FileNotFoundError(f"reference numbers {path} are not shipped; run "
+                                    "tests/reference/extract.py")
+        return json.loads(path.read_text(encoding="utf-8"))
 
     return load
 

@@ -37,7 +37,22 @@ def test_a_dataset_name_stands_in_for_a_path(capsys):
 
 
 def test_regeneration_reproduces_the_shipped_file(tmp_path):
-    """Within 1e-9 relative anywhere; bit for bit when run twice on the same machine."""
+    """Exact where exactly reproducible, else within tolerances from the conditioning.
+
+    - Same machine, twice: the same bytes (the simulator is deterministic).
+    - Input-derived ground truth (names, kinds, kinematic and intermodulation frequencies:
+      sums and products of tooth counts and the speed): exact to rounding, rtol 1e-12.
+    - Load lobes (kind ``gust``) are peaks of the simulated torque's spectrum: a channel
+      known to 1e-7 moves an interpolated peak by at most 1e-7 of a bin, 1e-7 / T
+      (2.6e-12 Hz measured with OPENBLAS_CORETYPE=Haswell).
+    - Natural frequencies come from an eigen-solution whose BLAS kernels differ between
+      CPUs: a relative error of about 1e3 eps (f_max / f_i)^2 (the stiffness matrix's
+      condition number scales as (f_max / f_i)^2 for mode i).
+    - Channels are integrated through M^-1 K with kappa = 1.3e6: a per-CPU kernel change of
+      a few eps grows to ~1e-9 of a channel's own maximum (3.5e-9 measured on the rotor
+      channel, AMD EPYC without AVX-512); 1e-7 of the largest value of the same quantity
+      bounds it with margin and still catches a changed model (1e-3 and more).
+    """
     name = "srikanth2016-steady"
     shipped = Record.load(dataset(name).path)
     a = regenerate(name, tmp_path / "a")
@@ -45,10 +60,26 @@ def test_regeneration_reproduces_the_shipped_file(tmp_path):
     assert hashlib.sha256(a.read_bytes()).digest() == hashlib.sha256(b.read_bytes()).digest()
     again = Record.load(a)
     assert again.names == shipped.names
-    for n in shipped.names:
-        ref = shipped[n]
-        scale = max(np.max(np.abs(ref)), 1e-300)
-        assert np.max(np.abs(again[n] - ref)) <= 1e-9 * scale, n
+    scale: dict = {}
+    for ch in shipped.channels:
+        scale[ch.quantity] = max(scale.get(ch.quantity, 0.0), float(np.max(np.abs(ch.data))))
+    for ch in shipped.channels:
+        tol = 1e-7 * max(scale[ch.quantity], 1e-300)
+        assert np.max(np.abs(again[ch.name] - ch.data)) <= tol, ch.name
     pd_a, pd_b = again.ground_truth, shipped.ground_truth
     assert list(pd_a.name) == list(pd_b.name)
-    np.testing.assert_allclose(pd_a.frequency_hz, pd_b.frequency_hz, rtol=1e-12)
+    assert list(pd_a.kind) == list(pd_b.kind)
+    nat = (pd_b.kind == "natural").to_numpy()
+    lobes = (pd_b.kind == "gust").to_numpy()     # peaks of the simulated torque's spectrum
+    exact = ~nat & ~lobes
+    np.testing.assert_allclose(pd_a.frequency_hz[exact], pd_b.frequency_hz[exact], rtol=1e-12)
+    # a peak interpolated from a channel known to 1e-7 moves by <= 1e-7 of a bin (1/T)
+    np.testing.assert_allclose(pd_a.frequency_hz[lobes], pd_b.frequency_hz[lobes], rtol=0,
+                               atol=1e-7 / shipped.duration_s)
+    f_b = pd_b.frequency_hz[nat].to_numpy()
+    f_a = pd_a.frequency_hz[nat].to_numpy()
+    rtol = 1e3 * np.finfo(float).eps * (f_b.max() / f_b) ** 2
+    assert np.all(np.abs(f_a - f_b) <= rtol * f_b)
+    prov = again.metadata["provenance"]
+    assert {"cmtools", "numpy", "scipy", "numba", "blas", "cpu"} <= set(prov)
+

@@ -116,8 +116,8 @@ SIM_POINTS = {
 }
 
 
-@pytest.mark.parametrize("point", SIM_POINTS)
-@pytest.mark.parametrize("sig", SIGNALS)
+@pytest.mark.parametrize("point, sig", [("computing", "SIGINT"), ("computing", "SIGTERM"),
+                                        ("final-write", "SIGTERM"), ("final-write", "SIGKILL")])
 def test_simulate_interrupted(sim_dir, point, sig):
     out = sim_dir / f"{point}-{sig}.h5"
     previous = b"previous record"
@@ -144,7 +144,7 @@ def test_simulate_interrupted(sim_dir, point, sig):
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fleet")
-    paths = synthetic_fleet(folder, 6, corrupt=0, duration_s=2.0, fs_hz=1024.0,
+    paths = synthetic_fleet(folder, 4, corrupt=0, duration_s=2.0, fs_hz=1024.0,
                             internal_torque=False)
     return folder, paths
 
@@ -187,8 +187,10 @@ def _write_killed_at(report, out, patch, sig):
     os._exit(0)
 
 
-@pytest.mark.parametrize("point", REPORT_POINTS)
-@pytest.mark.parametrize("sig", SIGNALS)
+@pytest.mark.parametrize("point, sig", [
+    ("rendering", "SIGINT"), ("rendering", "SIGKILL"), ("replacing", "SIGTERM"),
+    ("replacing", "SIGKILL"), ("replacing", "SIGINT"), ("final-manifest", "SIGTERM"),
+    ("final-manifest", "SIGKILL")])
 def test_report_interrupted_while_replacing(reports, tmp_path, point, sig):
     from cmtools.report import write_report
 

@@ -7,7 +7,7 @@ import pytest
 
 from cmtools.report import build_report
 
-simulation = pytest.importorskip("cmtools.simulation")
+import cmtools.simulation as simulation  # noqa: E402
 if not hasattr(simulation, "simulate"):
     try:
         from cmtools.simulation._simulate import simulate

@@ -14,7 +14,7 @@ from cmtools.screening import as_mode_set, campbell
 from cmtools.screening._coupling import coupling_target
 from cmtools.screening._excitations import excitation_lines
 
-dyn = pytest.importorskip("cmtools.dynamics")
+import cmtools.dynamics as dyn  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -133,7 +133,7 @@ def _warm_up():
     import numpy as np
 
     from cmtools.analysis import amplitude_spectrum
-    from cmtools.report import _figures  # noqa: F401 - imports matplotlib's Agg backend
+    import matplotlib.backends.backend_agg  # noqa: F401 - the Agg backend the figures use
 
     from cmtools.analysis.wavelet import node_spectra, wavelet_packet
 
@@ -143,18 +143,48 @@ def _warm_up():
     amplitude_spectrum(np.sin(np.arange(64.0)), 64.0)
 
 
-def _worker_init():
-    """Pool workers leave Ctrl-C and SIGTERM to the parent, which stops them."""
+def _worker_init(parent_pid=None):
+    """Pool workers leave Ctrl-C and SIGTERM to the parent, which stops them, and die with
+    it: a parent killed with SIGKILL must not leave idle workers that hold the output
+    folder's lock (inherited through fork) for ever."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    with contextlib.suppress(Exception):            # Linux: SIGKILL when the parent dies
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))   # PR_SET_PDEATHSIG
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)                                 # the parent died before prctl
+    if parent_pid is not None:
+        import threading
+
+        def watch():                                # other POSIX systems: poll the parent
+            import time
+
+            while os.getppid() == parent_pid:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, daemon=True).start()
 
 
 def _interrupted_row(task):
-    from cmtools.batch._task import _base_row
+    """The row of a task the interruption caught: its report when a worker completed it
+    before the result came back (the manifest says so), else an ``interrupted`` error."""
+    from cmtools.batch._task import _base_row, is_complete
 
     row = _base_row(task)
+    with contextlib.suppress(Exception):
+        from cmtools.outputs import sha256_file
+
+        folder = Path(task["out_dir"]) / task["name"]
+        man = is_complete(folder, sha256_file(task["path"]), task["settings_sha256"])
+        if man is not None:
+            row.update(man["row"])
+            row.update(skipped=False, elapsed_s=None)
+            return row
     row.update(error="interrupted: not reported (run the batch again to finish it)",
                elapsed_s=None)
     return row
@@ -175,7 +205,8 @@ def _local(tasks, workers, notes, rows):
     _warm_up()
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
     broken = []
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init,
+                                  initargs=(os.getpid(),))
     try:
         futures = [pool.submit(report_one, t) for t in tasks]
         for i, (f, t) in enumerate(zip(futures, tasks)):
@@ -202,8 +233,8 @@ def _local(tasks, workers, notes, rows):
     if broken:
         notes.append(f"a worker process died; {len(broken)} records were re-run one per process")
     for i in broken:                   # isolate each: only the culprit fails again
-        with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx,
-                                    initializer=_worker_init) as one:
+        with cf.ProcessPoolExecutor(max_workers=1, mp_context=ctx, initializer=_worker_init,
+                                    initargs=(os.getpid(),)) as one:
             rows[i] = _result(one.submit(report_one, tasks[i]).result, tasks[i])
     return rows
 
@@ -307,7 +338,7 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
     """
     from cmtools.batch._summary import write_summary
     from cmtools.batch._task import settings_hash
-    from cmtools.report._build import DEFAULTS
+    from cmtools.report import DEFAULTS
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise field_error("workers", "must be a positive integer", workers)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from cmtools._atomic import atomic_path, atomic_write_text
+from cmtools.outputs import atomic_path, atomic_write_text
 from cmtools.batch._task import ROW_FIELDS
 
 __all__ = ["summary_frame", "write_summary", "TIMING_FIELDS"]

@@ -81,7 +81,7 @@ def report_one(task: dict) -> dict:
     try:
         path = Path(task["path"])
         folder = Path(task["out_dir"]) / task["name"]
-        from cmtools.report._jsonutil import sha256_file
+        from cmtools.outputs import sha256_file
 
         digest = sha256_file(path)
         row["input_sha256"] = digest

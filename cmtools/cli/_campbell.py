@@ -47,8 +47,7 @@ def _margin(text: str):
 def _write(out, res) -> list:
     import json
 
-    from cmtools._atomic import atomic_path
-    from cmtools._json import frame_rows
+    from cmtools.outputs import atomic_path, frame_rows
 
     written = []
     for table in ("crossings", "risks"):
@@ -86,7 +85,7 @@ def run(args) -> int:
     if args.natural_frequencies:
         modes = read_natural_frequencies(args.natural_frequencies)
     else:
-        from cmtools.screening._model import model_modes
+        from cmtools.screening import model_modes
         modes = model_modes(dt, model=args.model)
     kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
     from cmtools.cli._common import option_names

@@ -8,7 +8,7 @@ import sys
 
 import pandas as pd
 
-from cmtools._json import frame_rows
+from cmtools.outputs import frame_rows
 from cmtools.errors import InputError
 
 __all__ = ["parse_speeds", "print_frame", "add_drivetrain_argument",
@@ -75,7 +75,7 @@ def campbell_options(args):
     """``(campbell, natural_frequencies_hz)`` for build_report/run_batch from the CLI options
     ``--natural-frequencies`` and ``--campbell-drivetrain``: with a Campbell drivetrain the
     frequencies are that drivetrain's (and not the record's drivetrain's)."""
-    from cmtools.report._inputs import read_natural_frequencies
+    from cmtools.report import read_natural_frequencies
 
     nat = (read_natural_frequencies(args.natural_frequencies)
            if args.natural_frequencies else None)

@@ -62,8 +62,8 @@ def _is_number(v: Any) -> bool:
 
 #: largest physical value of a field, by the unit its name ends in (FORMAT.md "Ranges"):
 #: a value beyond it is a typing error (1e308 mm, 2e30 N/m), not a machine
-_RANGES = (("_nm_per_rad", 1e14, "N m/rad"), ("_nms_per_rad", 1e12, "N m s/rad"),
-           ("_n_per_m", 1e13, "N/m"), ("_ns_per_m", 1e12, "N s/m"),
+_RANGES = (("_nm_per_rad", 1e16, "N m/rad"), ("_nms_per_rad", 1e12, "N m s/rad"),
+           ("_n_per_m", 1e16, "N/m"), ("_ns_per_m", 1e12, "N s/m"),
            ("_kg_m2", 1e12, "kg m^2"), ("_kg", 1e9, "kg"), ("_mm", 1e5, "mm"),
            ("_m", 100.0, "m"), ("_rpm", 1e5, "rpm"), ("_hz", 1e6, "Hz"),
            ("contact_ratio", 10.0, ""), ("ratio", 1e4, ""), ("_deg", 360.0, "deg"))

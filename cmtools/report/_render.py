@@ -245,14 +245,25 @@ def render_html(report, figures: list[dict], folder: Path) -> str:
 
 
 # ---- Markdown ---------------------------------------------------------------------------
+_MD_SPECIAL = str.maketrans({"&": "&amp;", "<": "&lt;", ">": "&gt;", "\\": "\\\\",
+                             "`": "\\`", "*": "\\*", "_": "\\_", "[": "\\[",
+                             "]": "\\]", "|": "\\|", "#": "\\#", "\n": " ", "\r": " "})
+
+
+def _md(text) -> str:
+    """Text from a user's file (names, metadata) made inert in Markdown: no raw HTML (``&``,
+    ``<``, ``>`` as entities), no emphasis, links, code or table breaks (backslash escapes),
+    one line."""
+    return str(text).translate(_MD_SPECIAL)
+
+
 def _md_table(frame: pd.DataFrame, max_rows: int = 200) -> str:
     if frame is None or not len(frame):
         return "(none)\n"
-    cols = [str(c) for c in frame.columns]
+    cols = [_md(c) for c in frame.columns]
     lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
     for rec in frame.head(max_rows).itertuples(index=False):
-        lines.append("| " + " | ".join(_fmt(v).replace("|", "\\|").replace("\n", " ")
-                                       for v in rec) + " |")
+        lines.append("| " + " | ".join(_md(_fmt(v)) for v in rec) + " |")
     if len(frame) > max_rows:
         lines.append(f"\n{len(frame) - max_rows} more rows in report.json")
     return "\n".join(lines) + "\n"
@@ -267,11 +278,12 @@ def render_markdown(report, figures: list[dict]) -> str:
         figs.setdefault(f["section"], []).append(f)
 
     def img(sec):
-        return "".join(f"![{f['title']}]({f['file']})\n\n*{f['caption']}*\n\n"
+        return "".join(f"![{_md(f['title'])}](<{f['file']}>)\n\n*{_md(f['caption'])}*\n\n"
                        for f in figs.get(sec, []))
 
-    out = [f"# {report.title}\n",
-           f"{report.drivetrain['name']} at {report.speed_rpm:.6g} rpm ({report.speed_source}). "
+    out = [f"# {_md(report.title)}\n",
+           f"{_md(report.drivetrain['name'])} at {report.speed_rpm:.6g} rpm "
+           f"({_md(report.speed_source)}). "
            f"Matched {s['n_matched']}, natural-frequency candidates {s['n_natural_candidates']}, "
            f"unexplained {s['n_unexplained']}, risk flags {len(s['risk_flags'])}.\n",
            "## 1. Record\n", _md_table(t["record"]), "\n### Channels\n", _md_table(t["channels"]),
@@ -302,5 +314,5 @@ def render_markdown(report, figures: list[dict]) -> str:
             json.dumps({"provenance": report.provenance, "settings": report.settings}, indent=1),
             "\n```\n"]
     if report.notes:
-        out += ["\n### Notes\n"] + [f"- {n}\n" for n in report.notes]
+        out += ["\n### Notes\n"] + [f"- {_md(n)}\n" for n in report.notes]
     return "".join(out)

@@ -15,8 +15,10 @@ from cmtools.screening._margins import MARGIN_PRESETS, MarginPreset, resolve_mar
 from cmtools.screening._modes import ModeSet, as_mode_set
 from cmtools.screening._risk import VERDICTS, Risk
 from cmtools.screening._campbell import CampbellResult, Crossing, campbell, parse_speed_range
+from cmtools.screening._model import model_modes
 
 __all__ = [
+    "model_modes",
     "campbell", "CampbellResult", "Crossing", "Risk", "VERDICTS", "Excitation",
     "excitation_lines", "DEFAULT_KINDS", "ModeSet", "as_mode_set", "MARGIN_PRESETS",
     "MarginPreset", "resolve_margin", "read_natural_frequencies", "parse_speed_range",

@@ -246,6 +246,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     """
     from cmtools.dynamics import torsional_lateral_model
     from cmtools.kinematics import frequency_table
+    from cmtools.provenance import provenance
     from cmtools.records import Channel, Record
 
     _check_inputs(duration_s, fs_hz, seed)
@@ -540,5 +541,5 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             period_error=period_error, kept_harmonics=kept_harmonics,
             anti_alias="zero-phase multi-stage Kaiser FIR, 100 dB",
             passband_hz=res.passband_hz, engine=res.engine, steps=res.n_steps),
-        kinematics=frame_rows(table))
+        kinematics=frame_rows(table), provenance=provenance())
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)

@@ -299,7 +299,7 @@ def test_two_batches_on_one_folder_end_with_a_consistent_summary(fleet, tmp_path
 
 
 # ----------------------------------------------------------------------------- paths
-STEMS = ["..", "...", "<b>bold</b>", "a&b", "记录 ü", "-rf", "CON", "x" * 200, "A", "a"]
+STEMS = ["..", "...", "<b>bold", "a&b", "记录 ü", "-rf", "CON", "x" * 200, "A", "a"]
 
 
 def test_batch_paths_stay_inside_the_output_folder(fleet, tmp_path):
@@ -307,7 +307,7 @@ def test_batch_paths_stay_inside_the_output_folder(fleet, tmp_path):
     src = tmp_path / "in"
     src.mkdir()
     inputs = []
-    for stem, p in zip(STEMS, (paths * 2)[:len(STEMS)]):
+    for stem, p in zip(STEMS, (paths * len(STEMS))[:len(STEMS)]):
         q = src / f"{stem}.h5"
         q.write_bytes(p.read_bytes())
         inputs.append(q)
@@ -328,7 +328,7 @@ def test_batch_paths_stay_inside_the_output_folder(fleet, tmp_path):
                if not p.is_relative_to(out) and not p.is_relative_to(src)} - set(guard)
     assert outside == {out.parent, out.parent / "figures"}
     dirs = [r["report_dir"] for r in res.rows]
-    assert len({d.casefold() for d in dirs}) == len(STEMS)           # never shared
+    assert len({d.casefold() for d in dirs}) == len(STEMS), dirs   # never shared
     for d in dirs:
         folder = (out / d).resolve()
         assert folder.parent == out.resolve() and not d.startswith(".")
@@ -342,7 +342,8 @@ def test_channels_differing_by_punctuation_get_their_own_figures(tmp_path):
 
     fs = 1024.0
     t = np.arange(2048) / fs
-    names = ["gear3/acceleration/y", "gear3_acceleration/y", "gear3.acceleration/y"]
+    # one slug for all three (gear3_acceleration_y), and case-insensitively for the second
+    names = ["gear3/acceleration/y", "gear3/acceleration/Y", "_gear3/acceleration/y_"]
     chans = [Channel(n, np.sin(2 * np.pi * (50 + 10 * i) * t), "acceleration", "m/s^2")
              for i, n in enumerate(names)]
     rec = Record(chans, fs, metadata={"speed_rpm": 18.0})
@@ -350,6 +351,6 @@ def test_channels_differing_by_punctuation_get_their_own_figures(tmp_path):
     out = write_report(rep, tmp_path / "r")
     figs = json.loads((out / "report.json").read_text())["figures"]
     spectra = [f for f in figs if f["id"].startswith("spectrum_")]
-    assert len(spectra) == 3 and len({f["file"] for f in spectra}) == 3
+    assert len(spectra) == 3 and len({f["file"].casefold() for f in spectra}) == 3
     for f in spectra:
         assert (out / f["file"]).is_file()

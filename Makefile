@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+CORE   := $(VENV)/.installed-core
 
 .PHONY: all venv test demo bench validate clean
 
@@ -16,12 +17,17 @@ $(STAMP): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# the demo needs the package only (no test tools)
+$(CORE): $(PY) pyproject.toml
+	$(PY) -m pip install --quiet -e .
+	touch $(CORE)
+
 venv: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
 
-demo: $(STAMP)
+demo: $(CORE)
 	$(PY) -m cmtools demo
 
 bench: $(STAMP)

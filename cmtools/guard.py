@@ -329,9 +329,11 @@ def _raise_terminated(signum, frame):
     raise Terminated()
 
 
-def handle_sigterm() -> None:
+def handle_sigterm():
     """SIGTERM (sent by ``timeout``, systemd, cluster schedulers) raises :class:`Terminated`
     (a KeyboardInterrupt) in the main thread, so it is cleaned up like Ctrl-C. Call from the
-    main thread only; a no-op elsewhere."""
+    main thread only (elsewhere a no-op). Returns the previous handler (restore it with
+    ``signal.signal(signal.SIGTERM, previous)``), or None."""
     with contextlib.suppress(ValueError, AttributeError):
-        signal.signal(signal.SIGTERM, _raise_terminated)
+        return signal.signal(signal.SIGTERM, _raise_terminated)
+    return None

@@ -352,7 +352,8 @@ def test_at_least_60_cases_cover_the_issue():
 # Cases that used to allocate without bound or hang: again as subprocesses under kernel
 # limits (1 GiB address space, 10 s of CPU); the kernel stops a regression.
 LIMITED = ["toml-nested-5000", "h5-declares-1e11-samples", "simulate-fs-1e12",
-           "simulate-duration-1e5", "frequencies-sidebands-1e8"]
+           "simulate-duration-1e5", "frequencies-sidebands-1e8",
+           "tdms-garbage"]     # its library's log lines go to the real stderr, seen only here
 
 
 def _limits():

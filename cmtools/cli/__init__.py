@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    handle_sigterm()
+    previous = handle_sigterm()
     try:
         with library_messages() as messages:
             status = int(args.func(args) or 0)
@@ -69,3 +69,8 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except BrokenPipeError:  # e.g. `cmtools frequencies ... | head`
         return 0
+    finally:
+        if previous is not None:
+            import signal
+
+            signal.signal(signal.SIGTERM, previous)

@@ -172,8 +172,11 @@ def test_each_input_is_read_for_its_hash_once(fleet, tmp_path, monkeypatch):
         seen.append(str(path))
         return real(path, *a, **k)
 
+    import cmtools.outputs as outputs
+
     monkeypatch.setattr(ju, "sha256_file", counting)
     monkeypatch.setattr(build, "sha256_file", counting)
+    monkeypatch.setattr(outputs, "sha256_file", counting)     # the batch's hash of an input
     out = tmp_path / "once"
     res = run_batch([str(paths[0])], "srikanth2016", out, workers=1)
     assert res.n_errors == 0 and seen == [str(paths[0])]

@@ -278,7 +278,7 @@ def render_markdown(report, figures: list[dict]) -> str:
         figs.setdefault(f["section"], []).append(f)
 
     def img(sec):
-        return "".join(f"![{_md(f['title'])}](<{f['file']}>)\n\n*{_md(f['caption'])}*\n\n"
+        return "".join(f"![{_md(f['title'])}]({f['file']})\n\n*{_md(f['caption'])}*\n\n"
                        for f in figs.get(sec, []))
 
     out = [f"# {_md(report.title)}\n",

@@ -47,8 +47,7 @@ def _margin(text: str):
 def _write(out, res) -> list:
     import json
 
-    from cmtools._atomic import atomic_path
-    from cmtools._json import frame_rows
+    from cmtools.outputs import atomic_path, frame_rows
 
     written = []
     for table in ("crossings", "risks"):
@@ -75,16 +74,29 @@ def run(args) -> int:
     from cmtools.drivetrain import load_drivetrain
     from cmtools.screening import campbell, read_natural_frequencies
 
+    from cmtools.guard import LIMITS, check_number
+    from cmtools.outputs import check_output_dir
+
+    check_output_dir(args.output, "--output")
+    check_number(args.sidebands, "--sidebands", low=0, high=LIMITS.sidebands, integer=True)
+    check_number(args.strain_threshold, "--strain-threshold", low=0, high=1)
+    check_number(args.kinetic_threshold, "--kinetic-threshold", low=0, high=1)
     dt = load_drivetrain(args.drivetrain)
     if args.natural_frequencies:
         modes = read_natural_frequencies(args.natural_frequencies)
     else:
-        from cmtools.screening._model import model_modes
+        from cmtools.screening import model_modes
         modes = model_modes(dt, model=args.model)
     kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
-    res = campbell(dt, modes, args.speed_range, _margin(args.margin), kinds=kinds,
-                   sidebands=args.sidebands, strain_threshold=args.strain_threshold,
-                   kinetic_threshold=args.kinetic_threshold)
+    from cmtools.cli._common import option_names
+
+    with option_names({"speed_range_rpm": "--speed-range", "margin": "--margin",
+                       "kinds": "--kinds", "sidebands": "--sidebands",
+                       "strain_threshold": "--strain-threshold",
+                       "kinetic_threshold": "--kinetic-threshold"}):
+        res = campbell(dt, modes, args.speed_range, _margin(args.margin), kinds=kinds,
+                       sidebands=args.sidebands, strain_threshold=args.strain_threshold,
+                       kinetic_threshold=args.kinetic_threshold)
     files = _write(Path(args.output), res)
     counts = {v: len(res.verdicts(v)) for v in ("risk", "unassessed", "low", "clear")}
     lo, hi = res.speed_range_rpm

@@ -8,14 +8,33 @@ import sys
 
 import pandas as pd
 
-from cmtools._json import frame_rows
+from cmtools.outputs import frame_rows
 from cmtools.errors import InputError
 
 __all__ = ["parse_speeds", "print_frame", "add_drivetrain_argument",
-           "campbell_options", "progress_printer"]
+           "campbell_options", "progress_printer", "option_names"]
 
 #: progress lines start once a command has run this long (s): quick runs stay quiet
 PROGRESS_AFTER_S = 2.0
+
+
+class option_names:
+    """Context manager: an InputError whose field is a Python argument of the API is
+    re-raised with the CLI option's name (``speed_range_rpm: ...`` -> ``--speed-range:
+    ...``), so messages name what the user typed."""
+
+    def __init__(self, mapping: dict):
+        self.mapping = mapping
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None and issubclass(exc_type, InputError):
+            field, sep, rest = str(exc).partition(": ")
+            if sep and field in self.mapping:
+                raise InputError(f"{self.mapping[field]}: {rest}") from None
+        return False
 
 
 def add_drivetrain_argument(parser, required: bool = True) -> None:
@@ -82,7 +101,7 @@ def campbell_options(args):
     ``--natural-frequencies`` and ``--campbell-drivetrain``: with a Campbell drivetrain the
     frequencies are that drivetrain's (and not the record's drivetrain's); without them that
     drivetrain is screened with its own dynamic model or published natural frequencies."""
-    from cmtools.report._inputs import read_natural_frequencies
+    from cmtools.report import read_natural_frequencies
 
     nat = (read_natural_frequencies(args.natural_frequencies)
            if args.natural_frequencies else None)

@@ -46,6 +46,15 @@ def run(args) -> int:
     from cmtools.records import read_record
 
     from cmtools.errors import field_error
+    from cmtools.guard import check_number
+
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    check_number(args.speed_tolerance, "--speed-tolerance", low=0, high=0.5)
+    check_number(args.min_snr, "--min-snr", low=0, high=1e6, low_open=True)
+    check_number(args.threshold, "--threshold", low=0, high=1)
+    check_number(args.max_peaks, "--max-peaks", low=1, high=100_000, integer=True)
 
     band = "kurtogram"
     if args.envelope_band is not None:
@@ -53,6 +62,8 @@ def run(args) -> int:
             lo, hi = (float(v) for v in args.envelope_band.split(":"))
         except ValueError:
             raise field_error("--envelope-band", "must be LO:HI in Hz", args.envelope_band) from None
+        check_number(lo, "--envelope-band LO", low=0, high=1e7, unit="Hz")
+        check_number(hi, "--envelope-band HI", low=lo, high=1e7, low_open=True, unit="Hz")
         band = (lo, hi)
     options = {} if args.fs is None else {"fs_hz": args.fs}
     record = read_record(args.record, **options)

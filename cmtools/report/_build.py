@@ -146,6 +146,8 @@ def _mesh_harmonics(value, dt, speed, nyq) -> int:
     from cmtools.kinematics import frequency_table
 
     t = frequency_table(dt, speed, kinds=["mesh"], mesh_harmonics=1, sidebands=0)
+    if t.empty:                         # no gear stage (a bearing rig)
+        return 3
     first = t[t["name"].str.endswith(".mesh.1x") & (t["frequency_hz"] > 0)]["frequency_hz"]
     if not len(first):
         return 3
@@ -300,6 +302,11 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     table = frequency_table(dt, speed, sidebands=int(opts["sidebands"]),
                             mesh_harmonics=_mesh_harmonics(opts["mesh_harmonics"], dt, speed, nyq))
     table = table.assign(below_nyquist=table["frequency_hz"] < nyq)
+    positive = table["frequency_hz"][table["frequency_hz"] > 0]
+    if len(positive) and not (positive < nyq).any():
+        raise field_error("fs_hz", f"must exceed twice the lowest kinematic line "
+                          f"({positive.min():.4g} Hz at {speed:g} rpm) for a report; every "
+                          f"line is above the record's Nyquist frequency {nyq:g} Hz", rec.fs_hz)
 
     say = progress if callable(progress) else (lambda line: None)
     spectra, frames, details, warns, envelopes = [], [], {}, [], []

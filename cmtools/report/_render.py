@@ -398,15 +398,26 @@ def _record_table(report) -> pd.DataFrame:
         ("reference shaft", report.drivetrain["reference_shaft"]))])
 
 
-# ---- Markdown -----------------------------------------------------------------------------
+# ---- Markdown ---------------------------------------------------------------------------
+_MD_SPECIAL = str.maketrans({"&": "&amp;", "<": "&lt;", ">": "&gt;", "\\": "\\\\",
+                             "`": "\\`", "*": "\\*", "_": "\\_", "[": "\\[",
+                             "]": "\\]", "|": "\\|", "#": "\\#", "\n": " ", "\r": " "})
+
+
+def _md(text) -> str:
+    """Text from a user's file (names, metadata) made inert in Markdown: no raw HTML (``&``,
+    ``<``, ``>`` as entities), no emphasis, links, code or table breaks (backslash escapes),
+    one line."""
+    return str(text).translate(_MD_SPECIAL)
+
+
 def _md_table(frame: pd.DataFrame, max_rows: int = 12) -> str:
     if frame is None or not len(frame):
         return "(none)\n"
-    cols = [str(c) for c in frame.columns]
+    cols = [_md(c) for c in frame.columns]
     lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
     for rec in frame.head(max_rows).itertuples(index=False):
-        lines.append("| " + " | ".join(_fmt(v).replace("|", "\\|").replace("\n", " ")
-                                       for v in rec) + " |")
+        lines.append("| " + " | ".join(_md(_fmt(v)) for v in rec) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -414,11 +425,11 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
     """The Markdown page: the same first-screen summary and links (figures in
     ``figures/``, tables in ``tables/``)."""
     s = report.summary()
-    out = [f"# {report.title}\n\n",
-           f"**{_drivetrain_text(report)}** at **{_speed_text(report)}**; "
+    out = [f"# {_md(report.title)}\n\n",
+           f"**{_md(_drivetrain_text(report))}** at **{_md(_speed_text(report))}**; "
            f"{report.record['duration_s']:.4g} s at {report.record['fs_hz']:g} Hz.\n\n"]
     if report.warnings:
-        out.append("**Warnings**\n\n" + "".join(f"- `{w['code']}` {w['message']}\n"
+        out.append("**Warnings**\n\n" + "".join(f"- `{_md(w['code'])}` {_md(w['message'])}\n"
                                                 for w in report.warnings) + "\n")
     else:
         out.append("**Warnings:** none.\n\n")
@@ -432,9 +443,9 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
         for r in ov.head(N_CHANNELS_SHOWN).itertuples(index=False):
             v = r.velocity_rms_mm_s
             v = "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3g}"
-            out.append(f"| {r.channel} | {r.unit} | {v} | {r.zone or ''} | {r.n_matched} / "
+            out.append(f"| {_md(r.channel)} | {_md(r.unit)} | {v} | {r.zone or ''} | {r.n_matched} / "
                        f"{r.n_natural_candidates} / {r.n_unexplained} | "
-                       f"{_lines_text(r.lines, r.unit, html_out=False)} |\n")
+                       f"{_md(_lines_text(r.lines, r.unit, html_out=False))} |\n")
         if len(ov) > N_CHANNELS_SHOWN:
             out.append(f"\n{len(ov) - N_CHANNELS_SHOWN} more vibration channels in "
                        "report.html and report.json.\n")
@@ -452,11 +463,11 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
         r = r[(r["verdict"] == "risk") & r["in_margin_range"].astype(bool)] if len(r) else r
         if len(r):
             out += ["\n## Resonance risks\n\n", _md_table(_cols(r, _RISK_COLS))]
-    out.append("\n## Figures\n\n" + "".join(f"- [{f['title']}]({f['file']})\n" for f in figures))
+    out.append("\n## Figures\n\n" + "".join(f"- [{_md(f['title'])}]({f['file']})\n" for f in figures))
     if tables:
         out.append("\n## Tables\n\n" + "".join(f"- [{t['id']}]({t['file']}): {t['title']} "
                                                f"({t['rows']} rows)\n" for t in tables))
     if report.notes:
-        out += ["\n## Notes\n\n"] + [f"- {n}\n" for n in report.notes]
+        out += ["\n## Notes\n\n"] + [f"- {_md(n)}\n" for n in report.notes]
     out.append("\nEverything, with provenance and settings, is in report.json.\n")
     return "".join(out)

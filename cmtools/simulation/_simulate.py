@@ -258,6 +258,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     """
     from cmtools.dynamics import torsional_lateral_model
     from cmtools.kinematics import frequency_table
+    from cmtools.provenance import provenance
     from cmtools.records import Channel, Record
 
     _check_inputs(duration_s, fs_hz, seed)
@@ -633,7 +634,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             excitation=excitation.to_dict() if excitation is not None else None,
             load_fs_hz=load_fs, transmission_error=te_info),
         sensors=sensor_meta, faults=fault_rows, speed_profile=profile_meta,
-        kinematics=frame_rows(table))
+        kinematics=frame_rows(table), provenance=provenance())
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)
 
 

@@ -9,7 +9,6 @@ import pytest
 from cmtools.analysis.identify import identify
 from cmtools.report import build_report
 
-import cmtools.simulation as simulation
 
 CHANNELS = ["gear3/acceleration/y", "stage1.sun_planet1/internal_torque",
             "stage2.mesh/internal_torque"]

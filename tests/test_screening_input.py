@@ -88,7 +88,7 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
     assert main(["campbell", "-d", "zhang2017-2mw", "--natural-frequencies", str(good),
                  "--speed-range", "1900:1000", "-o", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "speed_range_rpm" in err and "reversed" in err
+    assert err.count("\n") == 0 and "--speed-range" in err and "reversed" in err
     assert not (tmp_path / "out").exists()
 
 

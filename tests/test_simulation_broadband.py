@@ -99,6 +99,23 @@ def test_tooth_transmission_error_hunting_period_and_tooth_values():
     assert abs(ep.mean()) < 1e-6
 
 
+def test_tooth_transmission_error_one_pass_equals_the_array_formula():
+    # the numba one-pass path against the numpy array expressions it replaces: the same
+    # IEEE operations in the same order, so bit for bit (negative phases, offsets, with and
+    # without profile deviations)
+    from cmtools.simulation import excitation as exc
+
+    rng = np.random.default_rng(4)
+    for (za, zb), prof, off in (((23, 97), True, (3, 0)), ((31, 17), False, (0, 5))):
+        phi = rng.uniform(-50.0, 3e5, 20000)
+        phi[:4] = [-0.0, -1e-17, -3.0, 1e5]
+        pitch = (rng.normal(0, 3e-6, za), rng.normal(0, 3e-6, zb))
+        pr = (rng.normal(0, 2e-6, za), rng.normal(0, 2e-6, zb)) if prof else None
+        fast = tooth_transmission_error(phi, (za, zb), pitch, pr, off)
+        ref = exc._tooth_te_numpy(phi, (za, zb), pitch, pr, off)
+        assert np.array_equal(fast, ref)
+
+
 def test_planet_pass_window_closed_form():
     a = 2 * np.pi / 3
     d = np.linspace(-np.pi, np.pi, 200_001)[:-1]

@@ -593,11 +593,14 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                  (rotor_rpm / speed_rpm) * np.interp(t_out, prof[0], prof[1]))
     for col, ratio in speed_rows:
         data[:, col] += ratio * rotor_out
-    channels = [Channel(o.name, data[:, k].copy(), quantity=q)
+    # one transposed copy: every channel (and hidden force) a contiguous row of it
+    # (read-only views in the channels; was one strided copy per channel)
+    rows = np.ascontiguousarray(data.T)
+    channels = [Channel(o.name, rows[k], quantity=q)
                 for k, (o, q) in enumerate(zip(outs, quantities))]
     sensor_meta = []
     if sensor_list:
-        forces = {o.name: data[:, len(outs) + k] for k, o in enumerate(hidden)}
+        forces = {o.name: rows[len(outs) + k] for k, o in enumerate(hidden)}
         for src, extra in fault_forces.items():
             forces[src] = forces[src] + extra
         carrier = _carrier_motion(dt, model, ratios, rotor_rpm, angle_fn=angle_fn)

@@ -54,6 +54,29 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from cmtools.errors import field_error
+from cmtools.simulation._kernel import HAVE_NUMBA
+
+if HAVE_NUMBA:
+    import numba as _numba
+
+    @_numba.njit(cache=True, nogil=True)   # no fastmath: the same IEEE operations as numpy
+    def _tooth_te_numba(phi, za, zb, oa, ob, pa, pb, ba, bb, profile):
+        e = np.empty(phi.shape[0])
+        for k in range(phi.shape[0]):
+            cf = math.floor(phi[k])
+            s = phi[k] - cf
+            c = int(cf)
+            ia = (c + oa) % za                 # Python modulo: non-negative, as np.mod
+            ib = (c + ob) % zb
+            ia1 = (ia + 1) % za
+            ib1 = (ib + 1) % zb
+            v = (1.0 - s) * (pa[ia] + pb[ib]) + s * (pa[ia1] + pb[ib1])
+            if profile:
+                v = v + (ba[ia] + bb[ib]) * (6.0 * s * (1.0 - s) - 1.0)
+            e[k] = v
+        return e
+else:  # pragma: no cover
+    _tooth_te_numba = None
 
 __all__ = ["Excitation", "tooth_transmission_error", "load_rate_hz", "bandlimited_resample",
            "noise_psd"]
@@ -192,6 +215,20 @@ def tooth_transmission_error(mesh_phase_cycles, teeth, pitch_m, profile_m, offse
         their numbers from the offsets).
     """
     phi = np.asarray(mesh_phase_cycles, float)
+    if _tooth_te_numba is not None and phi.ndim == 1 and np.all(np.abs(phi) < 2.0**62):
+        # one pass instead of ~15 array temporaries; equal to the numpy lines below bit
+        # for bit (tested)
+        za, zb = int(teeth[0]), int(teeth[1])
+        pa, pb = (np.ascontiguousarray(p, dtype=float) for p in pitch_m)
+        has_profile = profile_m is not None and profile_m[0] is not None
+        ba, bb = ((np.ascontiguousarray(b, dtype=float) for b in profile_m) if has_profile
+                  else (np.zeros(1), np.zeros(1)))
+        return _tooth_te_numba(np.ascontiguousarray(phi), za, zb, int(offsets[0]),
+                               int(offsets[1]), pa, pb, ba, bb, has_profile)
+    return _tooth_te_numpy(phi, teeth, pitch_m, profile_m, offsets)
+
+
+def _tooth_te_numpy(phi, teeth, pitch_m, profile_m, offsets):
     c = np.floor(phi)
     s = phi - c
     c = c.astype(np.int64)

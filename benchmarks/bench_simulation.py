@@ -128,12 +128,20 @@ def run(quick: bool = False) -> list[dict]:
         from cmtools.simulation import Excitation
 
         dur = 5.0 if quick else 20.0
+
+        def _yardstick_rt():                 # the numpy loop again, right beside the run
+            t0 = time.perf_counter()
+            newmark_dense(M, C, K, n_steps=20000, **kw)
+            return 20000 / (time.perf_counter() - t0) / FS
+
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
+            ref_before = _yardstick_rt()
             t0 = time.perf_counter()
             rec = simulate("srikanth2016", dur, 25600.0, 1, excitation=Excitation.field(),
                            sensors="cms")
             wall = time.perf_counter() - t0
+            ref_rt = 0.5 * (ref_before + _yardstick_rt())
         md = rec.metadata["simulator"]
         rt = dur / wall
         rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s, 25.6 kHz, field "
@@ -141,8 +149,9 @@ def run(quick: bool = False) -> list[dict]:
                               f"{md['fs_internal_hz'] / 1e3:.0f} kHz",
                          steps_per_s=md["steps"] / wall, ratio=md["steps"] / wall / ref_sps,
                          rt_factor_80kHz=rt, wall_s=wall,
-                         rt_ratio_vs_numpy_80kHz=rt / (ref_sps / FS),
-                         goal="issue 12: >= 50x the numpy loop's real-time factor at 80 kHz"))
+                         rt_ratio_vs_numpy_80kHz=rt / ref_rt,
+                         goal="issue 12: >= 50x the numpy loop's real-time factor at 80 kHz "
+                              "(yardstick: mean of a run just before and just after)"))
     except Exception as exc:  # the dynamics/records packages may be absent
         rows.append(dict(case="simulate('srikanth2016') skipped", goal=str(exc)[:80]))
     comp = _compile_seconds()

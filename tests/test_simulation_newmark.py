@@ -268,6 +268,32 @@ def test_meshes_sharing_a_vector_are_merged_exactly():
         assert (np.abs(r.data - ref).max(axis=0) / scale).max() < 1e-9, engine
 
 
+def test_outputs_that_are_multiples_of_another_are_formed_once():
+    # a scaled copy of a channel, the deflection of a twin mesh on the same line of action
+    # and a two-term combination times 2 are formed once and scaled after the decimation:
+    # each equals the same output integrated on its own (decimation is linear) to rounding
+    M, C, K, meshes, B, L = _random_problem()
+    extra = TimeVaryingMesh(meshes[3].vector, meshes[3].stiffness, 151.0, 0.37, "twin")
+    K2 = K + extra.stiffness.mean_n_m * np.outer(extra.vector, extra.vector)
+    meshes = [meshes[3], meshes[0], extra, meshes[1]]
+    outs = [Output.of("a3", "acceleration", 3), Output.of("d0", "mesh_deflection", 0),
+            Output.of("a3x", "acceleration", 3, -7.3), Output.of("d2", "mesh_deflection", 2),
+            Output.combination("c", "displacement", np.arange(M.shape[0]) - 4.0),
+            Output.combination("c2", "displacement", 2.0 * (np.arange(M.shape[0]) - 4.0)),
+            Output.of("f0", "mesh_force", 0), Output.of("f2", "mesh_force", 2)]
+    kw = dict(dt_s=1 / 80000, n_steps=6000, meshes=meshes, load_vectors=B, load_samples=L,
+              load_fs_hz=100.0, decimate=8, block_steps=2500)
+    for engine in ENGINES:
+        both = integrate(M, C, K2, outputs=outs, engine=engine, **kw).data
+        for k, o in enumerate(outs):
+            alone = integrate(M, C, K2, outputs=[o], engine=engine, **kw).data[:, 0]
+            scale = np.abs(alone).max()
+            assert scale > 0
+            assert np.abs(both[:, k] - alone).max() <= 1e-13 * scale, (engine, o.name)
+            if o.name in ("a3", "d0", "c", "f0", "f2"):    # formed as before: same bits
+                assert np.array_equal(both[:, k], alone), (engine, o.name)
+
+
 @pytest.mark.parametrize("f_mesh_hz", [84.0, 252.0])
 def test_quasi_static_mesh_force_ripple_is_r_squared_of_the_deflection_ripple(f_mesh_hz):
     """Why stage 2 of seed 003 hides its mesh frequency in the internal torque (closed form).

@@ -262,6 +262,46 @@ def _output_arrays(outputs, n, m, p):
             np.array(coef, float))
 
 
+def _unique_outputs(t_row, t_src, t_idx, t_coef, n_out, cols, grp):
+    """Drop outputs that are a constant multiple of an earlier one.
+
+    Two outputs with the same terms (mesh deflections of meshes sharing one rank-1 term
+    count as the same quantity) and coefficients proportional to 1e-14 are one quantity:
+    the kernel forms and decimates the first, the other is ``lam`` times it. Returns the
+    terms of the distinct outputs (rows renumbered), ``umap`` (output -> distinct output)
+    and ``lam``.
+    """
+    idx = t_idx.copy()
+    md = t_src == _SOURCES["mesh_deflection"]
+    if md.any():
+        canon = np.asarray(cols, np.int64)[grp]          # first mesh of each mesh's term
+        idx[md] = canon[t_idx[md]]
+    umap = np.arange(n_out, dtype=np.int64)
+    lam = np.ones(n_out)
+    seen: dict = {}
+    for r in range(n_out):
+        sel = np.nonzero(t_row == r)[0]
+        if sel.size == 0:
+            continue
+        order = np.lexsort((idx[sel], t_src[sel]))
+        key = tuple(zip(t_src[sel][order].tolist(), idx[sel][order].tolist()))
+        cb = t_coef[sel][order]
+        if len(set(key)) != len(key) or cb[0] == 0.0:
+            continue
+        for base, ca in seen.get(key, ()):
+            q = cb[0] / ca[0]
+            if np.all(np.abs(cb - q * ca) <= 1e-14 * np.abs(cb)):
+                umap[r], lam[r] = base, q
+                break
+        else:
+            seen.setdefault(key, []).append((r, cb))
+    keep = umap == np.arange(n_out)
+    new_no = np.cumsum(keep) - 1                            # distinct outputs renumbered
+    umap = new_no[umap]
+    sel = keep[t_row] if t_row.size else np.zeros(0, bool)
+    return (new_no[t_row[sel]], t_src[sel], t_idx[sel], t_coef[sel], umap, lam)
+
+
 _COMPILE_S = {"value": None}
 
 
@@ -385,10 +425,13 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         phase[:] = (ia, ir)
         cyc = np.array([ms.frequency_hz / float(reference_hz) for ms in meshes], float)
     t_row, t_src, t_idx, t_coef = _output_arrays(list(outputs), n, m, p)
+    n_all = len(outputs)
+    t_row, t_src, t_idx, t_coef, umap, ulam = _unique_outputs(
+        t_row, t_src, t_idx, t_coef, n_all, cols, grp)
     # every row gets a term (a zero one if empty); terms sorted by row, then the first
     # term of each row moved to the front: term r < nout is row r's first (assigned, no
     # branch), the rest are added to row t_row[t] in their order
-    empty = np.setdiff1d(np.arange(len(outputs)), t_row)
+    empty = np.setdiff1d(np.arange(int(umap.max()) + 1 if n_all else 0), t_row)
     if empty.size:
         t_row = np.concatenate([t_row, empty])
         t_src = np.concatenate([t_src, np.zeros(empty.size, np.int64)])
@@ -400,7 +443,8 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     t_row, t_src, t_idx, t_coef = t_row[order], t_src[order], t_idx[order], t_coef[order]
     t_row = t_row.astype(np.uint64)           # unsigned: no negative-index fix-up in numba
     names = [o.name for o in outputs]
-    nout = len(names)
+    nout = int(umap.max()) + 1 if n_all else 0          # distinct outputs the kernel forms
+    plain = bool(np.array_equal(umap, np.arange(n_all)) and np.all(ulam == 1.0))
 
     # ---- precomputation (the only place with dense linear algebra)
     S0 = M + 0.5 * h * C + 0.25 * h * h * K
@@ -459,11 +503,17 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
              np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64))
         _COMPILE_S["value"] = time.perf_counter() - t0
     n_out_samples = -(-n_steps // decimate)
-    data = np.empty((n_out_samples, nout))
+    data = np.empty((n_out_samples, n_all))
     cursor = [0]
 
     def put(piece):
-        data[cursor[0]:cursor[0] + piece.shape[0]] = piece
+        # outputs that are constant multiples of another one are scaled copies of its
+        # decimated samples (decimation is linear; equal to forming them apart to rounding)
+        rows = data[cursor[0]:cursor[0] + piece.shape[0]]
+        if plain:
+            rows[:] = piece
+        else:
+            np.multiply(piece[:, umap], ulam, out=rows)
         cursor[0] += piece.shape[0]
 
     t0 = time.perf_counter()

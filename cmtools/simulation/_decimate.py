@@ -29,23 +29,31 @@ if HAVE_NUMBA:
     @numba.njit(cache=True, fastmath=True, nogil=True)
     def _fir_numba(buf, h, r, start, nout, out):
         # symmetric taps (linear phase): h[i] = h[N-1-i], half the multiplications; the
-        # pairs are added in order of i, four per pass over the channels (the same sums
-        # as one per pass, a quarter of the loads and stores of the output row)
+        # pairs with a non-zero tap are added in order of i, four per pass over the
+        # channels (the same sums as one per pass over all pairs: a zero pair adds an
+        # exact 0; a quarter of the loads and stores of the output row)
         nt = h.shape[0]
         kh = (nt - 1) // 2
         nc = buf.shape[1]
+        act = np.empty(max(kh, 1), np.int64)     # pairs with a non-zero tap, in order
+        npair = 0
+        for i in range(kh):
+            if h[i] != 0.0:
+                act[npair] = i
+                npair += 1
         for mi in range(nout):
             base = start + mi * r
             hc = h[kh]
             for c in range(nc):
                 out[mi, c] = hc * buf[base + kh, c]
-            i = 0
-            while i + 4 <= kh:
-                ha, hb, hc4, hd = h[i], h[i + 1], h[i + 2], h[i + 3]
-                a0, a1 = base + i, base + nt - 1 - i
-                b0, b1 = a0 + 1, a1 - 1
-                c0, c1 = a0 + 2, a1 - 2
-                d0, d1 = a0 + 3, a1 - 3
+            q = 0
+            while q + 4 <= npair:
+                ia, ib, ic, idd = act[q], act[q + 1], act[q + 2], act[q + 3]
+                ha, hb, hc4, hd = h[ia], h[ib], h[ic], h[idd]
+                a0, a1 = base + ia, base + nt - 1 - ia
+                b0, b1 = base + ib, base + nt - 1 - ib
+                c0, c1 = base + ic, base + nt - 1 - ic
+                d0, d1 = base + idd, base + nt - 1 - idd
                 for c in range(nc):
                     acc = out[mi, c]
                     acc += ha * (buf[a0, c] + buf[a1, c])
@@ -53,14 +61,15 @@ if HAVE_NUMBA:
                     acc += hc4 * (buf[c0, c] + buf[c1, c])
                     acc += hd * (buf[d0, c] + buf[d1, c])
                     out[mi, c] = acc
-                i += 4
-            while i < kh:
+                q += 4
+            while q < npair:
+                i = act[q]
                 hi = h[i]
                 r0 = base + i
                 r1 = base + nt - 1 - i
                 for c in range(nc):
                     out[mi, c] += hi * (buf[r0, c] + buf[r1, c])
-                i += 1
+                q += 1
 else:  # pragma: no cover
     _fir_numba = None
 
@@ -171,6 +180,10 @@ class StreamingDecimator:
             n, beta = signal.kaiserord(attenuation_db, (f_stop - f_pass) / (0.5 * fs))
             n = n + 1 if n % 2 == 0 else n
             h = signal.firwin(n, 0.5 * (f_pass + f_stop), window=("kaiser", beta), fs=fs)
+            # a stage cut at a quarter of its input rate is a half-band filter: every
+            # second tap is sin(k pi) = 0 up to rounding (~1e-17 of the centre tap); exact
+            # zeros let the FIR loops skip those pairs (half the work of such a stage)
+            h[np.abs(h) <= 1e-14 * np.abs(h).max()] = 0.0
             self.stages.append(_Stage(h, r, engine))
             fs = fs_o
 

@@ -155,6 +155,16 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     kh1 = (nt1 - 1) // 2
     iold = np.empty(max(kh1, 1), np.uint64)   # ring rows of the symmetric tap pairs
     inew = np.empty(max(kh1, 1), np.uint64)
+    # pairs with a non-zero tap, in order (a half-band stage has every second tap 0: a
+    # zero pair only adds an exact 0, so skipping it changes no bit)
+    act = np.empty(max(kh1, 1), np.int64)
+    hact = np.empty(max(kh1, 1))
+    npair = 0
+    for i in range(kh1):
+        if h1[i] != 0.0:
+            act[npair] = i
+            hact[npair] = h1[i]
+            npair += 1
     ncp = ring.shape[1]      # FIR channels: nout padded for whole vector iterations
     bh = 0.25 * h * h
     gh = 0.5 * h
@@ -380,23 +390,24 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 hc = h1[kh1]
                 for o in range(ncp):
                     out1[f_row, o] = hc * ring[im, o]
-                # symmetric pairs h1[i] (x[t - 2K + i] + x[t - i]) in order of i, four per
-                # pass over the channels (same sums as one per pass, a quarter of the
-                # loads and stores of the output row)
-                for i in range(kh1):
+                # symmetric pairs h1[i] (x[t - 2K + i] + x[t - i]) with a non-zero tap, in
+                # order of i, four per pass over the channels (same sums as one per pass
+                # over all pairs, a quarter of the loads and stores of the output row)
+                for q in range(npair):
+                    i = act[q]
                     i_old = f_pos - 2 * kh1 + i
                     if i_old < 0:
                         i_old += nt1
                     i_new = f_pos - i
                     if i_new < 0:
                         i_new += nt1
-                    iold[i] = i_old
-                    inew[i] = i_new
+                    iold[q] = i_old
+                    inew[q] = i_new
                 i = 0
-                while i + 4 <= kh1:
+                while i + 4 <= npair:
                     ja, jb, jc, jd = iold[i], inew[i], iold[i + 1], inew[i + 1]
                     je, jf, jg, jh = iold[i + 2], inew[i + 2], iold[i + 3], inew[i + 3]
-                    ha, hb, hc_, hd = h1[i], h1[i + 1], h1[i + 2], h1[i + 3]
+                    ha, hb, hc_, hd = hact[i], hact[i + 1], hact[i + 2], hact[i + 3]
                     for o in range(ncp):
                         acc = out1[f_row, o]
                         acc += ha * (ring[ja, o] + ring[jb, o])
@@ -405,8 +416,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                         acc += hd * (ring[jg, o] + ring[jh, o])
                         out1[f_row, o] = acc
                     i += 4
-                while i < kh1:
-                    ja, jb, ha = iold[i], inew[i], h1[i]
+                while i < npair:
+                    ja, jb, ha = iold[i], inew[i], hact[i]
                     for o in range(ncp):
                         out1[f_row, o] += ha * (ring[ja, o] + ring[jb, o])
                     i += 1

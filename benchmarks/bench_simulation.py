@@ -7,7 +7,10 @@ the same without outputs, the numpy fallback path, and the yardstick: a plain nu
 solving the full system every step (``newmark_dense``), all in this process; then a 600 s
 record at 80 kHz (goal <= 20 s) and the numba compile time measured in a subprocess with
 an empty cache. Goals (issue 4 / ../shared/PERFORMANCE.md): >= 3 M steps/s, >= 65x the
-numpy loop. Nothing is asserted.
+numpy loop. Last row group: a CMS-like record (25.6 kHz, every channel, field excitation,
+CMS sensors) against the yardstick run just before and just after it, as wall-clock and as
+process-CPU real-time factors (the CPU ratio is the steadier one on a loaded machine; issue
+12 goal >= 50x). Nothing is asserted.
 
 Run: ``python benchmarks/bench_simulation.py [--quick]``.
 """
@@ -130,18 +133,19 @@ def run(quick: bool = False) -> list[dict]:
         dur = 5.0 if quick else 20.0
 
         def _yardstick_rt():                 # the numpy loop again, right beside the run
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             newmark_dense(M, C, K, n_steps=20000, **kw)
-            return 20000 / (time.perf_counter() - t0) / FS
+            return np.array([20000 / (time.perf_counter() - t0) / FS,
+                             20000 / (time.process_time() - c0) / FS])
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             ref_before = _yardstick_rt()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             rec = simulate("srikanth2016", dur, 25600.0, 1, excitation=Excitation.field(),
                            sensors="cms")
-            wall = time.perf_counter() - t0
-            ref_rt = 0.5 * (ref_before + _yardstick_rt())
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            ref_rt, ref_cpu = 0.5 * (ref_before + _yardstick_rt())
         md = rec.metadata["simulator"]
         rt = dur / wall
         rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s, 25.6 kHz, field "
@@ -150,6 +154,7 @@ def run(quick: bool = False) -> list[dict]:
                          steps_per_s=md["steps"] / wall, ratio=md["steps"] / wall / ref_sps,
                          rt_factor_80kHz=rt, wall_s=wall,
                          rt_ratio_vs_numpy_80kHz=rt / ref_rt,
+                         cpu_ratio_vs_numpy_80kHz=(dur / cpu) / ref_cpu,
                          goal="issue 12: >= 50x the numpy loop's real-time factor at 80 kHz "
                               "(yardstick: mean of a run just before and just after)"))
     except Exception as exc:  # the dynamics/records packages may be absent

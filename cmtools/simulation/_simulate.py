@@ -593,8 +593,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                  (rotor_rpm / speed_rpm) * np.interp(t_out, prof[0], prof[1]))
     for col, ratio in speed_rows:
         data[:, col] += ratio * rotor_out
-    # one transposed copy: every channel (and hidden force) a contiguous row of it
-    # (read-only views in the channels; was one strided copy per channel)
+    # integrate's data is column-major: every channel (and hidden force) is a contiguous
+    # row of data.T (read-only views in the channels; was one strided copy per channel)
     rows = np.ascontiguousarray(data.T)
     channels = [Channel(o.name, rows[k], quantity=q)
                 for k, (o, q) in enumerate(zip(outs, quantities))]

@@ -503,7 +503,9 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
              np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64))
         _COMPILE_S["value"] = time.perf_counter() - t0
     n_out_samples = -(-n_steps // decimate)
-    data = np.empty((n_out_samples, n_all))
+    # column-major: each channel contiguous (a record takes them as rows of data.T
+    # without another copy)
+    data = np.empty((n_out_samples, n_all), order="F")
     cursor = [0]
 
     def put(piece):

@@ -49,7 +49,7 @@ def test_bad_band_is_one_line(record_file, capsys):
     path, _ = record_file
     assert main(["oma", str(path), "--band", "60:1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "band_hz" in err[0]
+    assert len(err) == 1 and err[0].startswith("cmtools oma: error: --band HI: must be")
 
 
 def test_runup_cli(tmp_path, capsys):

@@ -29,6 +29,19 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check_args(args) -> None:
+    """Every option checked before the record is read."""
+    from cmtools.errors import field_error
+    from cmtools.guard import check_number
+
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    for opt, value in (("--channel", args.channel), ("--shaft", args.shaft)):
+        if value is not None and not value.strip():
+            raise field_error(opt, "must be a non-empty name", value)
+
+
 def run(args) -> int:
     import json
     import sys
@@ -37,6 +50,7 @@ def run(args) -> int:
     from cmtools.indicators import record_indicators
     from cmtools.records import read_record
 
+    check_args(args)
     rec = read_record(args.record, **({} if args.fs is None else {"fs_hz": args.fs}))
     tab = record_indicators(rec, args.drivetrain, speed_rpm=args.speed, channel=args.channel,
                             shaft=args.shaft, component=args.component)

@@ -35,7 +35,9 @@ def register(sub) -> None:
 
 
 def parse_band(text):
+    """``LOW:HIGH`` in Hz -> ``(low, high)`` with 0 <= LO < HI <= 1e7, or None."""
     from cmtools.errors import field_error
+    from cmtools.guard import check_number
 
     if text is None:
         return None
@@ -43,11 +45,31 @@ def parse_band(text):
         lo, hi = (float(v) for v in text.split(":"))
     except ValueError:
         raise field_error("--band", "must be LOW:HIGH in Hz", text) from None
+    check_number(lo, "--band LO", low=0, high=1e7, unit="Hz")
+    check_number(hi, "--band HI", low=lo, high=1e7, low_open=True, unit="Hz")
     return lo, hi
 
 
+def check_args(args) -> None:
+    """Every option checked before the record is read (the output folder first)."""
+    from cmtools.errors import field_error
+    from cmtools.guard import check_number
+    from cmtools.outputs import check_output_dir
+
+    if args.output is not None:
+        check_output_dir(args.output, "--output")
+    check_number(args.max_order, "--max-order", low=2, high=1000, integer=True)
+    check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
+                 allow_none=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    if args.channels is not None and not [c for c in args.channels.split(",") if c.strip()]:
+        raise field_error("--channels", "must name at least one channel", args.channels)
+    parse_band(args.band)
+
+
 def write_outputs(out, res) -> list:
-    """modes.json/.csv, poles.csv (SSI) and the figure; returns the paths."""
+    """modes.json/.csv, poles.csv (SSI) and the figure, put in place as one unit with a
+    manifest (:class:`cmtools.outputs.OutputSet`); returns the paths."""
     import json
     from pathlib import Path
 
@@ -55,26 +77,24 @@ def write_outputs(out, res) -> list:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from cmtools._atomic import atomic_path
+    from cmtools.outputs import OutputSet
 
     out = Path(out)
-    files = []
-    with atomic_path(out / "modes.json") as tmp:
-        tmp.write_text(json.dumps(res.to_records(), indent=1) + "\n", encoding="utf-8")
-    with atomic_path(out / "modes.csv") as tmp:
-        res.to_frame().to_csv(tmp, index=False)
-    files += [out / "modes.json", out / "modes.csv"]
-    if res.method == "ssi":
-        with atomic_path(out / "poles.csv") as tmp:
-            res.result.poles_frame().to_csv(tmp, index=False)
-        files.append(out / "poles.csv")
-    ax = res.plot()
+    names = ["modes.json", "modes.csv"] + (["poles.csv"] if res.method == "ssi" else [])
     name = "stabilisation.png" if res.method == "ssi" else "singular_values.png"
+    ax = res.plot()
     ax.figure.tight_layout()
-    with atomic_path(out / name) as tmp:
-        ax.figure.savefig(tmp, dpi=120, format="png")
-    plt.close(ax.figure)
-    return files + [out / name]
+    try:
+        with OutputSet(out, option="--output", kind="cmtools-oma") as s:
+            s.path("modes.json").write_text(json.dumps(res.to_records(), indent=1) + "\n",
+                                            encoding="utf-8")
+            res.to_frame().to_csv(s.path("modes.csv"), index=False)
+            if res.method == "ssi":
+                res.result.poles_frame().to_csv(s.path("poles.csv"), index=False)
+            ax.figure.savefig(s.path(name), dpi=120, format="png")
+    finally:
+        plt.close(ax.figure)
+    return [out / n for n in names + [name]]
 
 
 def run(args) -> int:
@@ -85,6 +105,7 @@ def run(args) -> int:
     from cmtools.oma import natural_frequencies
     from cmtools.records import read_record
 
+    check_args(args)
     band = parse_band(args.band)
     record = read_record(args.record, **({} if args.fs is None else {"fs_hz": args.fs}))
     channels = [c.strip() for c in args.channels.split(",") if c.strip()] if args.channels \

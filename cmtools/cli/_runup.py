@@ -25,6 +25,20 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check_args(args) -> None:
+    """Every option checked before the record is read (the output folder first)."""
+    from cmtools.cli._oma import parse_band
+    from cmtools.guard import check_number
+    from cmtools.outputs import check_output_dir
+
+    check_output_dir(args.output, "--output")
+    check_number(args.window, "--window", low=0, high=1e4, low_open=True, unit="s",
+                 allow_none=True)
+    check_number(args.pulses_per_rev, "--pulses-per-rev", low=1, high=10_000, integer=True)
+    check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    parse_band(args.band)
+
+
 def run(args) -> int:
     import json
     from pathlib import Path
@@ -33,25 +47,28 @@ def run(args) -> int:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from cmtools._atomic import atomic_path
     from cmtools.cli._common import print_frame
     from cmtools.cli._oma import parse_band
     from cmtools.oma import runup
+    from cmtools.outputs import OutputSet
     from cmtools.records import read_record
 
+    check_args(args)
+    band = parse_band(args.band)
     record = read_record(args.record, **({} if args.fs is None else {"fs_hz": args.fs}))
-    res = runup(record, args.drivetrain, channel=args.channel, band_hz=parse_band(args.band),
+    res = runup(record, args.drivetrain, channel=args.channel, band_hz=band,
                 window_s=args.window, pulses_per_rev=args.pulses_per_rev)
     out = Path(args.output)
-    with atomic_path(out / "resonances.json") as tmp:
-        tmp.write_text(json.dumps(res.to_records(), indent=1) + "\n", encoding="utf-8")
-    with atomic_path(out / "resonances.csv") as tmp:
-        res.to_frame().to_csv(tmp, index=False)
     ax = res.plot()
     ax.figure.tight_layout()
-    with atomic_path(out / "campbell_measured.png") as tmp:
-        ax.figure.savefig(tmp, dpi=120, format="png")
-    plt.close(ax.figure)
+    try:
+        with OutputSet(out, option="--output", kind="cmtools-runup") as s:
+            s.path("resonances.json").write_text(json.dumps(res.to_records(), indent=1) + "\n",
+                                                 encoding="utf-8")
+            res.to_frame().to_csv(s.path("resonances.csv"), index=False)
+            ax.figure.savefig(s.path("campbell_measured.png"), dpi=120, format="png")
+    finally:
+        plt.close(ax.figure)
     df = res.to_frame()
     print(f"# {args.record}: channel {res.channel}, {int((df.label == 'resonance').sum())} "
           f"resonance rows, {int((df.label == 'not observed').sum())} predicted crossings not "

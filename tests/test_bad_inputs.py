@@ -153,6 +153,8 @@ cut_out = 1e301
     (tmp / "a_file").write_text("a file")
     (tmp / "a_dir").mkdir()
     (tmp / "a_dir.h5").mkdir()
+    (tmp / "foreign" / "T01").mkdir(parents=True)          # a file cmtools did not write
+    (tmp / "foreign" / "T01" / "T01_000.h5").write_text("the user's own file")
     return f
 
 
@@ -165,6 +167,10 @@ def _cases():
     C = ["campbell", "-d", "zhang2017-2mw"]
     B = ["batch", "{good}", "-d", "cwru-rig"]
     fq = ["frequencies", "--speed", "100", "-d"]
+    O = ["oma", "{good}"]
+    U = ["runup", "{good}", "-d", "cwru-rig"]
+    N = ["indicators", "{good}", "-d", "cwru-rig"]
+    L = ["fleet", "-d", "srikanth2016"]
     return [
         # --- descriptions
         ("toml-latin1", fq + ["{latin1}"], "drivetrain latin1.toml: must be UTF-8 text"),
@@ -291,6 +297,37 @@ def _cases():
         ("modes-kh-nan", ["modes", "--model", "seed000", "--kh", "nan"], "--kh: must be"),
         ("demo-duration-1e6", ["demo", "--duration", "1e6", "-o", "{tmp}/demo"],
          "--duration: must be"),
+        # --- oma / runup / indicators / fleet: options and outputs before the record is read
+        ("oma-output-is-a-file", O + ["-o", "{tmp}/a_file"],
+         "--output: must be a folder, got the existing file"),
+        ("oma-max-order-1", O + ["--max-order", "1"], "--max-order: must be an integer"),
+        ("oma-band-reversed", O + ["--band", "60:1"], "--band HI: must be"),
+        ("oma-band-text", O + ["--band", "low:high"], "--band: must be LOW:HIGH"),
+        ("oma-fs-negative", ["oma", "{tmp}/record.xyz", "--fs", "-3"], "--fs: must be"),
+        ("runup-output-below-a-file", U + ["-o", "{tmp}/a_file/r"],
+         "--output: must be below a folder"),
+        ("runup-window-0", U + ["--window", "0", "-o", "{tmp}/r1"], "--window: must be"),
+        ("runup-pulses-per-rev-0", U + ["--pulses-per-rev", "0", "-o", "{tmp}/r2"],
+         "--pulses-per-rev: must be an integer"),
+        ("runup-band-nan", U + ["--band", "nan:100", "-o", "{tmp}/r3"], "--band LO: must be"),
+        ("indicators-speed-negative", N + ["--speed", "-5"], "--speed: must be"),
+        ("indicators-fs-nan", ["indicators", "{tmp}/record.xyz", "--fs", "nan"],
+         "--fs: must be"),
+        ("indicators-channel-empty", N + ["--channel", " "], "--channel: must be a non-empty"),
+        ("fleet-output-is-a-file", L + ["-o", "{tmp}/a_file"],
+         "--output: must be a folder, got the existing file"),
+        ("fleet-turbines-0", L + ["--turbines", "0", "-o", "{tmp}/f1"],
+         "--turbines: must be an integer"),
+        ("fleet-duration-nan", L + ["--duration", "nan", "-o", "{tmp}/f2"],
+         "--duration: must be"),
+        ("fleet-interval-negative", L + ["--interval-h", "-1", "-o", "{tmp}/f3"],
+         "--interval-h: must be"),
+        ("fleet-start-no-zone", L + ["--start", "2026-01-01T00:00:00", "-o", "{tmp}/f4"],
+         "--start: must be an ISO 8601 time"),
+        ("fleet-fault-unknown-turbine", L + ["--fault", "T09=outer_race:gear3", "-o",
+                                             "{tmp}/f5"], "--fault: must name a turbine"),
+        ("fleet-would-overwrite-foreign-file", L + ["--turbines", "1", "-o", "{tmp}/foreign"],
+         "--output: must not hold files cmtools did not write"),
     ]
 
 

@@ -21,7 +21,20 @@ import numpy as np
 
 from cmtools.errors import field_error
 
-__all__ = ["simulate_fleet", "FleetResult"]
+__all__ = ["simulate_fleet", "FleetResult", "fleet_paths"]
+
+
+def fleet_paths(ids, records_per_turbine) -> list:
+    """Relative paths :func:`simulate_fleet` writes: ``<stem>/<stem>_<k>.h5`` per turbine id,
+    the stem from :func:`cmtools.outputs.safe_stem` (so an id never leaves the folder)."""
+    from cmtools.outputs import safe_stem
+
+    taken: set = set()
+    out = []
+    for tid in ids:
+        stem = safe_stem(str(tid), taken)
+        out += [Path(stem) / f"{stem}_{k:03d}.h5" for k in range(int(records_per_turbine))]
+    return out
 
 
 @dataclass
@@ -157,8 +170,9 @@ def simulate_fleet(drivetrain, out_dir, *, turbines=3, records_per_turbine=4,
     t0 = _dt.datetime.fromisoformat(normalise_start_time(start_time).replace("Z", "+00:00"))
     out = Path(out_dir)
     result = FleetResult()
+    paths = fleet_paths(ids, n_rec)
     for i, tid in enumerate(ids):
-        (out / tid).mkdir(parents=True, exist_ok=True)
+        (out / paths[i * n_rec].parent).mkdir(parents=True, exist_ok=True)
         for k in range(n_rec):
             s = int(seed) + 1000 * i + k
             rng = np.random.default_rng(np.random.SeedSequence((s, 7)))
@@ -175,7 +189,7 @@ def simulate_fleet(drivetrain, out_dir, *, turbines=3, records_per_turbine=4,
 
             rec = Record(list(rec.channels), rec.fs_hz, start_time=when, metadata=md,
                          ground_truth=rec.ground_truth)
-            path = out / tid / f"{tid}_{k:03d}.h5"
+            path = out / paths[i * n_rec + k]
             rec.save(path, compression=None)              # written atomically
             result.rows.append(dict(turbine_id=tid, index=k, path=str(path), start_time=when,
                                     seed=s, speed_rpm=speed,

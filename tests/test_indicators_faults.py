@@ -169,5 +169,5 @@ def test_cli_indicators_json_rows_and_bad_input(tmp_path, capsys):
     assert fm4["source"] == "shaft3" and abs(fm4["value"] - 3) < 1.0
     assert main(["indicators", str(path), "--speed", "-5", "-d", "zhang2017-2mw"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "speed_rpm" in err
+    assert err.count("\n") == 1 and "error: --speed: must be" in err
     assert main(["indicators", str(path), "--channel", "nope/acceleration"]) == 2

@@ -38,6 +38,9 @@ def test_oma_json_and_campbell_reads_it(record_file, tmp_path, capsys):
     tone = [r for r in rows if abs(r["frequency_hz"] - 25.2) < 0.01]
     assert tone and tone[0]["label"] == "harmonic"
     assert (tmp_path / "stabilisation.png").stat().st_size > 10_000
+    from cmtools.outputs import verify_output_set
+    ok, problems = verify_output_set(tmp_path)        # written as one set with a manifest
+    assert ok, problems
     nf = read_natural_frequencies(tmp_path / "modes.json")
     assert len(nf) == sum(r["label"] != "harmonic" for r in rows)
     assert np.min(np.abs(nf.frequency_hz.to_numpy() - 25.2)) > 0.1

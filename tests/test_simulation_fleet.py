@@ -50,3 +50,35 @@ def test_fleet_bad_input(tmp_path):
     with pytest.raises(InputError, match="faults"):
         simulate_fleet("srikanth2016", tmp_path, turbines=2,
                        faults={"T09": [Fault("imbalance", "gear3")]})
+
+
+def test_fleet_cli_one_output_set_rerun_and_foreign_file(tmp_path, capsys):
+    """The CLI puts records, fleet.csv and manifest.json in place as one set; a rerun
+    replaces its own files; a file cmtools did not write at a planned path is refused
+    before any simulation and left as it was."""
+    import pandas as pd
+
+    from cmtools.cli import main
+    from cmtools.outputs import read_manifest, verify_output_set
+
+    out = tmp_path / "fleet"
+    argv = ["fleet", "-d", "srikanth2016", "-o", str(out), "--turbines", "2", "--records",
+            "1", "--duration", "0.5", "--fs", "1024"]
+    assert main(argv) == 0
+    ok, problems = verify_output_set(out)
+    assert ok, problems
+    listed = set(read_manifest(out)["files"])
+    assert listed == {"fleet.csv", "T01/T01_000.h5", "T02/T02_000.h5"}
+    idx = pd.read_csv(out / "fleet.csv")
+    assert [Record.load(p).metadata["turbine_id"] for p in idx["path"]] == ["T01", "T02"]
+    assert main(argv) == 0                                  # its own files: replaced
+    assert verify_output_set(out)[0]
+    foreign = tmp_path / "mine"
+    (foreign / "T01").mkdir(parents=True)
+    (foreign / "T01" / "T01_000.h5").write_text("not cmtools")
+    capsys.readouterr()
+    assert main(argv[:4] + [str(foreign)] + argv[5:]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--output: must not hold files cmtools did not write" in err[0]
+    assert (foreign / "T01" / "T01_000.h5").read_text() == "not cmtools"
+    assert sorted(p.name for p in foreign.rglob("*")) == ["T01", "T01_000.h5"]

@@ -38,6 +38,9 @@ def test_oma_json_and_campbell_reads_it(record_file, tmp_path, capsys):
     tone = [r for r in rows if abs(r["frequency_hz"] - 25.2) < 0.01]
     assert tone and tone[0]["label"] == "harmonic"
     assert (tmp_path / "stabilisation.png").stat().st_size > 10_000
+    from cmtools.outputs import verify_output_set
+    ok, problems = verify_output_set(tmp_path)        # written as one set with a manifest
+    assert ok, problems
     nf = read_natural_frequencies(tmp_path / "modes.json")
     assert len(nf) == sum(r["label"] != "harmonic" for r in rows)
     assert np.min(np.abs(nf.frequency_hz.to_numpy() - 25.2)) > 0.1
@@ -49,7 +52,7 @@ def test_bad_band_is_one_line(record_file, capsys):
     path, _ = record_file
     assert main(["oma", str(path), "--band", "60:1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "band_hz" in err[0]
+    assert len(err) == 1 and err[0].startswith("cmtools oma: error: --band HI: must be")
 
 
 def test_runup_cli(tmp_path, capsys):

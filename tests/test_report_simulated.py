@@ -38,16 +38,20 @@ def test_every_excited_mesh_line_below_nyquist_is_found(report):
 
 
 def test_the_ground_truth_scores_precision_far_beyond_chance(report):
-    """identify's explained peaks that name a line fall on ground-truth lines far more often
-    than random frequencies do: precision 0.995 (399 of 401 line claims; 136 more are load
-    skirts, which the truth does not list) against a chance rate of 0.076 when written;
-    recall over the input lines (mesh, rotor, shaft) 0.98."""
+    """identify's explained peaks that name a line fall on the simulator's inputs (its 80-row
+    ground truth: mesh stiffness harmonics, rotor nP, modes) or on the families those inputs
+    predict (sums and differences of two mesh lines, :func:`family_lines`) far more often than
+    random frequencies do. Measured: 344 of 401 line claims (0.858; 136 more peaks are load
+    skirts, which the truth does not list) against a chance rate of 0.0048 for that family
+    set at the matching tolerance; on the inputs alone 0.232 against 0.0003. The claims left
+    are products of three lines and sidebands, which the two-line family model does not
+    predict. Recall over the input lines (mesh, rotor, shaft) 0.97."""
     s = report.identification_score
-    print(s)
     assert s["line_claims"] >= 300
     assert s["chance_rate"] <= 0.10
-    assert s["precision"] >= 0.9
-    assert s["precision"] >= 5 * s["chance_rate"]
+    assert s["precision"] >= 0.8
+    assert s["precision"] >= 50 * s["chance_rate"]
+    assert s["precision_inputs"] >= 50 * s["chance_rate_inputs"]
     assert s["recall"] >= 0.9
 
 

@@ -14,7 +14,7 @@ from cmtools import __version__
 from cmtools.errors import InputError, field_error
 from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_ground_truth,
                                      from_identification, ground_truth_coverage,
-                                     length_for_coverage, name_ground_truth, note_combinations,
+                                     family_lines, length_for_coverage, name_ground_truth, note_combinations,
                                      note_unresolved, score_identification)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
@@ -347,8 +347,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         gt = compare_ground_truth(rec.ground_truth, identified, resolution_hz=resolution,
                                   tolerance_bins=float(opts["tolerance_bins"]),
                                   tolerance_rel=float(opts["ground_truth_tolerance_rel"]))
-        score = score_identification(identified, gt, chance_rate=chance,
-                                     threshold=float(opts["confidence_threshold"]))
+        score = score_identification(
+            identified, gt, chance_rate=chance, threshold=float(opts["confidence_threshold"]),
+            families=family_lines(rec.ground_truth, f_max_hz=nyq),
+            tolerance_hz=bins * resolution, f_max_hz=nyq)
 
     say("wavelet packets, resonance screening")
     wavelet = None

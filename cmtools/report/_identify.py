@@ -266,8 +266,24 @@ def name_ground_truth(ident: pd.DataFrame, ground_truth: pd.DataFrame | None, *,
     return out
 
 
+def family_lines(ground_truth: pd.DataFrame, *, f_max_hz: float) -> np.ndarray:
+    """The ground truth's lines and the families they predict, sorted (Hz): every line in
+    the record plus the sums and differences ``|f_a +- f_b|`` of every two mesh lines (a
+    parametrically excited gear pair multiplies its stiffness harmonics, so their products
+    are what the inputs predict), within 0 .. ``f_max_hz``."""
+    lines = _truth_lines(ground_truth)
+    f = lines["frequency_hz"].to_numpy(float)
+    mesh = np.unique(lines.loc[lines["kind"] == "mesh", "frequency_hz"].to_numpy(float))
+    prods = np.abs(np.concatenate([(mesh[:, None] + mesh[None, :]).ravel(),
+                                   (mesh[:, None] - mesh[None, :]).ravel()]))
+    allf = np.unique(np.concatenate([f, prods]))
+    return allf[(allf > 0) & (allf <= f_max_hz)]
+
+
 def score_identification(identified: pd.DataFrame, compared: pd.DataFrame, *,
-                         chance_rate: float, threshold: float) -> dict:
+                         chance_rate: float, threshold: float, families=None,
+                         tolerance_hz: float | None = None, f_max_hz: float | None = None
+                         ) -> dict:
     """Precision, recall and chance rate of the identification against a ground truth.
 
     - ``precision``: of the explained peaks (``category`` matched, confidence at or above
@@ -281,12 +297,30 @@ def score_identification(identified: pd.DataFrame, compared: pd.DataFrame, *,
       ``recall_all``: the same over every line kind but natural;
     - ``chance_rate``: the fraction of 0 .. Nyquist within the tolerance of a ground-truth
       line, i.e. the precision a random peak would reach.
+
+    With ``families`` (:func:`family_lines`), ``tolerance_hz`` and ``f_max_hz``, a line claim
+    is also right when it falls within ``tolerance_hz`` of a family line of the inputs:
+    ``precision`` and ``chance_rate`` are then over the inputs and their predicted families
+    (``precision_inputs`` and ``chance_rate_inputs`` keep the inputs alone).
     """
     ex = identified[(identified["category"] == "matched")
                     & (identified["confidence"] >= threshold)]
     n_ex = int(len(ex))
     claims = ex[ex["match_kind"] != "load"]
-    precision = float(claims["ground_truth_name"].notna().mean()) if len(claims) else float("nan")
+    on_input = claims["ground_truth_name"].notna().to_numpy()
+    precision_inputs = float(on_input.mean()) if len(claims) else float("nan")
+    precision, chance_inputs = precision_inputs, float(chance_rate)
+    if families is not None and tolerance_hz is not None and f_max_hz:
+        fam = np.sort(np.asarray(families, float))
+        cf = claims["frequency_hz"].to_numpy(float)
+        if fam.size and cf.size:
+            k = np.clip(np.searchsorted(fam, cf), 1, fam.size - 1) if fam.size > 1 else np.zeros(cf.size, int)
+            near = np.minimum(np.abs(fam[k] - cf), np.abs(fam[np.maximum(k - 1, 0)] - cf))
+            on_family = on_input | (near <= tolerance_hz)
+        else:
+            on_family = on_input
+        precision = float(on_family.mean()) if len(claims) else float("nan")
+        chance_rate = _coverage(fam, tolerance_hz, f_max_hz)
     use = compared[compared["below_nyquist"].astype(bool) & compared["excited"].astype(bool)
                    & (compared["kind"] != "natural")]
     pf = ex["frequency_hz"].to_numpy(float)
@@ -299,7 +333,8 @@ def score_identification(identified: pd.DataFrame, compared: pd.DataFrame, *,
             "recall": float(found[inputs].mean()) if inputs.any() else float("nan"),
             "input_lines": int(inputs.sum()),
             "recall_all": float(found.mean()) if found.size else float("nan"),
-            "lines": int(found.size), "chance_rate": float(chance_rate)}
+            "lines": int(found.size), "chance_rate": float(chance_rate),
+            "precision_inputs": precision_inputs, "chance_rate_inputs": chance_inputs}
 
 
 #: ground-truth kinds that are inputs of the simulation (recall is reported over these)

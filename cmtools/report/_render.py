@@ -434,7 +434,7 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
     else:
         out.append("**Warnings:** none.\n\n")
     _, head, lines = _resonance_lines(report)
-    out.append(f"**{head}**\n\n" + "".join(f"- {x}\n" for x in lines) + "\n")
+    out.append(f"**{_md(head)}**\n\n" + "".join(f"- {_md(x)}\n" for x in lines) + "\n")
     ov = report.overview
     if ov is not None and len(ov):
         lo, hi = VELOCITY_BAND_HZ
@@ -465,7 +465,7 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
             out += ["\n## Resonance risks\n\n", _md_table(_cols(r, _RISK_COLS))]
     out.append("\n## Figures\n\n" + "".join(f"- [{_md(f['title'])}]({f['file']})\n" for f in figures))
     if tables:
-        out.append("\n## Tables\n\n" + "".join(f"- [{t['id']}]({t['file']}): {t['title']} "
+        out.append("\n## Tables\n\n" + "".join(f"- [{t['id']}]({t['file']}): {_md(t['title'])} "
                                                f"({t['rows']} rows)\n" for t in tables))
     if report.notes:
         out += ["\n## Notes\n\n"] + [f"- {_md(n)}\n" for n in report.notes]

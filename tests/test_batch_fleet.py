@@ -1,4 +1,4 @@
-"""Fleet batch: 20 records with one corrupt file, local pool vs Dask, re-run skips."""
+"""Fleet batch: 8 records with one corrupt file, local pool vs Dask, re-run skips."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from cmtools.batch._synthetic import synthetic_fleet
 from cmtools.cli import main
 from cmtools.errors import InputError
 
-N = 20
+N = 8   # records (one corrupt): the batch machinery is under test, 8 keep both workers busy
 
 
 @pytest.fixture(scope="module")

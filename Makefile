@@ -24,8 +24,9 @@ $(CORE): $(PY) pyproject.toml
 
 venv: $(STAMP)
 
+# one pytest worker per core; tests sharing a costly session fixture run on one worker
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadgroup
 
 demo: $(CORE)
 	$(PY) -m cmtools demo

@@ -13,6 +13,9 @@ import pytest
 
 from cmtools.analysis.identify import identify
 
+# one worker builds the shared 60 s simulation (pytest -n: tests grouped by --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("srikanth_60s")
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 from validate_identify_field import explained_top, field_like, wrong_drivetrain  # noqa: E402
 

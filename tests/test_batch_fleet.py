@@ -29,8 +29,10 @@ def fleet(tmp_path_factory):
 def local_run(fleet, tmp_path_factory):
     folder, _ = fleet
     out = tmp_path_factory.mktemp("out") / "local"
+    # no figures: the batch machinery is under test (test_settings_change_is_not_skipped
+    # draws them for one record)
     rc = main(["batch", str(folder), "--drivetrain", "srikanth2016", "-o", str(out),
-               "--workers", "2"])
+               "--workers", "2", "--no-figures"])
     return rc, out
 
 
@@ -85,14 +87,14 @@ def test_rerun_skips_complete_reports(local_run, fleet):
     folder, paths = fleet
     stamp = {p: p.stat().st_mtime_ns for p in out.glob("*/report.json")}
     before = _records(out)
-    res = run_batch(folder, "srikanth2016", out, workers=1)
+    res = run_batch(folder, "srikanth2016", out, workers=1, figures=False)
     assert res.exit_status == 1
     assert res.n_skipped == N - 1
     assert {p: p.stat().st_mtime_ns for p in out.glob("*/report.json")} == stamp
     assert _records(out) == before
     # a damaged report is redone; other settings redo everything they touch
     (out / paths[0].stem / "report.html").write_text("half")
-    res = run_batch(folder, "srikanth2016", out, workers=1)
+    res = run_batch(folder, "srikanth2016", out, workers=1, figures=False)
     assert res.n_skipped == N - 2
 
 
@@ -100,27 +102,42 @@ def test_settings_change_is_not_skipped(fleet, tmp_path):
     folder, paths = fleet
     one = [str(paths[0])]
     out = tmp_path / "one"
+    assert run_batch(one, "srikanth2016", out, figures=False).n_skipped == 0
+    assert run_batch(one, "srikanth2016", out, figures=False).n_skipped == 1
+    report = out / paths[0].stem
+    assert not (report / "figures").exists()
+    assert json.loads((report / "report.json").read_text())["figures_drawn"] is False
+    assert "Figures were not drawn" in (report / "report.html").read_text()
+    # a report without figures is not complete for a run that wants them
     assert run_batch(one, "srikanth2016", out).n_skipped == 0
-    assert run_batch(one, "srikanth2016", out).n_skipped == 1
+    figs = json.loads((report / "report.json").read_text())["figures"]
+    assert figs and all((report / f["file"]).read_bytes()[:4] == b"\x89PNG" for f in figs)
     assert run_batch(one, "srikanth2016", out, confidence_threshold=0.7).n_skipped == 0
 
 
 def test_dask_local_cluster_gives_identical_summaries(local_run, fleet, tmp_path):
+    """Three records on two Dask worker processes (two good, the corrupt one): the same
+    rows as the local pool's for those records (the cluster is under test, not the count)."""
     distributed = pytest.importorskip("distributed")
     _, out_local = local_run
-    folder, _ = fleet
+    _, paths = fleet
+    some = [paths[0], paths[1], paths[-1]]
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=":0") as cluster:
-        res = run_batch(folder, "srikanth2016", tmp_path / "dask",
-                        scheduler=cluster.scheduler_address)
+        res = run_batch([str(p) for p in some], "srikanth2016", tmp_path / "dask",
+                        figures=False, scheduler=cluster.scheduler_address)
     assert res.exit_status == 1
-    for a, b in zip(_records(tmp_path / "dask"), _records(out_local)):
+    local = {r["record"]: r for r in _records(out_local)}
+    dask_rows = _records(tmp_path / "dask")
+    assert [r["record"] for r in dask_rows] == [p.stem for p in some]
+    for a in dask_rows:
+        b = local[a["record"]]
         diff = {k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)}
         assert not diff, (a["record"], diff)
-    assert len(_records(tmp_path / "dask")) == N
     a = pd.read_csv(tmp_path / "dask" / "summary.csv").drop(columns=list(TIMING_FIELDS))
     b = pd.read_csv(out_local / "summary.csv").drop(columns=list(TIMING_FIELDS))
-    pd.testing.assert_frame_equal(a, b)
+    b = b.set_index("record").loc[[p.stem for p in some]].reset_index()
+    pd.testing.assert_frame_equal(a, b[a.columns])
 
 
 def test_missing_dask_names_the_extra(fleet, tmp_path, monkeypatch):
@@ -153,7 +170,8 @@ def test_a_dying_worker_costs_only_its_record(fleet, tmp_path, monkeypatch):
     folder, paths = fleet
     monkeypatch.setattr(_task, "_original_report_one", _task.report_one, raising=False)
     monkeypatch.setattr(_task, "report_one", _dies_on_second)
-    res = run_batch([str(p) for p in paths[:3]], "srikanth2016", tmp_path / "die", workers=2)
+    res = run_batch([str(p) for p in paths[:3]], "srikanth2016", tmp_path / "die", workers=2,
+                    figures=False)
     status = {r["record"]: r["status"] for r in res.rows}
     assert status == {paths[0].stem: "ok", paths[1].stem: "error", paths[2].stem: "ok"}
     bad = next(r for r in res.rows if r["status"] == "error")
@@ -181,7 +199,7 @@ def test_each_input_is_read_for_its_hash_once(fleet, tmp_path, monkeypatch):
     monkeypatch.setattr(build, "sha256_file", counting)
     monkeypatch.setattr(outputs, "sha256_file", counting)     # the batch's hash of an input
     out = tmp_path / "once"
-    res = run_batch([str(paths[0])], "srikanth2016", out, workers=1)
+    res = run_batch([str(paths[0])], "srikanth2016", out, workers=1, figures=False)
     assert res.n_errors == 0 and seen == [str(paths[0])]
     report = json.loads(next(out.rglob("report.json")).read_text())
     assert report["provenance"]["input_sha256"] == real(paths[0])

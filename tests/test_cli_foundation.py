@@ -44,6 +44,7 @@ def test_presets_lists_all(capsys):
     assert all(r["source"] for r in rows)
 
 
+@pytest.mark.xdist_group("demo")          # one worker runs the demo (pytest -n, loadgroup)
 def test_demo_prints_the_2mw_table_and_writes_the_report(demo_run):
     res, out = demo_run
     assert res.returncode == 0, res.stderr

@@ -253,7 +253,8 @@ def _batch_child(argv, sig_after_first, sig):
 def test_batch_interrupted_writes_the_summary_of_what_finished(fleet, tmp_path, sig):
     folder, paths = fleet
     out = tmp_path / "out"
-    argv = ["batch", str(folder), "-d", "srikanth2016", "-o", str(out), "--workers", "2"]
+    argv = ["batch", str(folder), "-d", "srikanth2016", "-o", str(out), "--workers", "2",
+            "--no-figures"]
     code = _child(_batch_child, argv, True, SIGNALS[sig])
     assert code == EXIT[sig]
     if sig != "SIGKILL":
@@ -283,7 +284,8 @@ def test_batch_interrupted_writes_the_summary_of_what_finished(fleet, tmp_path, 
 def test_two_batches_on_one_folder_end_with_a_consistent_summary(fleet, tmp_path):
     folder, paths = fleet
     out = tmp_path / "shared_out"
-    argv = ["batch", str(folder), "-d", "srikanth2016", "-o", str(out), "--workers", "1"]
+    argv = ["batch", str(folder), "-d", "srikanth2016", "-o", str(out), "--workers", "1",
+            "--no-figures"]
     procs = [CTX.Process(target=_batch_child, args=(argv, False, 0)) for _ in range(2)]
     for p in procs:
         p.start()

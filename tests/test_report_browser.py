@@ -105,6 +105,7 @@ def test_report_renders_in_chromium(tmp_path):
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (Debian package "
                                              "'chromium'; .ci/run installs it)")
+@pytest.mark.xdist_group("demo")          # one worker runs the demo (pytest -n, loadgroup)
 def test_demo_report_opens_in_chromium(tmp_path, demo_run):
     """What `make demo` writes: at most 2 MB, self-contained, the first 900 px hold the
     warnings, the resonance verdict and the per-channel line summary, at most 12 screens of

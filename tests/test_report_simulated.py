@@ -9,6 +9,8 @@ import pytest
 from cmtools.analysis.identify import identify
 from cmtools.report import build_report
 
+# one worker builds the shared 60 s simulation (pytest -n: tests grouped by --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("srikanth_60s")
 
 CHANNELS = ["gear3/acceleration/y", "stage1.sun_planet1/internal_torque",
             "stage2.mesh/internal_torque"]

@@ -57,7 +57,9 @@ def write_alarms(frame: pd.DataFrame, out_dir) -> dict:
             fig = Figure(figsize=(9, 4), dpi=100)
             FigureCanvasAgg(fig)
             res.plot(c, ax=fig.add_subplot(111))
-            fig.tight_layout()
+            # fixed margins (room for log tick labels and the axis labels): tight_layout
+            # measured every text twice and was ~40 % of a trend figure's cost
+            fig.subplots_adjust(left=0.085, right=0.985, top=0.92, bottom=0.13)
             target = folder / f"{_safe(c)}.png"
             with atomic_path(target) as tmp:
                 fig.savefig(tmp, dpi=100, format="png", metadata={"Software": None})

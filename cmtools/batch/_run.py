@@ -289,7 +289,7 @@ def _dask(tasks, scheduler, notes):
 def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
               speed_rpm: float | None = None, channels=None, natural_frequencies_hz=None,
               campbell="auto", skip_complete: bool = True, read_options: dict | None = None,
-              progress=None, on_wait=None, **settings) -> BatchResult:
+              figures: bool = True, progress=None, on_wait=None, **settings) -> BatchResult:
     """Report every record of a fleet and write the fleet summary.
 
     Each record gets its own folder ``out_dir/<file stem>/`` (a full report, see
@@ -334,6 +334,10 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         Skip records whose report is complete for the same input hash and settings.
     read_options : dict, optional
         Importer options for every file (e.g. ``{"fs_hz": 25600}``).
+    figures : bool
+        False: the record reports draw no figures (``write_report(figures=False)``); the
+        summary, trends and alarms are the same. A report without figures is not "complete"
+        for a later run that wants them (the setting is part of the settings hash).
     progress : callable, optional
         Called with one line per finished record (local runs), e.g. a printer to stderr.
     on_wait : callable, optional
@@ -376,13 +380,14 @@ def run_batch(inputs, drivetrain, out_dir, *, workers: int = 1, scheduler=None,
         natural_frequencies_hz = [float(v) for v in natural_frequencies_hz]
     hashed = {"drivetrain": dt_id, "speed_rpm": speed_rpm, "channels": channels,
               "natural_frequencies_hz": natural_frequencies_hz, "campbell": camp,
-              "settings": {**DEFAULTS, **settings}, "read_options": dict(read_options or {})}
+              "settings": {**DEFAULTS, **settings}, "read_options": dict(read_options or {}),
+              "figures": bool(figures)}
     digest = settings_hash(hashed)
     tasks = [{"path": str(p), "name": n, "out_dir": str(out), "drivetrain": dt_arg,
               "speed_rpm": speed_rpm, "channels": channels,
               "natural_frequencies_hz": natural_frequencies_hz, "campbell": camp,
               "settings": dict(settings), "settings_sha256": digest,
-              "read_options": dict(read_options or {}),
+              "read_options": dict(read_options or {}), "figures": bool(figures),
               "skip_complete": skip_complete}
              for p, n in zip(paths, _names(paths))]
     notes: list[str] = []

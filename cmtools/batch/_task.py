@@ -117,7 +117,7 @@ def report_one(task: dict) -> dict:
             row.update(indicators={}, indicator_notes=[f"indicators failed: {_error_line(exc)}"])
         stored = {k: v for k, v in row.items() if k not in ("elapsed_s", "skipped")}
         # one manifest, written last by write_report: files + this input and its row
-        write_report(rep, folder, manifest_extra={
+        write_report(rep, folder, figures=task.get("figures", True), manifest_extra={
             "input": str(path), "input_sha256": digest,
             "settings_sha256": task["settings_sha256"], "row": _json_safe(stored)})
     except Exception as exc:  # noqa: BLE001 - one bad record must not stop the batch

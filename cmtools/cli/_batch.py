@@ -32,6 +32,9 @@ def register(sub) -> None:
                    help="sample rate for files that do not carry it")
     p.add_argument("--force", action="store_true",
                    help="report again even when a complete report exists")
+    p.add_argument("--no-figures", action="store_true",
+                   help="draw no per-record figures (most of a short record's report "
+                        "time); the summary, trends, alarms and report.json are complete")
     p.set_defaults(func=run)
 
 
@@ -55,7 +58,7 @@ def run(args) -> int:
                     scheduler=args.scheduler, speed_rpm=args.speed,
                     channels=args.channels.split(",") if args.channels else None,
                     natural_frequencies_hz=nat, campbell=campbell,
-                    skip_complete=not args.force,
+                    skip_complete=not args.force, figures=not args.no_figures,
                     read_options={"fs_hz": args.fs} if args.fs else None,
                     progress=progress_printer("batch"),
                     on_wait=lambda line: print(f"batch: {line}", file=sys.stderr))

@@ -33,9 +33,13 @@ def register(sub) -> None:
                         "--threshold (default 0.5)")
     p.add_argument("--max-peaks", type=int, default=None, metavar="N",
                    help="strongest peaks kept per channel (default 200)")
-    p.add_argument("--link-figures", action="store_true",
-                   help="link figures/*.png from report.html instead of embedding them "
-                        "(a lighter page for records with many channels)")
+    fig = p.add_mutually_exclusive_group()
+    fig.add_argument("--link-figures", action="store_true",
+                     help="link figures/*.png from report.html instead of embedding them "
+                          "(a lighter page for records with many channels)")
+    fig.add_argument("--no-figures", action="store_true",
+                     help="draw no figures (most of a small record's report time): "
+                          "summary, tables and report.json only")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     p.set_defaults(func=run)
@@ -67,7 +71,7 @@ def run(args) -> int:
                           read_options={"fs_hz": args.fs} if args.fs else None,
                           progress=progress, **settings)
     out = write_report(report, args.output, embed_figures=not args.link_figures,
-                       progress=progress)
+                       figures=not args.no_figures, progress=progress)
     s = report.summary()
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "

@@ -269,10 +269,14 @@ def _channel_details(report, figs, folder, embed) -> list[str]:
     return out
 
 
+_NO_FIGURES = ("Figures were not drawn (written with --no-figures); run `cmtools report` "
+               "on the record without it to draw them.")
+
+
 def render_html(report, figures: list[dict], folder: Path, tables: list[dict] = (),
-                embed_figures: bool = True) -> str:
+                embed_figures: bool = True, *, figures_drawn: bool = True) -> str:
     """The HTML page (figures read from ``folder/figures``; embedded unless
-    ``embed_figures`` is False)."""
+    ``embed_figures`` is False; a note instead when ``figures_drawn`` is False)."""
     summary = report.summary()
     figs = {}
     for f in figures:
@@ -286,6 +290,8 @@ def render_html(report, figures: list[dict], folder: Path, tables: list[dict] = 
     parts += _first_screen(report, summary)
 
     parts.append('<h2 id="spectra">Channels: spectra and peaks (click to open)</h2>')
+    if not figures_drawn:
+        parts.append(f'<p class="note">{e(_NO_FIGURES)}</p>')
     parts += _channel_details(report, figs.get("spectra", []) + figs.get("internal_torque", [])
                               + figs.get("envelope", []), folder, emb)
 
@@ -421,7 +427,8 @@ def _md_table(frame: pd.DataFrame, max_rows: int = 12) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str:
+def render_markdown(report, figures: list[dict], tables: list[dict] = (), *,
+                    figures_drawn: bool = True) -> str:
     """The Markdown page: the same first-screen summary and links (figures in
     ``figures/``, tables in ``tables/``)."""
     s = report.summary()
@@ -463,7 +470,9 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
         r = r[(r["verdict"] == "risk") & r["in_margin_range"].astype(bool)] if len(r) else r
         if len(r):
             out += ["\n## Resonance risks\n\n", _md_table(_cols(r, _RISK_COLS))]
-    out.append("\n## Figures\n\n" + "".join(f"- [{_md(f['title'])}]({f['file']})\n" for f in figures))
+    out.append("\n## Figures\n\n" + ("".join(f"- [{_md(f['title'])}]({f['file']})\n"
+                                               for f in figures) if figures_drawn
+                                       else f"{_NO_FIGURES}\n"))
     if tables:
         out.append("\n## Tables\n\n" + "".join(f"- [{t['id']}]({t['file']}): {_md(t['title'])} "
                                                f"({t['rows']} rows)\n" for t in tables))

@@ -46,28 +46,32 @@ def validate_report_json(data: dict, *, required: bool = True) -> bool:
     return True
 
 
-def _render_into(report, output_set, embed_figures: bool = True, progress=None) -> list[dict]:
+def _render_into(report, output_set, embed_figures: bool = True, progress=None,
+                 figures: bool = True) -> list[dict]:
     from cmtools.report._figures import render_figures
     from cmtools.report._render import render_html, render_markdown
     from cmtools.report._tables import write_tables
 
-    figures = render_figures(report, output_set.path("figures"), progress)
+    drawn = figures
+    figures = render_figures(report, output_set.path("figures"), progress) if drawn else []
     tables = write_tables(report, output_set.stage)
     data = report.to_dict()
     data["figures"] = figures
+    data["figures_drawn"] = bool(drawn)
     data["tables"] = tables
     output_set.extra["schema_validated"] = validate_report_json(data, required=False)
-    output_set.path("report.md").write_text(render_markdown(report, figures, tables),
-                                            encoding="utf-8")
+    output_set.path("report.md").write_text(
+        render_markdown(report, figures, tables, figures_drawn=drawn), encoding="utf-8")
     output_set.path("report.html").write_text(
-        render_html(report, figures, output_set.stage, tables, embed_figures), encoding="utf-8")
+        render_html(report, figures, output_set.stage, tables, embed_figures,
+                    figures_drawn=drawn), encoding="utf-8")
     output_set.path("report.json").write_text(
         json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return figures
 
 
-def write_report(report, out_dir, *, embed_figures: bool = True, progress=None,
-                 manifest_extra: dict | None = None) -> Path:
+def write_report(report, out_dir, *, embed_figures: bool = True, figures: bool = True,
+                 progress=None, manifest_extra: dict | None = None) -> Path:
     """Write ``report.html`` (self-contained), ``report.md``, ``report.json``,
     ``figures/*.png``, ``tables/*.csv`` (the long tables) and, last, ``manifest.json`` into
     ``out_dir``.
@@ -89,6 +93,11 @@ def write_report(report, out_dir, *, embed_figures: bool = True, progress=None,
     embed_figures : bool
         True: the figures are embedded in report.html (one self-contained file); False:
         linked from ``figures/`` (a lighter page for large reports).
+    figures : bool
+        False: no figures are drawn (``report.json`` says ``"figures_drawn": false`` and
+        the pages say so). Drawing is most of a small record's report time (about 80 % for
+        a 2 s one-channel record); a fleet run that reads the summary, the tables and
+        report.json can leave them out and draw them later for the records that matter.
     progress : callable, optional
         Called with one line per figure drawn.
     manifest_extra : dict, optional
@@ -104,5 +113,5 @@ def write_report(report, out_dir, *, embed_figures: bool = True, progress=None,
 
     extra = {"cmtools": __version__, **(manifest_extra or {})}
     with OutputSet(out_dir, option="--output", kind="cmtools-report", extra=extra) as out:
-        _render_into(report, out, embed_figures, progress)
+        _render_into(report, out, embed_figures, progress, figures)
     return Path(out_dir)

@@ -1,4 +1,4 @@
-"""Shipped datasets: catalogue, name lookup, and regeneration from the catalogue's command."""
+"""Shipped datasets: catalogue, name lookup, and regeneration from the catalogue's settings."""
 
 from __future__ import annotations
 
@@ -55,8 +55,13 @@ def test_regeneration_reproduces_the_shipped_file(tmp_path):
     """
     name = "srikanth2016-steady"
     shipped = Record.load(dataset(name).path)
-    a = regenerate(name, tmp_path / "a")
-    b = regenerate(name, tmp_path / "b")
+    a = regenerate(name, tmp_path / "a")            # the Python API, from the settings
+    # the catalogue's command, through the CLI: the same bytes (deterministic, and the
+    # command and the settings say the same thing)
+    argv = dataset(name).command.split()[1:]
+    argv[argv.index("-o") + 1] = str(tmp_path / "b.h5")
+    assert main(argv) == 0
+    b = tmp_path / "b.h5"
     assert hashlib.sha256(a.read_bytes()).digest() == hashlib.sha256(b.read_bytes()).digest()
     again = Record.load(a)
     assert again.names == shipped.names
@@ -83,3 +88,22 @@ def test_regeneration_reproduces_the_shipped_file(tmp_path):
     prov = again.metadata["provenance"]
     assert {"cmtools", "numpy", "scipy", "numba", "blas", "cpu"} <= set(prov)
 
+
+
+def test_regeneration_calls_no_cli_and_checks_its_settings(tmp_path, monkeypatch):
+    """regenerate() uses the public simulation API; a broken entry gets one line, no file."""
+    import cmtools.datasets as ds
+
+    assert "cmtools.cli" not in open(ds.__file__, encoding="utf-8").read()
+    bad = tmp_path / "cat"
+    bad.mkdir()
+    (bad / "catalogue.toml").write_text(
+        '[[dataset]]\nname = "x"\nfile = "x.h5"\ndrivetrain = "srikanth2016"\n'
+        'description = "d"\ncommand = "cmtools simulate"\n'
+        '[dataset.simulate]\ndrivetrain = "srikanth2016"\nduration_s = 1.0\nfs_hz = 1000.0\n'
+        'seed = 1\nwind = "gale"\n', encoding="utf-8")
+    monkeypatch.setenv("CMTOOLS_DATASETS", str(bad))
+    with pytest.raises(InputError, match=r"^dataset x: simulate.wind must be one of table1, "
+                                         r"steady, got 'gale'$"):
+        regenerate("x", tmp_path / "out")
+    assert not (tmp_path / "out").exists()

@@ -11,11 +11,15 @@ def register(sub) -> None:
                     "takes a dataset's name.")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.add_argument("--regenerate", nargs="*", metavar="NAME",
-                   help="run the commands again (all datasets when no NAME is given)")
+                   help="simulate the datasets again from their catalogue settings, into "
+                        "datasets/ (all when no NAME is given)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    import sys
+    import warnings
+
     import pandas as pd
 
     from cmtools.cli._common import print_frame
@@ -26,7 +30,12 @@ def run(args) -> int:
         for name in names:
             dataset(name)                      # unknown names fail before any work
         for name in names:
-            regenerate(name)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                path = regenerate(name)
+            for w in caught:
+                print(f"cmtools datasets: {name}: warning: {w.message}", file=sys.stderr)
+            print(f"wrote {path}")
         return 0
     rows = [{"name": d.name, "drivetrain": d.drivetrain,
              "size_mb": round(d.path.stat().st_size / 1e6, 2) if d.path.is_file() else None,

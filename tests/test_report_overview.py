@@ -6,37 +6,31 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cmtools.analysis import amplitude_spectrum
 from cmtools.analysis.units import integrate_to_velocity
 from cmtools.batch._synthetic import TONES, synthetic_record
+from cmtools.indicators import band_rms
 from cmtools.records import Channel, Record
 from cmtools.report import build_report
-from cmtools.report._overview import velocity_rms_mm_s
+from cmtools.report._overview import VELOCITY_BAND_HZ
 
 FS = 2048.0
 
 
-def test_velocity_rms_of_tones_is_the_closed_form():
+def test_first_screen_velocity_rms_is_the_indicators_band_rms_and_the_closed_form():
+    # tones on the 0.125 Hz bins of 8 s (whole periods): Parseval over the band is exact;
+    # 5 Hz lies outside 10-1000 Hz and must not count
     t = np.arange(int(8 * FS)) / FS
-    # 5 Hz lies outside 10-1000 Hz and must not count; in g, so the unit is converted
-    x = 0.3 * np.sin(2 * np.pi * 120.3 * t) + 0.05 * np.sin(2 * np.pi * 5.0 * t) \
-        + 0.1 * np.sin(2 * np.pi * 640.7 * t)
-    s = amplitude_spectrum(x, FS, unit="g", quantity="acceleration")
-    g = 9.80665
-    exact = 1e3 * g * np.sqrt(0.5 * (0.3 / (2 * np.pi * 120.3)) ** 2
-                              + 0.5 * (0.1 / (2 * np.pi * 640.7)) ** 2)
-    # Parseval over the Hann window's main lobe: the leakage left outside the band from
-    # tones 110 Hz (880 bins) from its edges is below 1e-6 of the power
-    assert velocity_rms_mm_s(s) == pytest.approx(exact, rel=1e-4)
-
-
-def test_velocity_rms_of_noise_agrees_with_time_domain_integration():
-    x = np.random.default_rng(4).standard_normal(int(16 * FS))
-    s = amplitude_spectrum(x, FS, unit="m/s^2", quantity="acceleration")
-    v = integrate_to_velocity(x, FS, unit="m/s^2", f_min_hz=10.0, f_max_hz=1000.0)
-    # the two differ by the window's weighting of a random signal: std of the estimate of a
-    # 16 s, 990 Hz band mean square ~ 1/sqrt(B T) = 0.8 %; 3 sigma
-    assert velocity_rms_mm_s(s) == pytest.approx(float(np.sqrt(np.mean(v ** 2))), rel=0.025)
+    x = 3.0 * np.sin(2 * np.pi * 120.25 * t) + 0.5 * np.sin(2 * np.pi * 5.0 * t) \
+        + 1.0 * np.sin(2 * np.pi * 640.75 * t + 0.4)
+    rec = Record([Channel("gearbox/acceleration/y", x, "acceleration", "m/s^2")], FS,
+                 metadata={"speed_rpm": 18.0})
+    rep = build_report(rec, "srikanth2016", campbell=None)
+    v = rep.overview.iloc[0]["velocity_rms_mm_s"]
+    exact = 1e3 * np.sqrt(0.5 * (3.0 / (2 * np.pi * 120.25)) ** 2
+                          + 0.5 * (1.0 / (2 * np.pi * 640.75)) ** 2)
+    assert v == pytest.approx(exact, rel=1e-9)
+    # one implementation: the report's number is the indicators' (same call, same transform)
+    assert v == band_rms(x, FS, VELOCITY_BAND_HZ, quantity="velocity")
 
 
 @pytest.fixture(scope="module")
@@ -61,10 +55,12 @@ def test_a_steady_long_enough_record_of_the_right_drivetrain_has_no_warning():
     amps = [ln["amplitude"] for ln in row["lines"]]
     np.testing.assert_allclose(amps, sorted([a for _, a in TONES], reverse=True)[:5], rtol=0.01)
     assert row["unit"] == "m/s^2"
-    # the overall velocity is the spectrum's, recomputed independently in the time domain
+    # the overall velocity equals the RMS of the integrated signal: 36864 samples is a fast
+    # FFT length (no padding), so Parseval makes the two equal to rounding (the 512 Hz
+    # Nyquist bin, whose imaginary part irfft drops, holds 2e-10 of the band's power)
     v = integrate_to_velocity(record["gearbox/acceleration/y"], record.fs_hz, f_min_hz=10.0,
                               f_max_hz=1000.0)
-    assert row["velocity_rms_mm_s"] == pytest.approx(float(np.sqrt(np.mean(v ** 2))), rel=0.02)
+    assert row["velocity_rms_mm_s"] == pytest.approx(float(np.sqrt(np.mean(v ** 2))), rel=1e-9)
     # the channel's component (gearbox, from its name) gives the VDI 3834 zone of that value:
     # gearbox velocity 10-1000 Hz, B/C 3.5 mm/s, C/D 5.6 mm/s, a boundary value in the upper zone
     vr = row["velocity_rms_mm_s"]
@@ -92,4 +88,9 @@ def test_warnings_speed_varies_mismatch_short_record_channels_left_out(record):
     # 8 s at 18 rpm is 2.4 revolutions of the rotor, the slowest shaft (identify's warning)
     assert "2.4 revolutions" in next(w["message"] for w in rep.warnings
                                      if w["code"] == "short_record")
+    # analysed in the order domain, the channel still has its 10-1000 Hz velocity RMS, read
+    # from its samples
+    row = rep.overview.set_index("channel").loc["gearbox/acceleration/y"]
+    assert row["velocity_rms_mm_s"] == band_rms(vib.data, record.fs_hz, VELOCITY_BAND_HZ,
+                                                quantity="velocity")
     del n

@@ -89,6 +89,36 @@ def velocity_spectrum(spectrum: Spectrum, *, f_min_hz: float = 10.0,
     return dataclasses.replace(spectrum, values=v, unit="mm/s", quantity="velocity")
 
 
+def _acceleration_rfft(x, fs: float, unit: str):
+    """rfft of an acceleration record in m/s^2 (mean removed, zero-padded to the next fast
+    length): ``(frequency_hz, spectrum, nfft)``. The one transform behind
+    :func:`integrate_to_velocity` and the band RMS (:func:`_power`, :func:`_band_rms`)."""
+    k = acceleration_factor(unit, "m/s^2")
+    nfft = scipy.fft.next_fast_len(len(x), real=True)
+    spec = scipy.fft.rfft((x - x.mean()) * k, nfft)
+    return np.arange(len(spec)) * fs / nfft, spec, nfft
+
+
+def _power(x, fs: float, unit: str):
+    """One-sided power per bin of an acceleration record, (m/s^2)^2, scaled so that the sum
+    over every bin is the record's mean square (Parseval): ``(frequency_hz, power)``."""
+    f, spec, nfft = _acceleration_rfft(x, fs, unit)
+    p = (spec.real ** 2 + spec.imag ** 2) * (2.0 / (len(x) * nfft))
+    p[0] /= 2.0
+    if nfft % 2 == 0:
+        p[-1] /= 2.0
+    return f, p
+
+
+def _band_rms(f, p, band_hz, velocity: bool) -> float:
+    """RMS over the bins of ``[lo, hi]`` Hz (edges inclusive, DC left out) of a :func:`_power`
+    spectrum: acceleration in m/s^2, or velocity (each bin divided by ``(2 pi f)^2``) in mm/s."""
+    m = (f >= band_hz[0]) & (f <= band_hz[1]) & (f > 0)
+    if velocity:
+        return 1e3 * float(np.sqrt(np.sum(p[m] / (2 * np.pi * f[m]) ** 2)))
+    return float(np.sqrt(np.sum(p[m])))
+
+
 def integrate_to_velocity(x, fs, *, unit: str = "m/s^2", f_min_hz: float = 10.0,
                           f_max_hz: float | None = None) -> np.ndarray:
     """Velocity signal (mm/s) from an acceleration signal by frequency-domain integration.
@@ -109,18 +139,21 @@ def integrate_to_velocity(x, fs, *, unit: str = "m/s^2", f_min_hz: float = 10.0,
     ndarray
         Velocity, mm/s, same length as ``x`` (periodic extension: taper long records'
         ends if their edges matter).
+
+    Notes
+    -----
+    The same transform gives the velocity band RMS :func:`cmtools.indicators.band_rms`: the
+    RMS of this signal equals it when ``len(x)`` is a fast FFT length and the band lies below
+    the Nyquist frequency (zero padding otherwise moves a little of the band's power past the
+    record's end).
     """
     x = as_signal(x)
     fs = as_fs(fs)
     f_min_hz = as_positive(f_min_hz, "f_min_hz")
-    k = acceleration_factor(unit, "m/s^2") * 1e3
-    n = len(x)
-    nfft = scipy.fft.next_fast_len(n, real=True)
-    spec = scipy.fft.rfft(x - x.mean(), nfft)
-    f = np.arange(len(spec)) * fs / nfft
+    f, spec, nfft = _acceleration_rfft(x, fs, unit)
     keep = f >= f_min_hz
     if f_max_hz is not None:
         keep &= f <= float(f_max_hz)
     spec[~keep] = 0
-    spec[keep] *= k / (2j * np.pi * f[keep])
-    return scipy.fft.irfft(spec, nfft)[:n]
+    spec[keep] *= 1e3 / (2j * np.pi * f[keep])
+    return scipy.fft.irfft(spec, nfft)[:len(x)]

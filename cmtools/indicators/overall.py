@@ -2,39 +2,19 @@
 
 The band RMS is Parseval over one FFT of the record: bins in ``[lo, hi]`` Hz (both edges
 inclusive; brick-wall, so every band of a component comes from the same spectrum). Velocity
-is the acceleration integrated in the frequency domain (``a / (j 2 pi f)``, as
-:func:`cmtools.analysis.integrate_to_velocity`), in mm/s.
+is the acceleration integrated in the frequency domain (``a / (j 2 pi f)``), in mm/s. The
+numerics live in :mod:`cmtools.analysis.units`, beside
+:func:`cmtools.analysis.integrate_to_velocity`, which uses the same transform.
 """
 
 from __future__ import annotations
 
-import numpy as np
-import scipy.fft
-
 from cmtools.analysis._checks import as_band, as_fs, as_signal
-from cmtools.analysis.units import acceleration_factor
+from cmtools.analysis.units import _band_rms, _power
 
 from .zones import ZONE_NOTE, ZONE_SOURCE, zone_of, zone_table
 
 __all__ = ["band_rms", "overall_values"]
-
-
-def _power(x, fs):
-    n = len(x)
-    nfft = scipy.fft.next_fast_len(n, real=True)
-    spec = scipy.fft.rfft(x - x.mean(), nfft)
-    p = (spec.real ** 2 + spec.imag ** 2) * (2.0 / (n * nfft))
-    p[0] /= 2.0
-    if nfft % 2 == 0:
-        p[-1] /= 2.0
-    return np.arange(len(p)) * fs / nfft, p
-
-
-def _band(f, p, band, velocity):
-    m = (f >= band[0]) & (f <= band[1]) & (f > 0)
-    if velocity:
-        return float(np.sqrt(np.sum(p[m] / (2 * np.pi * f[m]) ** 2)))
-    return float(np.sqrt(np.sum(p[m])))
 
 
 def band_rms(x, fs, band_hz, *, quantity: str = "acceleration", unit: str = "m/s^2") -> float:
@@ -71,10 +51,8 @@ def band_rms(x, fs, band_hz, *, quantity: str = "acceleration", unit: str = "m/s
         from cmtools.errors import field_error
 
         raise field_error("quantity", "must be 'acceleration' or 'velocity'", quantity)
-    k = acceleration_factor(unit, "m/s^2")
-    f, p = _power(x * k, fs)
-    v = _band(f, p, band, quantity == "velocity")
-    return v * 1e3 if quantity == "velocity" else v
+    f, p = _power(x, fs, unit)
+    return _band_rms(f, p, band, quantity == "velocity")
 
 
 def overall_values(x, fs, component: str, *, unit: str = "m/s^2", boundaries: dict | None = None,
@@ -104,16 +82,14 @@ def overall_values(x, fs, component: str, *, unit: str = "m/s^2", boundaries: di
     x = as_signal(x)
     fs = as_fs(fs)
     table = zone_table(component, boundaries)
-    k = acceleration_factor(unit, "m/s^2")
-    f, p = _power(x * k, fs)
+    f, p = _power(x, fs, unit)
     rows = []
     for z in table:
         lo, hi = z["band_hz"]
         if lo >= fs / 2:
             continue
         hi = min(hi, fs / 2)
-        vel = z["quantity"] == "velocity"
-        v = _band(f, p, (lo, hi), vel) * (1e3 if vel else 1.0)
+        v = _band_rms(f, p, (lo, hi), z["quantity"] == "velocity")
         rows.append({"indicator": f"{z['quantity']}_rms", "source": component, "channel": channel,
                      "value": v, "unit": z["unit"], "band_hz": [lo, hi],
                      "zone": zone_of(v, z["bc"], z["cd"]),

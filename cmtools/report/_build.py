@@ -380,7 +380,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
 
     overview = channel_overview(spectra, float(opts["confidence_threshold"]),
                                 components={c.name: channel_component(rec, c.name)
-                                            for c in chans})
+                                            for c in chans}, record=rec)
     summary_rows = rec.summary()
     summary_rows["analysed"] = summary_rows["name"].isin([c.name for c in chans])
     record_info = {

@@ -14,7 +14,7 @@ import pandas as pd
 
 from cmtools.report._skirt import is_skirt
 
-__all__ = ["envelope_entry", "speed_spread", "record_warnings", "channel_overview", "velocity_rms_mm_s",
+__all__ = ["envelope_entry", "speed_spread", "record_warnings", "channel_overview",
            "VELOCITY_BAND_HZ", "N_LINES", "N_CHANNELS_SHOWN", "SPEED_SPREAD_WARN"]
 
 #: overall vibration velocity band (ISO 10816-21 / VDI 3834-1 for wind-turbine gearboxes
@@ -27,10 +27,6 @@ N_CHANNELS_SHOWN = 8
 #: relative speed spread (standard deviation / mean of the speed channel) above which the
 #: report warns: the identification's speed tolerance (2 %) is then exceeded by the record
 SPEED_SPREAD_WARN = 0.02
-
-_TRANSLATIONAL_UNITS = {"m/s^2": 1.0, "m/s2": 1.0, "mm/s^2": 1e-3, "g": 9.80665,
-                        "mg": 9.80665e-3}
-
 
 def speed_spread(record, drivetrain, speed_rpm: float) -> dict | None:
     """Spread of the speed over the record from a speed channel, referred to the reference
@@ -96,27 +92,32 @@ def record_warnings(record, drivetrain, dt_label: str, speed_rpm: float, spread,
 
 
 def is_translational_acceleration(channel) -> bool:
-    """An acceleration channel (not angular) in a unit the velocity integration knows."""
-    return channel.quantity == "acceleration" and channel.unit in _TRANSLATIONAL_UNITS
+    """An acceleration channel (not angular) in a unit the velocity integration knows
+    (:func:`cmtools.analysis.acceleration_factor`)."""
+    from cmtools.analysis import acceleration_factor
+    from cmtools.errors import InputError
+
+    if channel.quantity != "acceleration":
+        return False
+    try:
+        acceleration_factor(channel.unit, "m/s^2")
+    except InputError:
+        return False
+    return True
 
 
-def velocity_rms_mm_s(spectrum, band_hz=VELOCITY_BAND_HZ) -> float:
-    """Overall velocity RMS in ``band_hz`` from an acceleration amplitude spectrum.
+def _velocity_rms_mm_s(channel, fs_hz: float) -> float:
+    """Velocity RMS (mm/s) over :data:`VELOCITY_BAND_HZ` of a translational acceleration
+    channel: :func:`cmtools.indicators.band_rms` of its samples (the indicators' number; the
+    band ends at the Nyquist frequency of a record sampled below 2 kHz; NaN when that is
+    below 10 Hz)."""
+    from cmtools.indicators import band_rms
 
-    ``v_rms^2 = sum_k (a_k / (2 pi f_k))^2 / (2 ENBW / df)`` over the bins in the band
-    (``df`` the bin spacing): the amplitude spectrum (coherent gain divided out) reads a
-    tone's peak amplitude and spreads its power over ``ENBW / df`` bins, so this is the
-    band's mean square (Parseval). Units: mm/s.
-    """
-    f = np.asarray(spectrum.frequency_hz, float)
-    a = np.asarray(spectrum.amplitude, float)
-    k = _TRANSLATIONAL_UNITS[spectrum.unit] * 1e3
-    m = (f >= band_hz[0]) & (f <= band_hz[1])
-    if not m.any():
+    lo, hi = VELOCITY_BAND_HZ
+    if lo >= fs_hz / 2:
         return float("nan")
-    v = a[m] * k / (2 * np.pi * f[m])
-    enbw_bins = float(spectrum.enbw_hz) / float(spectrum.bin_width_hz)
-    return float(np.sqrt(np.sum(v ** 2) / 2.0 / enbw_bins))
+    return band_rms(channel.data, fs_hz, (lo, min(hi, fs_hz / 2)), quantity="velocity",
+                    unit=channel.unit)
 
 
 def _zone(component, v_mm_s: float):
@@ -134,13 +135,15 @@ def _zone(component, v_mm_s: float):
 
 
 def channel_overview(spectra, threshold: float, n_lines: int = N_LINES,
-                     components: dict | None = None) -> pd.DataFrame:
+                     components: dict | None = None, *, record=None) -> pd.DataFrame:
     """One row per analysed vibration channel (internal torque excluded; translational
     accelerations first): channel, quantity,
     unit, counts of confident peaks per category, the ``n_lines`` strongest confident
     lines (load skirts left out) and, for translational accelerations, the velocity RMS
-    over :data:`VELOCITY_BAND_HZ` (mm/s) and its VDI 3834 zone when ``components`` (channel
-    -> ``gearbox``, ``generator``, ``rotor_bearing``, ``nacelle_tower``) knows the channel's."""
+    over :data:`VELOCITY_BAND_HZ` (mm/s) of the channel's samples in ``record`` (also when
+    its spectrum is in the order domain; None without a ``record``) and its VDI 3834 zone
+    when ``components`` (channel -> ``gearbox``, ``generator``, ``rotor_bearing``,
+    ``nacelle_tower``) knows the channel's."""
     rows = []
     # translational accelerations first (they carry the overall velocity and its zone),
     # then the other vibration channels, each group in record order
@@ -158,10 +161,10 @@ def channel_overview(spectra, threshold: float, n_lines: int = N_LINES,
                 "frequency_hz": float(r.frequency_hz), "amplitude": float(r.amplitude),
                 "category": r.category} for r in lines.itertuples(index=False)]
         v = z = None
-        # an order-domain spectrum (identify's answer to a varying speed) has no Hz bins of
-        # its own unit: no overall value is read from it
-        if is_translational_acceleration(cs) and cs.spectrum.unit in _TRANSLATIONAL_UNITS:
-            v = velocity_rms_mm_s(cs.spectrum)
+        # from the channel's samples, not its spectrum: an order-domain spectrum (identify's
+        # answer to a varying speed) gets the same 10-1000 Hz value
+        if record is not None and is_translational_acceleration(cs):
+            v = _velocity_rms_mm_s(record.channel(cs.channel), record.fs_hz)
             z = _zone((components or {}).get(cs.channel), v)
         counts = strong["category"].value_counts()
         rows.append({"channel": cs.channel, "quantity": cs.quantity, "unit": cs.unit,

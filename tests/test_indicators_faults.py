@@ -69,6 +69,24 @@ def test_envelope_indicator_rises_where_the_raw_spectrum_shows_no_line(healthy, 
     assert abs(row["frequency_hz"] - rate) < 0.01 * rate          # fitted slip within 1 %
 
 
+def test_ses_is_the_analysis_squared_envelope_over_its_mean(healthy):
+    from cmtools.analysis import envelope_spectrum
+    from cmtools.indicators import squared_envelope_spectrum
+
+    x = healthy + _impulses(BPFO, 3.0, np.random.default_rng(11))
+    ses = squared_envelope_spectrum(x, FS, band_hz=(2500.0, 4500.0), max_frequency_hz=600.0)
+    es = envelope_spectrum(x, FS, band_hz=(2500.0, 4500.0), max_frequency_hz=600.0,
+                           window="hann", squared=True)
+    # 4 s of envelope at 4009.5 Hz is 16038 samples, already an even fast length (no
+    # padding): both grids are 0.25 Hz
+    assert ses.frequency_hz[1] == es.frequency_hz[1] == 0.25
+    m = len(es.frequency_hz)
+    mean_p = float(np.mean(es.envelope ** 2))
+    np.testing.assert_allclose(ses.values[:m], es.amplitude / mean_p, rtol=1e-9, atol=1e-12)
+    assert ses.envelope_rms == pytest.approx(np.sqrt(mean_p), rel=1e-12)
+    assert ses.band_kurtosis == es.band_kurtosis
+
+
 # -- planetary vibration separation ---------------------------------------------------------
 
 def _planetary(faulty, rng):

@@ -16,7 +16,7 @@ import numpy as np
 from cmtools.errors import field_error
 
 from ._checks import as_band, as_fs, as_positive, as_signal
-from ._plot import axes, unit_label
+from ._plot import envelope_plot, unit_label
 from .kurtogram import TAPER, Kurtogram, _kurtogram, _spectrum, band_envelope
 from .spectrum import Spectrum, amplitude_spectrum
 
@@ -65,18 +65,10 @@ class EnvelopeSpectrum:
     def plot(self, ax=None, *, fmax_hz: float | None = 500.0, markers: dict | None = None):
         """Envelope spectrum up to ``fmax_hz`` with optional vertical ``markers``
         ``{label: frequency_hz}`` (e.g. expected BPFO)."""
-        ax = axes(ax)
         s = self.spectrum
-        m = slice(None) if fmax_hz is None else s.frequency_hz <= fmax_hz
-        lo, hi = self.band_hz
-        ax.plot(s.frequency_hz[m], s.values[m], lw=0.8,
-                label=f"envelope spectrum, band {lo:.0f}-{hi:.0f} Hz")
-        for i, (name, f) in enumerate((markers or {}).items()):
-            ax.axvline(f, color=f"C{i + 1}", ls="--", lw=0.8, label=f"{name} {f:.2f} Hz")
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel(unit_label("envelope amplitude (peak)", s.unit))
-        ax.legend(loc="upper right")
-        return ax
+        return envelope_plot(ax, s.frequency_hz, s.values, self.band_hz,
+                             label="envelope spectrum", fmax_hz=fmax_hz, markers=markers,
+                             ylabel=unit_label("envelope amplitude (peak)", s.unit))
 
 
 def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | None = None,
@@ -114,6 +106,28 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
     -------
     EnvelopeSpectrum
     """
+    p, fs_env, band, kurt, kg = _squared_envelope(x, fs, band_hz, max_frequency_hz,
+                                                  kurtogram_options, prewhiten)
+    env = np.sqrt(p)
+    es = amplitude_spectrum(p if squared else env, fs_env, window=window,
+                            unit=(f"({unit})^2" if unit else "") if squared else unit,
+                            quantity=quantity or ("squared envelope" if squared else "envelope"))
+    if max_frequency_hz is not None:
+        keep = es.frequency_hz <= max_frequency_hz
+        es.frequency_hz, es.values = es.frequency_hz[keep], es.values[keep]
+    es.metadata.update({"band_hz": band, "kurtosis": kurt, "prewhitened": bool(prewhiten),
+                        "squared": bool(squared)})
+    return EnvelopeSpectrum(es, band, env, fs_env, kg, kurt)
+
+
+def _squared_envelope(x, fs, band_hz="kurtogram", max_frequency_hz=None, kurtogram_options=None,
+                      prewhiten=False):
+    """The demodulation behind :func:`envelope_spectrum` (and the normalised SES of
+    :func:`cmtools.indicators.squared_envelope_spectrum`): checks the inputs, picks the band
+    (given, or the fast kurtogram's on the Tukey-tapered record) and returns
+    ``(p, fs_env, band, band_kurtosis, kurtogram)``: ``p = |c|^2`` of the band's complex
+    envelope at ``fs_env`` Hz (covering ``max_frequency_hz`` and the band width), the band's
+    spectral kurtosis, and the :class:`Kurtogram` (None for a given band)."""
     x = as_signal(x)
     fs = as_fs(fs)
     kg = None
@@ -130,13 +144,4 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
     c, fs_env = band_envelope(spec, nfft, len(x), fs, band, min_rate_hz=max(rate, band[1] - band[0]))
     p = c.real ** 2 + c.imag ** 2
     kurt = float(np.mean(p * p) / np.mean(p) ** 2 - 2.0)
-    env = np.sqrt(p)
-    es = amplitude_spectrum(p if squared else env, fs_env, window=window,
-                            unit=(f"({unit})^2" if unit else "") if squared else unit,
-                            quantity=quantity or ("squared envelope" if squared else "envelope"))
-    if max_frequency_hz is not None:
-        keep = es.frequency_hz <= max_frequency_hz
-        es.frequency_hz, es.values = es.frequency_hz[keep], es.values[keep]
-    es.metadata.update({"band_hz": band, "kurtosis": kurt, "prewhitened": bool(prewhiten),
-                        "squared": bool(squared)})
-    return EnvelopeSpectrum(es, band, env, fs_env, kg, kurt)
+    return p, fs_env, band, kurt, kg

@@ -1,10 +1,11 @@
 """Bearing indicators from the squared-envelope spectrum (SES).
 
-The demodulation band is given or chosen by the fast kurtogram (Antoni 2007); the complex
-envelope ``c`` of the band comes from :func:`cmtools.analysis.kurtogram.band_envelope` (the
-identification layer's envelope, one FFT of the record). The SES is the amplitude spectrum
-of ``|c|^2`` divided by its mean ``mean(|c|^2)``: dimensionless, so records of different
-gain and band power compare (Randall & Antoni 2011, Borghesani et al. 2013).
+The demodulation band is given or chosen by the fast kurtogram (Antoni 2007); the squared
+envelope ``|c|^2`` of the band is the one :func:`cmtools.analysis.envelope_spectrum` computes
+(the identification layer's envelope, one FFT of the record). The SES is the amplitude
+spectrum of ``|c|^2`` (Hann window) divided by its mean ``mean(|c|^2)``: dimensionless, so
+records of different gain and band power compare (Randall & Antoni 2011, Borghesani et al.
+2013).
 
 For every bearing and defect (BPFO, BPFI, BSF, FTF) the slip is fitted: the defect frequency
 is scaled by ``s`` in ``1 +- slip_max`` to maximise the sum of the SES over its harmonics
@@ -37,9 +38,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cmtools.analysis._checks import as_band, as_fs, as_signal
-from cmtools.analysis._plot import axes
-from cmtools.analysis.kurtogram import _kurtogram, _spectrum, band_envelope
+from cmtools.analysis import amplitude_spectrum
+from cmtools.analysis._checks import as_fs
+from cmtools.analysis._plot import envelope_plot
+from cmtools.analysis.envelope import _squared_envelope
 from cmtools.errors import field_error
 
 __all__ = ["DEFECTS", "SquaredEnvelopeSpectrum", "squared_envelope_spectrum", "BearingIndicators",
@@ -83,22 +85,22 @@ class SquaredEnvelopeSpectrum:
 
     def plot(self, ax=None, *, fmax_hz: float = 500.0, markers: dict | None = None):
         """SES up to ``fmax_hz`` with vertical ``markers`` ``{label: frequency_hz}``."""
-        ax = axes(ax)
-        m = self.frequency_hz <= fmax_hz
-        lo, hi = self.band_hz
-        ax.plot(self.frequency_hz[m], self.values[m], lw=0.8,
-                label=f"squared envelope, band {lo:.0f}-{hi:.0f} Hz")
-        for i, (name, f) in enumerate((markers or {}).items()):
-            ax.axvline(f, color=f"C{i + 1}", ls="--", lw=0.8, label=f"{name} {f:.2f} Hz")
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel("SES / mean squared envelope [-]")
-        ax.legend(loc="upper right")
-        return ax
+        return envelope_plot(ax, self.frequency_hz, self.values, self.band_hz,
+                             label="squared envelope", fmax_hz=fmax_hz, markers=markers,
+                             ylabel="SES / mean squared envelope [-]")
 
 
 def squared_envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float = 1000.0,
                               kurtogram_options: dict | None = None) -> SquaredEnvelopeSpectrum:
     """Normalised squared-envelope spectrum of a record.
+
+    A thin wrapper over the identification layer's envelope: the squared envelope ``|c|^2``
+    of :func:`cmtools.analysis.envelope_spectrum` (same band choice, kurtogram and
+    demodulation), its Hann-windowed :func:`cmtools.analysis.amplitude_spectrum` divided by
+    the mean squared envelope ``mean(|c|^2)`` so that it is dimensionless. It equals
+    ``envelope_spectrum(x, fs, ..., squared=True, window="hann")`` over ``mean(|c|^2)`` but
+    for the frequency grid: ``1 / duration`` here (the FFT unpadded), which the line and
+    slip readings of :func:`bearing_indicators` are tuned on.
 
     Parameters
     ----------
@@ -109,33 +111,22 @@ def squared_envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: f
     band_hz : (float, float) or "kurtogram"
         Demodulation band, Hz, or the fast kurtogram's best band.
     max_frequency_hz : float
-        Highest SES frequency needed, Hz (the envelope's rate covers twice it).
+        Highest SES frequency needed, Hz (the envelope's rate covers twice it; the spectrum
+        ends there).
 
     Returns
     -------
     SquaredEnvelopeSpectrum
     """
-    x = as_signal(x)
-    fs = as_fs(fs)
-    spec, nfft = _spectrum(x)
-    if isinstance(band_hz, str):
-        if band_hz != "kurtogram":
-            raise field_error("band_hz", "must be (low_hz, high_hz) or 'kurtogram'", band_hz)
-        band = _kurtogram(x, fs, (spec, nfft), **(kurtogram_options or {})).best_band_hz
-    else:
-        band = as_band(band_hz, fs)
-    c, fs_env = band_envelope(spec, nfft, len(x), fs, band,
-                              min_rate_hz=max(float(max_frequency_hz), band[1] - band[0]))
-    p = c.real ** 2 + c.imag ** 2
+    p, fs_env, band, kurt, _ = _squared_envelope(x, fs, band_hz, float(max_frequency_hz),
+                                                 kurtogram_options)
     mean_p = float(np.mean(p))
-    if mean_p <= 0:
+    if not mean_p > 0:
         raise field_error("band_hz", "must hold signal power", band)
-    kurt = float(np.mean(p * p) / mean_p ** 2 - 2.0)
-    n = len(p)
-    w = np.hanning(n)
-    amp = 2.0 * np.abs(np.fft.rfft((p - mean_p) * w)) / np.sum(w) / mean_p
-    f = np.arange(len(amp)) * fs_env / n
-    return SquaredEnvelopeSpectrum(f, amp, tuple(band), kurt, float(np.sqrt(mean_p)), fs_env / n)
+    # the SES on the envelope's own grid (1 / duration, no padding), as the indicators read it
+    s = amplitude_spectrum(p, fs_env, window="hann", nfft=len(p))
+    return SquaredEnvelopeSpectrum(s.frequency_hz, s.values / mean_p, tuple(band), kurt,
+                                   float(np.sqrt(mean_p)), s.resolution_hz)
 
 
 def _line(ses: SquaredEnvelopeSpectrum, f_hz: float) -> float:

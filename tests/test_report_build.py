@@ -134,17 +134,23 @@ def test_campbell_section_from_another_drivetrain(record, reference):
 
 
 def test_write_keeps_other_files_and_fails_cleanly(report, tmp_path, monkeypatch):
+    from cmtools.outputs import verify_output_set
+
     folder = tmp_path / "demo"
     folder.mkdir()
     (folder / "record.h5").write_bytes(b"keep me")
+    (folder / "figures").mkdir()
+    (folder / "figures" / "mine.png").write_bytes(b"the user's figure")
     write_report(report, folder)
-    write_report(report, folder)                    # overwrite in place
+    drawn = sorted(p.name for p in (folder / "figures").iterdir())
+    assert "mine.png" in drawn and len(drawn) > 1
+    # overwrite in place without figures: the report's own figures go, the user's stay
+    write_report(report, folder, figures=False)
     assert (folder / "record.h5").read_bytes() == b"keep me"
     assert sorted(p.name for p in folder.iterdir()) == [
         "figures", "manifest.json", "record.h5", "report.html", "report.json", "report.md",
         "tables"]
-    from cmtools.outputs import verify_output_set
-
+    assert [p.name for p in (folder / "figures").iterdir()] == ["mine.png"]
     assert verify_output_set(folder) == (True, [])
 
     import cmtools.report._render as render
@@ -155,7 +161,7 @@ def test_write_keeps_other_files_and_fails_cleanly(report, tmp_path, monkeypatch
     monkeypatch.setattr(render, "render_html", boom)
     fresh = tmp_path / "fresh"
     with pytest.raises(RuntimeError):
-        write_report(report, fresh)
+        write_report(report, fresh, figures=False)  # after tables and report.md are staged
     assert not fresh.exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
 

@@ -2,12 +2,13 @@
 
 1. the kinematic table of ``zhang2017-2mw`` at its rated speed (1790 rpm);
 2. a simulated ``srikanth2016`` record (seed 003 Table 1 wind, 60 s at 1000 Hz) written
-   under ``reports/demo/``. Seed 003 analyses 10 s; the demo takes a minute because the
-   record's ground truth is dense (5-9 lines per Hz): at 1/60 Hz resolution a random
-   frequency falls on one of its lines about 7 % of the time, against 42 % at 1/10 Hz, so the
-   report's ground-truth matches mean something;
-3. the automated frequency report on that record, with the Campbell screening of the
-   record's own drivetrain from its dynamic model (as ``cmtools campbell -d srikanth2016``).
+   under ``reports/demo/``. Seed 003 analyses 10 s; 60 s span 18 revolutions of the 18 rpm
+   rotor, above identify's ``short_record`` limit of 10 (33 s), so rotor-order lines and
+   their sidebands are resolved;
+3. the automated frequency report on that record's :data:`DEMO_CHANNELS` (the four
+   translational accelerations and four angular accelerations along the drivetrain; a
+   CMS has no internal-torque channel), with the Campbell screening of the record's own
+   drivetrain from its dynamic model (as ``cmtools campbell -d srikanth2016``).
 """
 
 from __future__ import annotations
@@ -16,6 +17,14 @@ import sys
 import time
 import warnings
 from pathlib import Path
+
+
+#: the channels the demo's report analyses: translational accelerations (what a condition-
+#: monitoring system measures) and angular accelerations from the rotor to the generator
+DEMO_CHANNELS = ("planets/acceleration/radial", "planets/acceleration/tangential",
+                 "sun/acceleration/y", "sun/acceleration/z", "rotor/angular_acceleration",
+                 "carrier/angular_acceleration", "gear3/angular_acceleration",
+                 "generator/angular_acceleration")
 
 
 def register(sub) -> None:
@@ -121,13 +130,14 @@ def run(args) -> int:
     from cmtools.cli._common import progress_printer
 
     progress = progress_printer("demo")
-    report = build_report(record, "srikanth2016", source_path=record_path, progress=progress)
+    report = build_report(record, "srikanth2016", channels=list(DEMO_CHANNELS),
+                          source_path=record_path, progress=progress)
     folder = write_report(report, out / "report", progress=progress)
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     s = report.summary()
     gt = s.get("ground_truth") or {}
     print(f"speed {s['speed_rpm']:g} rpm; {s['n_peaks']} peaks in {len(report.spectra)} "
-          f"channels: {s['n_matched']} explained (kinematic table, ground truth, load skirts), "
+          f"channels: {s['n_matched']} explained (kinematic families and load skirts), "
           f"{s['n_natural_candidates']} natural-frequency candidates, "
           f"{s['n_unexplained']} unexplained")
     if gt:

@@ -322,7 +322,10 @@ def test_batch_paths_stay_inside_the_output_folder(fleet, tmp_path):
         p.write_bytes(data)
     from cmtools.batch import run_batch
 
-    res = run_batch([str(q) for q in inputs], "srikanth2016", out)
+    # no figures: the folder names are under test (figure names inside a report folder:
+    # test_channels_differing_by_punctuation_get_their_own_figures; a user's file in a
+    # report's figures/ folder: tests/test_report_build.py)
+    res = run_batch([str(q) for q in inputs], "srikanth2016", out, figures=False)
     assert res.n_errors == 0
     for p, data in guard.items():
         assert p.read_bytes() == data

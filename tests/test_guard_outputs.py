@@ -107,19 +107,55 @@ def test_sigterm_raises_terminated_like_ctrl_c():
 
 
 # ----------------------------------------------------------------------------- paths
-@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
-                    reason="running as root, for whom a read-only folder is writable")
-def test_read_only_folder_is_refused(tmp_path):
-    ro = tmp_path / "ro"
+def _refusals(ro) -> list[str]:
+    """The error lines of both checks on the read-only folder ``ro`` ('' when accepted)."""
+    out = []
+    for check, target in ((check_output_file, ro / "x.h5"), (check_output_dir, ro)):
+        try:
+            check(target)
+            out.append("")
+        except InputError as e:
+            out.append(str(e))
+    return out
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid"), reason="POSIX permissions")
+def test_read_only_folder_is_refused():
+    """A folder without write permission is refused before any work. Root may write
+    anywhere, so as root the checks run in a forked child that has dropped to the
+    unprivileged user 'nobody' (65534), for whom the folder is read-only."""
+    import shutil
+    import tempfile
+
+    base = Path(tempfile.mkdtemp(prefix="cmtools-ro-"))    # /tmp: reachable for 'nobody'
+    base.chmod(0o755)
+    ro = base / "ro"
     ro.mkdir()
     ro.chmod(0o555)
     try:
-        with pytest.raises(InputError, match="must be in a writable folder"):
-            check_output_file(ro / "x.h5")
-        with pytest.raises(InputError, match="must be a writable folder"):
-            check_output_dir(ro)
+        if os.geteuid() != 0:
+            lines = _refusals(ro)
+        else:
+            r, w = os.pipe()
+            pid = os.fork()
+            if pid == 0:                                     # child: drop root, check, report
+                try:
+                    os.close(r)
+                    os.setgid(65534)
+                    os.setuid(65534)
+                    os.write(w, json.dumps(_refusals(ro)).encode())
+                finally:
+                    os._exit(0)
+            os.close(w)
+            with os.fdopen(r) as f:
+                text = f.read()
+            os.waitpid(pid, 0)
+            lines = json.loads(text)
+        assert lines[0].startswith("--output: must be in a writable folder"), lines
+        assert lines[1].startswith("--output: must be a writable folder"), lines
     finally:
         ro.chmod(0o755)
+        shutil.rmtree(base)
 
 
 @pytest.mark.parametrize("name", ["..", "...", ".", "", "/", "a/../../b", "<script>", "a\\b",

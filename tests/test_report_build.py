@@ -60,9 +60,9 @@ def test_no_confident_peak_left_unexplained(report):
 
 def test_matched_names_are_the_lines_put_in(report):
     acc = report.matched[report.matched["channel"] == "gearbox/acceleration/y"]
-    assert set(acc["match_name"]) == {name for name, _ in TONES}
+    assert set(acc["match"]) == {name for name, _ in TONES}
     tq = report.matched[report.matched["channel"] == "stage2.mesh/internal_torque"]
-    assert list(tq["match_name"]) == ["stage2.mesh.1x"]
+    assert list(tq["match"]) == ["stage2.mesh.1x"]
     np.testing.assert_allclose(tq["amplitude"], 2000.0, rtol=0.01)
     assert [s.internal for s in report.spectra] == [False, True]
 
@@ -219,3 +219,40 @@ def test_cli_report_on_a_csv_with_given_sample_rate(record, tmp_path, capsys):
     data = json.loads((out / "report.json").read_text())
     assert data["record"]["fs_hz"] == 2048.0
     assert {m["line"] for m in data["summary"]["matched_lines"]} == {n for n, _ in TONES}
+
+
+#: the keys a peak row of ``cmtools identify --format json`` and of report.json share
+SHARED_PEAK_KEYS = ("frequency_hz", "amplitude", "match", "kind", "harmonic",
+                    "line_frequency_hz", "error_hz", "tolerance_hz", "confidence", "explained")
+
+
+def test_identify_and_report_json_share_peak_keys_and_values(record, report):
+    """One spelling per concept: an explained peak carries the same keys with the same values
+    in identify's JSON (``Identification.to_dict``, what ``cmtools identify --format json``
+    prints) and in report.json; an unexplained one is unexplained in both, and the report's
+    ``match_confidence`` is identify's ``confidence``."""
+    from cmtools.analysis.identify import identify
+    from cmtools.report._build import _search_band
+
+    ch = "gearbox/acceleration/y"
+    res = identify(record, "srikanth2016", channel=ch, max_peaks=200,
+                   band_hz=_search_band(record.n_samples, record.fs_hz))
+    ident = json.loads(json.dumps(res.to_dict(), allow_nan=False))["peaks"]
+    rep = json.loads(json.dumps(report.to_dict(), allow_nan=False))["identified"]
+    rep = {r["frequency_hz"]: r for r in rep if r["channel"] == ch and r["source"] == "peak"}
+    assert len(rep) == len(ident) >= len(TONES)
+    n_explained = 0
+    for p in ident:
+        r = rep[p["frequency_hz"]]                    # the same peak: the same frequency
+        assert r["explained"] is p["explained"]
+        assert r["match_confidence"] == p["confidence"]
+        if p["explained"]:
+            n_explained += 1
+            assert {k: r[k] for k in SHARED_PEAK_KEYS} == {k: p[k] for k in SHARED_PEAK_KEYS}
+        else:
+            assert r["match"] is None and r["category"] != "matched"
+    assert n_explained == len(report.matched[report.matched["channel"] == ch]) >= len(TONES)
+    # the 1.x names are gone everywhere in the document
+    text = json.dumps(report.to_dict())
+    assert not any(old in text for old in ("match_name", "match_kind", "match_harmonic",
+                                           "match_frequency_hz"))

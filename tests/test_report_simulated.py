@@ -73,7 +73,7 @@ def test_one_verdict_identify_and_the_report_list_the_same_explained_peaks(recor
         a = res.matched.sort_values("frequency_hz")
         r = report.identified
         b = r[(r["channel"] == ch) & (r["category"] == "matched")].sort_values("frequency_hz")
-        assert list(a["match"]) == list(b["match_name"]), ch
+        assert list(a["match"]) == list(b["match"]), ch
         np.testing.assert_array_equal(a["confidence"].to_numpy(float),
                                       b["confidence"].to_numpy(float))
 

@@ -76,7 +76,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, 
     conf = pk[pk["confidence"] >= threshold]
     for cat in ("matched", "natural_candidate", "unexplained"):
         allc = conf[conf["category"] == cat]
-        order = allc.assign(_skirt=is_skirt(allc["match_name"]))
+        order = allc.assign(_skirt=is_skirt(allc["match"]))
         sub = order.sort_values(["_skirt", "amplitude"], ascending=[True, False]).head(MAX_MARKERS)
         if len(sub):
             shown = "" if len(sub) == len(allc) else f", {len(sub)} strongest marked"
@@ -125,7 +125,7 @@ def _natural_lines(ax, natural, fmin, fmax):
 
 def _peak_label(row) -> str:
     if row.category == "matched":
-        return f"{row.match_name}\n{row.frequency_hz:.4g} Hz"
+        return f"{row.match}\n{row.frequency_hz:.4g} Hz"
     if row.category == "natural_candidate":
         return f"fn? {row.frequency_hz:.4g} Hz"
     return f"? {row.frequency_hz:.4g} Hz"
@@ -134,7 +134,7 @@ def _peak_label(row) -> str:
 def _label_peaks(ax, pk, threshold, leg, markers, n_labels):
     # a line's load-modulation skirt and the load's slow variation are marked, not labelled:
     # the labels go to the lines
-    strong = pk[(pk["confidence"] >= threshold) & ~is_skirt(pk["match_name"])]
+    strong = pk[(pk["confidence"] >= threshold) & ~is_skirt(pk["match"])]
     strong = strong.sort_values("amplitude", ascending=False)
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
@@ -152,7 +152,7 @@ MESH_ZOOM_REL = 0.06
 def _mesh_centre(cs, table, threshold, nyq):
     """The strongest confident mesh line of the channel, else the lowest 1x mesh line."""
     pk = cs.peaks[(cs.peaks["confidence"] >= threshold) & (cs.peaks["category"] == "matched")]
-    mesh = pk[pk["match_kind"].astype(str) == "mesh"] if "match_kind" in pk.columns else pk[:0]
+    mesh = pk[pk["kind"].astype(str) == "mesh"] if "kind" in pk.columns else pk[:0]
     if len(mesh):
         return float(mesh.loc[mesh["amplitude"].astype(float).idxmax(), "frequency_hz"])
     t = table[(table["kind"] == "mesh") & table["name"].str.endswith(".mesh.1x")
@@ -270,7 +270,7 @@ def wavelet_bands_figure(ws):
         bp = ws.band_peaks[ws.band_peaks["node"] == b].sort_values("amplitude", ascending=False)
         items = []
         for p in bp.itertuples(index=False):
-            name = p.match_name if isinstance(p.match_name, str) else "?"
+            name = p.match if isinstance(p.match, str) else "?"
             items.append((p.frequency_hz, p.amplitude, f"{name} {p.frequency_hz:.4g} Hz",
                           "#1a7f37" if name != "?" else "#cf222e"))
         leg = ax.legend(loc="upper right", fontsize=6.5)

@@ -32,8 +32,8 @@ __all__ = ["confidence_from_snr", "from_identification", "note_combinations",
 
 #: columns of the identified-frequency table
 PEAK_COLUMNS = ["channel", "frequency_hz", "amplitude", "unit", "snr_db", "confidence",
-                "detection_confidence", "match_confidence", "category", "match_name",
-                "match_kind", "match_harmonic", "match_frequency_hz", "error_hz",
+                "detection_confidence", "match_confidence", "category", "explained", "match",
+                "kind", "harmonic", "line_frequency_hz", "error_hz",
                 "tolerance_hz", "also_matches", "natural_frequency_hz", "damping_ratio",
                 "source"]
 
@@ -75,18 +75,18 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
         row = {"channel": channel, "frequency_hz": f, "amplitude": float(p.amplitude),
                "unit": unit, "snr_db": float(20 * np.log10(max(float(p.snr), 1e-12))),
                "confidence": det, "detection_confidence": det, "match_confidence": mc,
-               "category": "unexplained", "match_name": None, "match_kind": None,
-               "match_harmonic": None, "match_frequency_hz": None, "error_hz": None,
+               "category": "unexplained", "explained": False, "match": None, "kind": None,
+               "harmonic": None, "line_frequency_hz": None, "error_hz": None,
                "tolerance_hz": float(p.tolerance_hz) if np.isfinite(p.tolerance_hz)
                else 2.0 * float(res.spectrum.resolution_hz), "also_matches": None,
                "natural_frequency_hz": None, "damping_ratio": damping, "source": "peak"}
         has_match = isinstance(p.match, str) and p.match
         if has_match and bool(p.explained):
-            row.update(category="matched", confidence=mc, match_name=str(p.match),
-                       match_kind=str(p.kind),
-                       match_harmonic=None if p.harmonic is None or pd.isna(p.harmonic)
-                       else float(p.harmonic),
-                       match_frequency_hz=float(p.line_frequency_hz), error_hz=float(p.error_hz))
+            row.update(category="matched", explained=True, confidence=mc, match=str(p.match),
+                       kind=str(p.kind),
+                       harmonic=None if p.harmonic is None or pd.isna(p.harmonic)
+                       else int(p.harmonic),
+                       line_frequency_hz=float(p.line_frequency_hz), error_hz=float(p.error_hz))
         else:
             if has_match:
                 row["also_matches"] = f"tentative: {p.match} (match confidence {mc:.2f})"
@@ -107,8 +107,8 @@ def from_identification(res, *, channel: str, unit: str, natural_frequencies_hz=
             rows.append({"channel": channel, "frequency_hz": f, "amplitude": None, "unit": unit,
                          "snr_db": float(20 * np.log10(max(float(c.snr), 1e-12))),
                          "confidence": det, "detection_confidence": det, "match_confidence": None,
-                         "category": "natural_candidate", "match_name": None, "match_kind": None,
-                         "match_harmonic": None, "match_frequency_hz": None,
+                         "category": "natural_candidate", "explained": False, "match": None,
+                         "kind": None, "harmonic": None, "line_frequency_hz": None,
                          "error_hz": None if fn is None else f - fn, "tolerance_hz": bw,
                          "also_matches": None, "natural_frequency_hz": fn,
                          "damping_ratio": float(c.damping_ratio)
@@ -306,7 +306,7 @@ def score_identification(identified: pd.DataFrame, compared: pd.DataFrame, *,
     ex = identified[(identified["category"] == "matched")
                     & (identified["confidence"] >= threshold)]
     n_ex = int(len(ex))
-    claims = ex[ex["match_kind"] != "load"]
+    claims = ex[ex["kind"] != "load"]
     on_input = claims["ground_truth_name"].notna().to_numpy()
     precision_inputs = float(on_input.mean()) if len(claims) else float("nan")
     precision, chance_inputs = precision_inputs, float(chance_rate)

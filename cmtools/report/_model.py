@@ -12,7 +12,7 @@ from cmtools.report._jsonutil import clean, frame_rows
 __all__ = ["Report", "ChannelSpectrum", "WaveletSection", "CampbellSection", "SCHEMA_VERSION"]
 
 #: version of the report.json layout (``cmtools/schemas/report.schema.json``)
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "2.0"
 
 
 @dataclass(eq=False)
@@ -69,7 +69,7 @@ class WaveletSection:
         The nodes (frequency positions) whose band spectra are shown: the most energetic.
     node_spectra : cmtools.analysis.NodeSpectra
     band_peaks : pandas.DataFrame
-        Peaks of the selected band spectra: node, frequency_hz, amplitude, match_name.
+        Peaks of the selected band spectra: node, frequency_hz, amplitude, match.
     """
 
     channel: str
@@ -316,8 +316,8 @@ class Report:
         matched = self.matched
         lines = {}
         for row in matched.sort_values("amplitude", ascending=False).itertuples(index=False):
-            key = f"{row.match_name}@{row.channel}"
-            lines.setdefault(key, {"line": row.match_name, "channel": row.channel,
+            key = f"{row.match}@{row.channel}"
+            lines.setdefault(key, {"line": row.match, "channel": row.channel,
                                    "frequency_hz": row.frequency_hz,
                                    "amplitude": row.amplitude, "unit": row.unit})
         gt = self.ground_truth

@@ -150,10 +150,10 @@ def channel_overview(spectra, threshold: float, n_lines: int = N_LINES,
     for cs in vib:
         pk = cs.peaks
         strong = pk[pk["confidence"] >= threshold]
-        lines = strong[~is_skirt(strong["match_name"])].copy()
+        lines = strong[~is_skirt(strong["match"])].copy()
         lines["amplitude"] = lines["amplitude"].astype(float)
         lines = lines.dropna(subset=["amplitude"]).nlargest(n_lines, "amplitude")
-        top = [{"name": (r.match_name if r.category == "matched" and isinstance(r.match_name, str)
+        top = [{"name": (r.match if r.category == "matched" and isinstance(r.match, str)
                          else "fn?" if r.category == "natural_candidate" else "?"),
                 "frequency_hz": float(r.frequency_hz), "amplitude": float(r.amplitude),
                 "category": r.category} for r in lines.itertuples(index=False)]

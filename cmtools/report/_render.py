@@ -76,7 +76,7 @@ def _cols(frame, cols):
 
 
 _PEAK_COLS = ["frequency_hz", "amplitude", "unit", "snr_db", "confidence", "category",
-              "match_name", "match_frequency_hz", "error_hz", "ground_truth_name"]
+              "match", "line_frequency_hz", "error_hz", "ground_truth_name"]
 _RISK_COLS = ["excitation", "mode", "natural_frequency_hz", "crossing_speed_rpm", "verdict",
               "reason"]
 _LINE_COLS = ["line", "kind", "line_frequency_hz", "channels", "strongest_channel",

@@ -62,9 +62,9 @@ def wavelet_section(channel, fs_hz: float, table: pd.DataFrame, *, wavelet: str,
                 d = np.abs(identified["frequency_hz"].to_numpy(float) - f)
                 j = int(np.argmin(d))
                 if d[j] <= identified["tolerance_hz"].iloc[j]:
-                    match = identified["match_name"].iloc[j]
+                    match = identified["match"].iloc[j]
             rows.append({"node": b, "frequency_hz": float(f), "amplitude": float(a),
-                         "match_name": match})
-    band_peaks = pd.DataFrame(rows, columns=["node", "frequency_hz", "amplitude", "match_name"])
+                         "match": match})
+    band_peaks = pd.DataFrame(rows, columns=["node", "frequency_hz", "amplitude", "match"])
     return WaveletSection(channel.name, channel.unit, wp.wavelet, wp.level, wp.band_width_hz,
                           bands, emap, t, selected, ns, band_peaks)

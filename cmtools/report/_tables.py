@@ -22,10 +22,10 @@ def lines_found(report) -> pd.DataFrame:
     """One row per explained line (confident), at its strongest channel."""
     m = report.matched
     rows = []
-    for name, g in m.groupby("match_name", sort=False):
+    for name, g in m.groupby("match", sort=False):
         best = g.loc[g["amplitude"].astype(float).idxmax()]
-        rows.append({"line": name, "kind": best["match_kind"],
-                     "line_frequency_hz": best["match_frequency_hz"],
+        rows.append({"line": name, "kind": best["kind"],
+                     "line_frequency_hz": best["line_frequency_hz"],
                      "channels": int(g["channel"].nunique()), "strongest_channel": best["channel"],
                      "amplitude": best["amplitude"], "unit": best["unit"],
                      "frequency_hz": best["frequency_hz"],

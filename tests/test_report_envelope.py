@@ -1,86 +1,183 @@
-"""Envelope spectra per bearing, when the identification returns them, are drawn with their
-defect lines inside the channel's section (the report renders, it does not judge)."""
+"""The bearing path in the report: identify returns the envelope result of every vibration
+channel of a drivetrain with bearings (``Identification.envelope``), the report draws it in
+the channel's folded section and report.json carries a compact ``spectra[].envelope``.
+
+The signals are built here, not by the simulator: a one-stage gearbox described in TOML
+(generator bearing with 6205 geometry), outer-race impacts with 1.5 % rolling slip through a
+3 kHz housing resonance next to the gear mesh tone at 5x the bearing signal's RMS, white noise
+of the bearing signal's RMS; the healthy control rings the resonance with noise instead."""
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
 
-from cmtools.analysis import envelope_spectrum
-from cmtools.batch._synthetic import synthetic_record
-from cmtools.report import build_report, write_report
-from cmtools.report._figures import envelope_figure
-from cmtools.report._overview import envelope_entry
+from cmtools.analysis import identify
+from cmtools.records import Channel, Record
+from cmtools.report import build_report, load_schema, write_report
 
-FS = 20_000.0
-BPFO = 106.9461            # hss_de.bpfo of srikanth2016's table at its speed (closed form)
+FS = 12_000.0
+SECONDS = 5.0
+GEN_RPM = 1500.0              # generator (reference) shaft: 25 Hz
+PINION, GEAR = 23, 61         # mesh = 23 x 25 Hz = 575 Hz
+BALLS, D_BALL, D_PITCH = 9, 7.94, 39.04
+SLIP = 0.015
+RESONANCE_HZ, ZETA = 3000.0, 0.04
+SHAFT_HZ = GEN_RPM / 60.0
+#: closed form, contact angle 0: BPFO = n/2 (1 - d/D) f_r (independent of cmtools.kinematics)
+BPFO_HZ = BALLS / 2 * (1 - D_BALL / D_PITCH) * SHAFT_HZ
+MESH_HZ = PINION * SHAFT_HZ
+
+TOML = f"""
+name = "one-stage test gearbox"
+reference = "generator"
+blades = 3
+[operating]
+speed_rpm = {{ cut_in = 1000, rated = 1500, cut_out = 1600 }}
+[[stages]]
+type = "parallel"
+gear = {GEAR}
+pinion = {PINION}
+[[bearings]]
+name = "generator drive end"
+key = "gen_de"
+shaft = "generator"
+rolling_elements = {BALLS}
+element_diameter_mm = {D_BALL}
+pitch_diameter_mm = {D_PITCH}
+contact_angle_deg = 0
+"""
 
 
-def _outer_race_fault(seconds=2.0):
-    """Impulses every 1/BPFO s ringing a 3 kHz resonance (damping 5 %), plus noise."""
-    n = int(seconds * FS)
+def _signal(faulty: bool, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    n = int(FS * SECONDS)
     t = np.arange(n) / FS
-    x = np.zeros(n)
-    ring = np.exp(-0.05 * 2 * np.pi * 3000 * t[:400]) * np.sin(2 * np.pi * 3000 * t[:400])
-    for k in range(int(seconds * BPFO)):
-        i = int(round(k / BPFO * FS))
-        x[i:i + 400] += ring[: n - i]
-    return x + 0.02 * np.random.default_rng(1).standard_normal(n)
+    w = 2 * np.pi * RESONANCE_HZ
+    if faulty:
+        rate = BPFO_HZ * (1 - SLIP)
+        times = np.cumsum(rng.normal(1.0, 0.005, int(SECONDS * rate) + 5) / rate)
+        tb = np.arange(int(0.01 * FS)) / FS
+        burst = np.exp(-ZETA * w * tb) * np.sin(w * np.sqrt(1 - ZETA ** 2) * tb)
+        x = np.zeros(n)
+        for t0 in times[times < SECONDS - 0.02]:
+            i = int(round(t0 * FS))
+            x[i:i + burst.size] += burst[:n - i]
+    else:
+        import scipy.signal
+
+        r = np.exp(-ZETA * w / FS)
+        x = scipy.signal.lfilter([1.0], [1, -2 * r * np.cos(w / FS), r * r], rng.standard_normal(n))
+    x /= np.sqrt(np.mean(x ** 2))                                  # bearing signal RMS 1
+    x += 5.0 * np.sqrt(2) * np.sin(2 * np.pi * MESH_HZ * t)       # mesh tone RMS 5
+    return x + rng.standard_normal(n)                             # white noise RMS 1
 
 
-def test_envelope_figure_shows_the_defect_line_where_the_envelope_peaks():
-    es = envelope_spectrum(_outer_race_fault(), FS, band_hz=(2000.0, 4000.0))
-    entry = envelope_entry("hss/acceleration/y", {"bearing": "hss_de", "envelope": es,
-                                                  "lines": {"hss_de.bpfo": BPFO}})
-    f, a = entry["frequency_hz"], entry["amplitude"]
-    m = (f > 20) & (f < 3.5 * BPFO)
-    # the envelope of periodic impacts is a line at BPFO (and harmonics): the strongest
-    # component below 3.5 BPFO sits within one bin of BPFO (or of its harmonic)
-    peak = f[m][np.argmax(a[m])]
-    k = round(peak / BPFO)
-    assert k >= 1 and abs(peak - k * BPFO) <= es.spectrum.resolution_hz
-    fig = envelope_figure(entry)
-    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert "hss_de.bpfo 106.9 Hz" in texts
-    dashed = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "--"]
-    assert [float(ln.get_xdata()[0]) for ln in dashed] == [BPFO]
+@pytest.fixture(scope="module")
+def drivetrain(tmp_path_factory):
+    path = tmp_path_factory.mktemp("dt") / "gearbox.toml"
+    path.write_text(TOML)
+    return str(path)
 
 
-def test_report_draws_what_the_identification_returns(tmp_path, monkeypatch):
-    import importlib
-    import sys
+def _record(faulty: bool, seed: int = 4) -> Record:
+    ch = Channel("gen/acceleration/y", _signal(faulty, seed), "acceleration", "m/s^2")
+    return Record([ch], FS, metadata={"speed_rpm": GEN_RPM})
 
-    importlib.import_module("cmtools.analysis.identify")
-    ident = sys.modules["cmtools.analysis.identify"]    # the package exports the function
 
-    es = envelope_spectrum(_outer_race_fault(), FS, band_hz=(2000.0, 4000.0))
-    real = ident.identify
+@pytest.fixture(scope="module")
+def faulty_report(drivetrain, tmp_path_factory):
+    rep = build_report(_record(True), drivetrain, campbell=None)
+    out = write_report(rep, tmp_path_factory.mktemp("rep") / "faulty")
+    return rep, out
 
-    class WithEnvelopes:
-        def __init__(self, res):
-            self._res = res
-            self.envelopes = [{"bearing": "hss_de", "envelope": es,
-                               "lines": [{"name": "hss_de.bpfo", "frequency_hz": BPFO}]}]
 
-        def __getattr__(self, name):
-            return getattr(self._res, name)
+def test_report_json_names_bpfo_and_its_2x_with_the_slip(faulty_report):
+    import jsonschema
 
-    monkeypatch.setattr(ident, "identify", lambda *a, **k: WithEnvelopes(real(*a, **k)))
-    rec = synthetic_record(18.0, duration_s=2.0, fs_hz=1024.0, seed=2, internal_torque=False)
-    rep = build_report(rec, "srikanth2016", campbell=None)
-    assert [(e["channel"], e["bearing"]) for e in rep.envelopes] == [
-        ("gearbox/acceleration/y", "hss_de")]
-    out = write_report(rep, tmp_path / "r")
+    rep, out = faulty_report
+    data = json.loads((out / "report.json").read_text())
+    jsonschema.validate(data, load_schema(), cls=jsonschema.Draft202012Validator)
+    env = data["spectra"][0]["envelope"]
+    lo, hi = env["band_hz"]
+    assert env["band_source"] == "kurtogram" and lo <= RESONANCE_HZ <= hi
+    assert env["prewhitened"] is False
+    (b,) = env["bearings"]
+    assert b["bearing"] == "gen_de"
+    assert b["defect_frequencies_hz"]["bpfo"] == pytest.approx(BPFO_HZ, rel=1e-9)
+    fams = {f["family"]: f for f in b["families"]}
+    assert set(fams) == {"gen_de.bpfo"}, sorted(fams)      # no other defect claimed
+    f = fams["gen_de.bpfo"]
+    # one slip per family, fitted: the impacts were put in 1.5 % under the nominal rate
+    # (0.5 % interval jitter; the resolution 0.2 Hz is 0.2 % of BPFO)
+    assert f["slip"] == pytest.approx(SLIP, abs=0.004)
+    lines = {ln["match"]: ln for ln in f["lines"]}
+    assert {"gen_de.bpfo", "gen_de.bpfo.2x"} <= set(lines)
+    for k, name in ((1, "gen_de.bpfo"), (2, "gen_de.bpfo.2x")):
+        assert lines[name]["frequency_hz"] == pytest.approx(k * BPFO_HZ * (1 - SLIP), rel=0.004)
+        assert lines[name]["confidence"] >= 0.5
+    # compact: a summary, not a spectrum (the arrays stay in the figure)
+    assert len(json.dumps(env)) < 4000
+    # the CSV lists every defect line looked for: 4 defects x 3 harmonics, plus sidebands found
+    csv = (out / "tables" / "envelope_lines.csv").read_text().splitlines()
+    assert len(csv) - 1 >= 12
+
+
+def test_the_channel_section_shows_the_envelope_figure_whose_legend_agrees(faulty_report):
+    rep, out = faulty_report
+    (env,) = rep.envelopes
+    assert (out / "figures" / "envelope_gen_acceleration_y.png").is_file()
     page = (out / "report.html").read_text()
-    assert (out / "figures" / "envelope_gearbox_acceleration_y_0.png").is_file()
-    section = page[page.index('<details id="ch-gearbox_acceleration_y">'):]
+    section = page[page.index('<details id="ch-gen_acceleration_y">'):]
     section = section[:section.index("</details>")]
-    assert 'id="fig-envelope_gearbox_acceleration_y_0"' in section
+    assert 'id="fig-envelope_gen_acceleration_y"' in section
+    assert "bearing path: gen_de.bpfo" in section
+    from cmtools.report._figures import envelope_figure
+
+    fig = envelope_figure(env)
+    ax = fig.axes[0]
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    found = [t for t in texts if t.startswith("found ")]
+    assert len(found) == 1 and found[0].startswith("found gen_de.bpfo: 1x, 2x")
+    assert f"slip {100 * env.families['slip'].iloc[0]:.2g} %" in found[0]
+    assert any(t.startswith(f"gen_de.bpfo {BPFO_HZ:.4g} Hz") for t in texts)
+    assert ax.get_xlabel() == "frequency [Hz]" and "m/s^2" in ax.get_ylabel()
+    # the markers sit on the peaks found (x) and the dashed lines on the nominal 1x lines
+    marks = [ln for ln in ax.get_lines() if ln.get_marker() == "v"]
+    np.testing.assert_allclose(marks[0].get_xdata(), env.found["frequency_hz"])
 
 
-def test_an_entry_without_a_spectrum_is_left_out():
-    assert envelope_entry("x", {"bearing": "b"}) is None
-    with pytest.raises(TypeError):
-        envelope_entry("x", {"bearing": "b", "envelope": {"frequency_hz": [1, 2],
-                                                          "amplitude": [1, 2]},
-                             "lines": [{"name": "l", "frequency_hz": object()}]})
+def test_healthy_control_claims_no_bearing_line(drivetrain):
+    rep = build_report(_record(False, seed=5), drivetrain, campbell=None)
+    env = rep.spectra[0].to_dict()["envelope"]
+    assert env["n_lines_found"] == 0
+    assert all(not b["families"] for b in env["bearings"])
+    assert rep.envelopes[0].lines["found"].sum() == 0
+
+
+def test_identify_returns_the_envelope_path_beside_the_fft(drivetrain):
+    """``bearing_envelope=True`` gives the very result of ``method="envelope"`` (one bearing
+    path, not a second envelope spectrum)."""
+    rec = _record(True)
+    beside = identify(rec, drivetrain, bearing_envelope=True).envelope
+    alone = identify(rec, drivetrain, method="envelope").envelope
+    assert beside.to_dict() == alone.to_dict()
+    np.testing.assert_array_equal(beside.amplitude, alone.amplitude)
+    assert alone.to_frame().columns[0] == "bearing"
+    # a drivetrain without bearings has nothing to look for, unless a band is given
+    bare = drivetrain.replace(".toml", "_bare.toml")
+    with open(bare, "w") as fh:
+        fh.write(TOML[:TOML.index("[[bearings]]")])
+    assert identify(rec, bare, bearing_envelope=True).envelope is None
+    given = identify(rec, bare, bearing_envelope=True, envelope_band_hz=(2000.0, 4000.0)).envelope
+    assert given.band_source == "given" and given.band_hz == (2000.0, 4000.0)
+    assert given.lines.empty and given.to_dict()["bearings"] == []
+
+
+def test_a_bad_envelope_band_is_refused_before_work(drivetrain):
+    from cmtools.errors import InputError
+
+    with pytest.raises(InputError, match="envelope_band_hz: must be"):
+        build_report(_record(False), drivetrain, envelope_band_hz=(4000.0, 2000.0))

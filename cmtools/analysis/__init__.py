@@ -5,6 +5,7 @@ dataclass with ``.to_frame()`` and ``.plot(ax=None)``.
 """
 
 from ._speed import WARNING_CODES
+from .bearing_envelope import BearingEnvelope, bearing_path
 from .envelope import EnvelopeSpectrum, envelope_spectrum
 from .identify import (REPORTING_THRESHOLD, Identification, combination_products, identify,
                        match_peaks, natural_frequency_candidates, refine_speed)
@@ -28,6 +29,7 @@ __all__ = [
     "WaveletPacket", "NodeSpectra", "wavelet_packet", "node_spectra", "default_level", "nominal_bands",
     "StationaryWaveletPacket", "stationary_wavelet_packet",
     "Kurtogram", "fast_kurtogram", "EnvelopeSpectrum", "envelope_spectrum",
+    "BearingEnvelope", "bearing_path",
     "SpeedProfile", "AngleSignal", "OrderSpectrum", "speed_from_tacho", "speed_from_signal",
     "resample_to_angle", "order_spectrum",
     "Identification", "identify", "match_peaks", "refine_speed", "natural_frequency_candidates",

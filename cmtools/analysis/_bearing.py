@@ -19,13 +19,16 @@ MAX_ROLLING_SLIP = 0.02
 SLIP_SPEED_UNCERTAINTY = 0.005
 
 
-def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance):
+def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance, weight=None):
     """One slip factor per bearing defect family (``de.bpfi``: its 1x-3x, and its sidebands
     ``f_c c +- k f_shaft``): the factor ``c`` within ``[1 - MAX_ROLLING_SLIP - u, 1 + u]``
     (``u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)``: slip only lowers them) that puts the
     most of the family's harmonics within ``hypot(bins * res, FAMILY_SLIP_TOLERANCE * f)``
-    of a peak; with at least two, the family's lines move to ``c f`` and take that
-    tolerance. Returns the line frequencies and tolerances (Hz) to match against."""
+    of a peak (among factors placing as many, the one whose nearest peaks have the largest
+    summed ``weight``, the peaks' SNR: a jittered impact train leaves weak side peaks around
+    each harmonic, and the family is where its strong lines are); with at least two, the
+    family's lines move to ``c f`` and take that tolerance. Returns the line frequencies and
+    tolerances (Hz) to match against."""
     lf_m, tol_m = lf.copy(), tol.copy()
     kinds = lines["kind"].to_numpy()
     if fpk.size < 2 or not np.any(kinds == "bearing"):
@@ -44,14 +47,22 @@ def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance):
     for F in pd.unique(fam[fam != None]):  # noqa: E711  (object array)
         idx = np.flatnonzero(fam == F)
         cands = [fp / lf[j] for j in idx for fp in fpk[np.abs(fpk - lf[j]) <= tol[j]]]
-        best_n, best_c = 0, None
+        best_n, best_w, best_c = 0, 0.0, None
         u = min(speed_tolerance, SLIP_SPEED_UNCERTAINTY)
+        w_pk = np.ones(fpk.size) if weight is None else np.asarray(weight, float)
         for c in cands:
             if not 1.0 - MAX_ROLLING_SLIP - u <= c <= 1.0 + u:
                 continue
-            n = sum(bool(np.any(np.abs(fpk - c * lf[j]) <= tight(c * lf[j]))) for j in idx)
-            if n > best_n or (n == best_n and best_c is not None and abs(c - 1) < abs(best_c - 1)):
-                best_n, best_c = n, c
+            n, w = 0, 0.0
+            for j in idx:
+                d = np.abs(fpk - c * lf[j])
+                k = int(np.argmin(d))
+                if d[k] <= tight(c * lf[j]):
+                    n, w = n + 1, w + float(w_pk[k])
+            if n > best_n or (n == best_n and w > best_w) or (
+                    n == best_n and w == best_w and best_c is not None
+                    and abs(c - 1) < abs(best_c - 1)):
+                best_n, best_w, best_c = n, w, c
         if best_n < 2:
             continue
         pairs = [(fpk[np.argmin(np.abs(fpk - best_c * lf[j]))], lf[j]) for j in idx

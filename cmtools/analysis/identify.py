@@ -118,6 +118,7 @@ from ._images import _name_packet_images, _packet_images, _subset_peaks
 from ._skirt import ModulationSpectrum, explain_skirts
 from ._speed import (MIN_REVOLUTIONS, TRACKING_GOOD_FRACTION, slowest_shaft_hz, speed_evidence,
                      warning)
+from .bearing_envelope import BearingEnvelope, bearing_path
 from .envelope import envelope_spectrum
 from .orders import order_spectrum
 from .peaks import DEFAULT_MIN_SNR, find_peaks
@@ -212,6 +213,9 @@ class Identification:
     warnings: list = field(default_factory=list)
     family_evidence: pd.DataFrame = field(default_factory=pd.DataFrame)
     bearing_families: pd.DataFrame = field(default_factory=pd.DataFrame)
+    #: the bearing path's result on this channel (:class:`BearingEnvelope`): for
+    #: ``method="envelope"``, and beside other methods with ``bearing_envelope=True``
+    envelope: BearingEnvelope | None = None
 
     def lines_found(self, name_pattern: str) -> pd.DataFrame:
         """Explained peaks whose line name matches a regular expression."""
@@ -233,7 +237,8 @@ class Identification:
                 "sideband_families": frame_rows(self.sideband_families),
                 "family_evidence": frame_rows(self.family_evidence),
                 "bearing_families": frame_rows(self.bearing_families),
-                "warnings": [dict(w) for w in self.warnings], **{
+                "warnings": [dict(w) for w in self.warnings],
+                "envelope": None if self.envelope is None else self.envelope.to_dict(), **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):
@@ -352,7 +357,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     # slip-aware bearing families: the lines of a family move together by one fitted factor
     # and are then matched within a tight tolerance (the chance p keeps the wide window)
     lf, tol = _fit_slips(fpk, lines, lf, tol, resolution_hz, resolution_tolerance_bins,
-                         speed_tolerance)
+                         speed_tolerance, weight=snr)
     rules = SupportRules(names, kinds, harm, carriers, modulations)
     band = (0.0, float(lf.max()) if lf.size else 1.0) if band_hz is None else band_hz
     _, evident = family_evidence(fpk, lf, tol, family_keys(lines), band_hz=band, exclude=alias)
@@ -540,7 +545,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
              max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
              resolution_tolerance_bins: float = 1.0, refine: bool = True,
              combinations: bool = True, order_when_speed_varies: bool = True,
-             load_modulation: bool = True, prewhiten: bool = False) -> Identification:
+             load_modulation: bool = True, prewhiten: bool = False,
+             bearing_envelope: bool = False) -> Identification:
     """Identify the frequencies in one channel of a record.
 
     Parameters
@@ -580,6 +586,15 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         agree, the lines are recomputed at the refined speed and speed-locked lines are
         matched within :data:`REFINED_SPEED_TOLERANCE` (bearing lines keep
         ``speed_tolerance`` for rolling slip). ``details["speed_rpm_estimated"]`` holds it.
+    envelope_band_hz : (float, float) or "kurtogram"
+        Demodulation band of the envelope path, Hz (default: the kurtogram's).
+    prewhiten : bool
+        Envelope path: cepstral pre-whitening before the kurtogram and the demodulation.
+    bearing_envelope : bool
+        Also run the bearing path (``method="envelope"`` at this result's speed, the same
+        channel, band and thresholds) and return its :class:`BearingEnvelope` as
+        ``envelope``, when the drivetrain has bearings or ``envelope_band_hz`` is given
+        (for ``method="envelope"`` it is always returned).
 
     Returns
     -------
@@ -748,12 +763,25 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
             warns.append(warning("drivetrain_mismatch", msg))
     hf, sf = _families(table, lines)
     bearings = bearing_families(table, lines)
+    envelope = None
+    if method == "envelope":
+        envelope = BearingEnvelope.from_identification(
+            table, lines, bearings, es, channel=ch.name, speed_rpm=speed_rpm,
+            reporting_threshold=reporting_threshold, min_band_hz=k_opts.get("min_band_width_hz"),
+            band_source="kurtogram" if isinstance(envelope_band_hz, str) else "given",
+            nominal=base_lines)
+    elif bearing_envelope:
+        envelope = bearing_path(record, dt, channel=ch.name, speed_rpm=speed_rpm,
+                                envelope_band_hz=envelope_band_hz, prewhiten=prewhiten,
+                                max_envelope_hz=max_envelope_hz, speed_tolerance=speed_tolerance,
+                                min_snr=min_snr, max_peaks=max_peaks,
+                                reporting_threshold=reporting_threshold)
     nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
                                        band_hz=search if method in ("fft", "wavelet") else None)
     combos = combination_products(table, lines, resolution_hz=spec.resolution_hz)
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
                           details, nat, combos, warnings=warns, family_evidence=fams,
-                          bearing_families=bearings)
+                          bearing_families=bearings, envelope=envelope)
 
 
 def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resolution_hz,

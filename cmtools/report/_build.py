@@ -18,7 +18,7 @@ from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_gro
                                      note_unresolved, score_identification)
 from cmtools.report._jsonutil import clean, sha256_file
 from cmtools.report._model import ChannelSpectrum, Report
-from cmtools.report._overview import (channel_overview, envelope_entry, record_warnings,
+from cmtools.report._overview import (channel_overview, record_warnings,
                                      speed_spread)
 from cmtools.report._resonance import campbell_section
 from cmtools.report._sections import wavelet_section
@@ -36,7 +36,9 @@ DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_thre
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
             "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
             "speed_tolerance": 0.02, "combinations": True,
-            "margin": 0.05}
+            "margin": 0.05, "envelope_band_hz": None, "prewhiten": False}
+#: quantities the bearing path (envelope spectrum) runs on: structural vibration
+ENVELOPE_QUANTITIES = ("acceleration", "velocity", "displacement")
 
 
 def _is_internal(ch) -> bool:
@@ -154,6 +156,16 @@ def _mesh_harmonics(value, dt, speed, nyq) -> int:
     return int(min(60, max(3, math.ceil(nyq / float(first.min())))))
 
 
+def _envelope_band(band):
+    """The ``envelope_band_hz`` setting as identify takes it: "kurtogram" for None."""
+    if band is None:
+        return "kurtogram"
+    if isinstance(band, str) or len(band) != 2 or not 0 <= float(band[0]) < float(band[1]):
+        raise field_error("envelope_band_hz", "must be None or (low_hz, high_hz) with "
+                          "0 <= low < high", band)
+    return (float(band[0]), float(band[1]))
+
+
 def _search_band(n_samples: int, fs_hz: float):
     """Search band for identify that leaves out a tiny last running-median block near fs/2
     (find_peaks' floor: blocks of about 64 resolution bins; a block of 1-3 bins, e.g. the
@@ -185,16 +197,18 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
                    speed_tolerance=float(opts["speed_tolerance"]), min_snr=float(opts["min_snr"]),
                    max_peaks=int(opts["max_peaks"]), window=opts["window"],
                    reporting_threshold=float(opts["confidence_threshold"]),
-                   band_hz=_search_band(rec.n_samples, rec.fs_hz))
+                   band_hz=_search_band(rec.n_samples, rec.fs_hz),
+                   bearing_envelope=ch.quantity in ENVELOPE_QUANTITIES and not _is_internal(ch),
+                   envelope_band_hz=_envelope_band(opts["envelope_band_hz"]),
+                   prewhiten=bool(opts["prewhiten"]))
     ident = from_identification(res, channel=ch.name, unit=ch.unit,
                                 natural_frequencies_hz=nat or (),
                                 natural_tolerance_rel=float(opts["natural_tolerance_rel"]))
     if opts["combinations"]:
         ident = note_combinations(ident, res.combinations)
     det = {k: v for k, v in res.details.items() if isinstance(v, (int, float, str))}
-    envs = getattr(res, "envelopes", None)          # envelope spectra per bearing, when it has them
-    if envs:
-        det["_envelopes"] = list(envs)
+    if res.envelope is not None:
+        det["_envelope"] = res.envelope
     det["speed_rpm_used"] = float(res.speed_rpm)
     det["combinations"] = int(len(res.combinations))
     det["method_used"] = res.method
@@ -274,7 +288,12 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         the peaks), ``combinations`` (True: note identify's sum/difference products of
         explained lines, ``Identification.combinations``, on the peaks as tentative),
         ``ground_truth_line_tolerance_bins`` (0.25: a peak this close to an excited line of
-        a simulated record's ground truth is explained by it).
+        a simulated record's ground truth is explained by it), ``envelope_band_hz``
+        (None: the kurtogram's band; ``(low_hz, high_hz)``: the bearing path's demodulation
+        band, then run on every vibration channel even without bearings) and ``prewhiten``
+        (False: cepstral pre-whitening before the envelope). The bearing path
+        (:func:`cmtools.analysis.identify` with ``bearing_envelope=True``) runs on every
+        acceleration, velocity or displacement channel of a drivetrain with bearings.
 
     Returns
     -------
@@ -291,6 +310,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     if unknown:
         raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
     opts = {**DEFAULTS, **settings}
+    _envelope_band(opts["envelope_band_hz"])           # checked before any work
     rec, path = _load_record(record, read_options)
     path = path or (Path(source_path) if source_path is not None else None)
     dt, dt_label = _load_drivetrain(drivetrain)
@@ -309,11 +329,11 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                           f"line is above the record's Nyquist frequency {nyq:g} Hz", rec.fs_hz)
 
     say = progress if callable(progress) else (lambda line: None)
-    spectra, frames, details, warns, envelopes = [], [], {}, [], []
+    spectra, frames, details, warns = [], [], {}, []
     for k, ch in enumerate(chans):
         say(f"channel {k + 1}/{len(chans)}: {ch.name}")
         spec, ident, det, w = _identify_analysis(rec, dt, ch, speed_rpm, opts, nat)
-        envelopes += [envelope_entry(ch.name, e) for e in det.pop("_envelopes", [])]
+        envelope = det.pop("_envelope", None)
         # the ground truth only scores: it names no peak and changes no confidence
         ident = name_ground_truth(
             ident, rec.ground_truth, resolution_hz=spec.resolution_hz,
@@ -324,7 +344,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         warns.extend(w)
         frames.append(ident)
         spectra.append(ChannelSpectrum(ch.name, ch.quantity, ch.unit, spec, ident,
-                                       _is_internal(ch)))
+                                       _is_internal(ch), envelope))
     identified = (pd.concat(frames, ignore_index=True) if frames
                   else pd.DataFrame(columns=PEAK_COLUMNS))
     resolution = min(s.spectrum.resolution_hz for s in spectra)
@@ -413,7 +433,6 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   ground_truth=gt, campbell=camp, settings=settings_out,
                   provenance=clean(provenance), notes=notes, warnings=warnings,
                   overview=overview, speed_spread=clean(spread) if spread else None,
-                  envelopes=[e for e in envelopes if e is not None],
                   identification_score=clean(score) if score is not None else None)
 
 

@@ -280,27 +280,31 @@ def wavelet_bands_figure(ws):
     return fig
 
 
-def envelope_figure(entry):
-    """Envelope spectrum of one bearing with its defect lines (dashed, each labelled with
-    its name and frequency in the legend), up to 3.5 times the highest line."""
-    fig = _figure(11.0, 3.0)
-    ax = fig.add_axes([0.065, 0.16, 0.7, 0.72])
-    f, a = entry["frequency_hz"], entry["amplitude"]
-    top = max([ln["frequency_hz"] for ln in entry["lines"]] or [float(f[-1]) / 3.5])
-    m = (f > 0) & (f <= min(float(f[-1]), 3.5 * top))
-    band = entry["band_hz"]
-    ax.plot(f[m], a[m], lw=0.6, color="0.35", label="envelope spectrum" + (
-        f", band {band[0]:.0f}-{band[1]:.0f} Hz" if band else ""))
-    for i, ln in enumerate(entry["lines"]):
-        ax.axvline(ln["frequency_hz"], ls="--", lw=0.8, color=f"C{i % 10}",
-                   label=f"{ln['name']} {ln['frequency_hz']:.4g} Hz")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"envelope amplitude (peak){_unit(entry['unit'])}")
-    ax.set_title(f"{entry['channel']}: envelope spectrum, bearing {entry['bearing']}",
-                 fontsize=9, loc="left", y=1.0)
-    ax.grid(True, lw=0.3, alpha=0.6)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+def envelope_figure(env):
+    """The bearing path of one channel (:meth:`cmtools.analysis.BearingEnvelope.plot`): its
+    envelope spectrum with the band, every bearing's nominal defect lines (dashed) and the
+    lines found (labelled). One small figure per channel."""
+    fig = _figure(10.0, 2.8)
+    ax = fig.add_axes([0.07, 0.17, 0.62, 0.72])
+    env.plot(ax)
     return fig
+
+
+def envelope_caption(env) -> str:
+    """One sentence: band, how it was chosen, and the families found with their slip."""
+    lo, hi = env.band_hz
+    how = "chosen by the kurtogram" if env.band_source == "kurtogram" else "given"
+    found = env.found
+    fams = []
+    for fam, g in found.groupby("family", sort=False):
+        harm = ", ".join(f"{int(h)}x" for h in g.loc[g["kind"] == "bearing", "harmonic"])
+        nsb = int((g["kind"] == "sideband").sum())
+        fams.append(f"{fam} ({harm}" + (f", {nsb} sidebands" if nsb else "")
+                    + f"; slip {100 * float(g['slip'].iloc[0]):.2g} %)")
+    return (f"Envelope spectrum of {env.channel}, band {lo:.0f}-{hi:.0f} Hz ({how}"
+            + (", pre-whitened" if env.prewhitened else "") + "); dashed: nominal defect "
+            "lines of every bearing; "
+            + (f"found: {'; '.join(fams)}." if fams else "no bearing line found."))
 
 
 def campbell_figure(cs):
@@ -398,11 +402,9 @@ def render_figures(report, folder, progress=None) -> list[dict]:
              "by the kinematic table, ground truth or load skirt; orange: natural-frequency "
              "candidate; red: unexplained); dotted: the natural frequencies of the resonance "
              "screening.")
-    for k, entry in enumerate(getattr(report, "envelopes", None) or ()):
-        save(envelope_figure(entry), f"envelope_{slug(entry['channel'])}_{k}",
-             f"Envelope spectrum, bearing {entry['bearing']}", "envelope",
-             f"Envelope spectrum of {entry['channel']} for bearing {entry['bearing']}, with its "
-             "defect lines (dashed).")
+    for env in report.envelopes:
+        save(envelope_figure(env), f"envelope_{slug(env.channel)}",
+             f"Envelope spectrum of {env.channel}", "envelope", envelope_caption(env))
     ws = report.wavelet
     if ws is not None:
         save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",

@@ -29,6 +29,10 @@ class ChannelSpectrum:
         This channel's rows of the identified-frequency table.
     internal : bool
         True for an internal-torque channel (its own report section).
+    envelope : cmtools.analysis.BearingEnvelope or None
+        The bearing path's result on this channel (identify's ``envelope``): band,
+        pre-whitening, envelope spectrum, per bearing the fitted slip and the defect lines
+        found. Drawn in the channel's section; ``to_dict`` carries its compact summary.
     """
 
     channel: str
@@ -37,13 +41,15 @@ class ChannelSpectrum:
     spectrum: object
     peaks: pd.DataFrame
     internal: bool = False
+    envelope: object = None
 
     def to_dict(self) -> dict:
         s = self.spectrum
         return clean({"channel": self.channel, "quantity": self.quantity, "unit": self.unit,
                       "window": s.window, "resolution_hz": s.resolution_hz,
                       "n_samples": s.n_samples, "fmax_hz": float(s.frequency_hz[-1]),
-                      "n_peaks": len(self.peaks), "internal": self.internal})
+                      "n_peaks": len(self.peaks), "internal": self.internal,
+                      "envelope": None if self.envelope is None else self.envelope.to_dict()})
 
 
 @dataclass(eq=False)
@@ -256,10 +262,6 @@ class Report:
     speed_spread : dict or None
         Speed over the record from a speed channel (mean, std, min, max in rpm of the
         reference shaft; ``spread`` = std / mean).
-    envelopes : list of dict
-        Envelope spectra per bearing as the identification returns them: ``channel``,
-        ``bearing``, ``spectrum`` (frequency_hz, amplitude, unit), ``band_hz``, ``lines``
-        (``[{"name", "frequency_hz"}]``, the bearing's defect lines). Drawn, not judged.
     """
 
     title: str
@@ -281,7 +283,12 @@ class Report:
     identification_score: dict | None = None
     overview: pd.DataFrame | None = None
     speed_spread: dict | None = None
-    envelopes: list = field(default_factory=list)
+
+    @property
+    def envelopes(self) -> list:
+        """The bearing path's results (:class:`cmtools.analysis.BearingEnvelope`), one per
+        channel that has one, in channel order."""
+        return [s.envelope for s in self.spectra if s.envelope is not None]
 
     # ---- views -------------------------------------------------------------------------
     @property

@@ -258,10 +258,13 @@ def _channel_details(report, figs, folder, embed) -> list[str]:
         head = (f"{cs.channel} [{cs.unit}]: {int(n.get('matched', 0))} explained, "
                 f"{int(n.get('natural_candidate', 0))} fn?, {int(n.get('unexplained', 0))} "
                 f"unexplained{extra}")
+        if cs.envelope is not None:
+            fams = list(dict.fromkeys(cs.envelope.found["family"]))
+            head += (f"; bearing path: {', '.join(fams)}" if fams
+                     else "; bearing path: no bearing line")
         body = [_html_figure(by_id[fid], folder, embed)] if fid in by_id else []
-        for f in figs:
-            if f["id"].startswith(f"envelope_{slug(cs.channel)}_"):
-                body.append(_html_figure(f, folder, embed))
+        if f"envelope_{slug(cs.channel)}" in by_id:
+            body.append(_html_figure(by_id[f"envelope_{slug(cs.channel)}"], folder, embed))
         top = pk.sort_values("amplitude", ascending=False)
         body.append(_html_table(_cols(top, _PEAK_COLS), f"peaks_{slug(cs.channel)}", 15))
         out.append(f'<details id="ch-{slug(cs.channel)}"><summary>{html.escape(head)}</summary>'

@@ -59,6 +59,11 @@ def long_tables(report) -> dict:
                             report.campbell.risks)
     if report.wavelet is not None:
         out["wavelet_bands"] = ("wavelet-packet bands", report.wavelet.bands)
+    if report.envelopes:
+        out["envelope_lines"] = ("bearing path: every defect line looked for per channel, "
+                                 "found or not",
+                                 pd.concat([e.to_frame().assign(channel=e.channel)
+                                            for e in report.envelopes], ignore_index=True))
     return out
 
 

@@ -181,3 +181,29 @@ def test_a_bad_envelope_band_is_refused_before_work(drivetrain):
 
     with pytest.raises(InputError, match="envelope_band_hz: must be"):
         build_report(_record(False), drivetrain, envelope_band_hz=(4000.0, 2000.0))
+
+
+def test_cli_report_envelope_band(drivetrain, tmp_path, capsys, monkeypatch):
+    """``cmtools report --envelope-band LO:HI --prewhiten`` reaches the report's settings; a
+    reversed band is one line on stderr and exit status 2, before any work."""
+    import cmtools.report as report_pkg
+    from cmtools.cli import main
+
+    path = tmp_path / "rec.h5"
+    _record(False).save(path)
+    rc = main(["report", str(path), "-d", drivetrain, "--envelope-band", "4000:2000",
+               "-o", str(tmp_path / "bad")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.count("\n") == 0 and "--envelope-band HI" in err
+    assert not (tmp_path / "bad").exists()
+    seen = {}
+
+    def fake(*args, **kwargs):
+        seen.update(kwargs)
+        raise SystemExit(0)
+
+    monkeypatch.setattr(report_pkg, "build_report", fake)
+    with pytest.raises(SystemExit):
+        main(["report", str(path), "-d", drivetrain, "--envelope-band", "2000:4000",
+              "--prewhiten", "-o", str(tmp_path / "ok")])
+    assert seen["envelope_band_hz"] == (2000.0, 4000.0) and seen["prewhiten"] is True

@@ -58,6 +58,22 @@ def parse_speeds(text: str, option: str = "--speed") -> list[float]:
     return out
 
 
+def parse_band(text: str | None, option: str = "--envelope-band"):
+    """``LO:HI`` in Hz -> ``(lo, hi)`` with ``0 <= lo < hi`` (None stays None)."""
+    from cmtools.errors import field_error
+    from cmtools.guard import check_number
+
+    if text is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise field_error(option, "must be LO:HI in Hz", text) from None
+    check_number(lo, f"{option} LO", low=0, high=1e7, unit="Hz")
+    check_number(hi, f"{option} HI", low=lo, high=1e7, low_open=True, unit="Hz")
+    return (lo, hi)
+
+
 def print_frame(frame: pd.DataFrame, fmt: str, *, float_format: str = "{:.6g}") -> None:
     """Print a table as aligned text, CSV or JSON (a list of objects) on stdout."""
     if fmt == "json":

@@ -42,10 +42,9 @@ def run(args) -> int:
     import sys
 
     from cmtools.analysis.identify import identify
-    from cmtools.cli._common import print_frame
+    from cmtools.cli._common import parse_band, print_frame
     from cmtools.records import read_record
 
-    from cmtools.errors import field_error
     from cmtools.guard import check_number
 
     check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
@@ -56,15 +55,7 @@ def run(args) -> int:
     check_number(args.threshold, "--threshold", low=0, high=1)
     check_number(args.max_peaks, "--max-peaks", low=1, high=100_000, integer=True)
 
-    band = "kurtogram"
-    if args.envelope_band is not None:
-        try:
-            lo, hi = (float(v) for v in args.envelope_band.split(":"))
-        except ValueError:
-            raise field_error("--envelope-band", "must be LO:HI in Hz", args.envelope_band) from None
-        check_number(lo, "--envelope-band LO", low=0, high=1e7, unit="Hz")
-        check_number(hi, "--envelope-band HI", low=lo, high=1e7, low_open=True, unit="Hz")
-        band = (lo, hi)
+    band = parse_band(args.envelope_band) or "kurtogram"
     options = {} if args.fs is None else {"fs_hz": args.fs}
     record = read_record(args.record, **options)
     res = identify(record, args.drivetrain, channel=args.channel, speed_rpm=args.speed,

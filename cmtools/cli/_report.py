@@ -33,6 +33,12 @@ def register(sub) -> None:
                         "--threshold (default 0.5)")
     p.add_argument("--max-peaks", type=int, default=None, metavar="N",
                    help="strongest peaks kept per channel (default 200)")
+    p.add_argument("--envelope-band", metavar="LO:HI",
+                   help="bearing path: demodulation band in Hz (default: the kurtogram's); "
+                        "the envelope section is then drawn for every vibration channel, also "
+                        "of a drivetrain without bearings")
+    p.add_argument("--prewhiten", action="store_true",
+                   help="bearing path: cepstral pre-whitening before the envelope")
     p.add_argument("--link-figures", action="store_true",
                    help="link figures/*.png from report.html instead of embedding them "
                         "(a lighter page for records with many channels)")
@@ -42,7 +48,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from cmtools.cli._common import campbell_options, progress_printer
+    from cmtools.cli._common import campbell_options, parse_band, progress_printer
     from cmtools.report import build_report, write_report
 
     from cmtools.guard import check_number
@@ -54,8 +60,13 @@ def run(args) -> int:
     check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
     check_number(args.confidence_threshold, "--confidence-threshold", low=0, high=1,
                  allow_none=True)
+    band = parse_band(args.envelope_band)
     campbell, nat_for_report = campbell_options(args)
     settings = {}
+    if band is not None:
+        settings["envelope_band_hz"] = band
+    if args.prewhiten:
+        settings["prewhiten"] = True
     if args.confidence_threshold is not None:
         settings["confidence_threshold"] = args.confidence_threshold
     if args.max_peaks is not None:

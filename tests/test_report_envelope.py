@@ -207,3 +207,25 @@ def test_cli_report_envelope_band(drivetrain, tmp_path, capsys, monkeypatch):
         main(["report", str(path), "-d", drivetrain, "--envelope-band", "2000:4000",
               "--prewhiten", "-o", str(tmp_path / "ok")])
     assert seen["envelope_band_hz"] == (2000.0, 4000.0) and seen["prewhiten"] is True
+
+
+def test_one_verdict_cmtools_identify_envelope_gives_the_report_entry(faulty_report, tmp_path,
+                                                                      capsys, drivetrain):
+    """``cmtools identify --method envelope`` at the speed the report used prints the same
+    envelope entry the report carries, and names the family in its table."""
+    from cmtools.cli import main
+
+    rep, out = faulty_report
+    data = json.loads((out / "report.json").read_text())
+    ch = "gen/acceleration/y"
+    speed = data["provenance"]["identification_details"][ch]["speed_rpm_used"]
+    path = tmp_path / "rec.h5"
+    _record(True).save(path)
+    args = ["identify", str(path), "-d", drivetrain, "--method", "envelope", "--speed",
+            repr(speed), "--max-peaks", "200"]
+    assert main(args + ["--format", "json"]) == 0
+    cli = json.loads(capsys.readouterr().out)["envelope"]
+    assert cli == data["spectra"][0]["envelope"]
+    assert main(args) == 0
+    table = capsys.readouterr().out
+    assert "# bearing path: band 2000-4000 Hz (kurtogram), found gen_de.bpfo 1x, 2x" in table

@@ -672,7 +672,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
                                prewhiten=prewhiten, squared=SQUARED_ENVELOPE)
         spec = es.spectrum
         details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis,
-                       envelope="squared" if SQUARED_ENVELOPE else "plain",
+                       envelope_kind="squared" if SQUARED_ENVELOPE else "plain",
                        prewhitened=bool(prewhiten),
                        envelope_min_band_hz=k_opts.get("min_band_width_hz"))
     else:

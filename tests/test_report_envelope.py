@@ -229,3 +229,29 @@ def test_one_verdict_cmtools_identify_envelope_gives_the_report_entry(faulty_rep
     assert main(args) == 0
     table = capsys.readouterr().out
     assert "# bearing path: band 2000-4000 Hz (kurtogram), found gen_de.bpfo 1x, 2x" in table
+
+
+@pytest.mark.parametrize("record,fs_hz,family", [("12k_Drive_End_OR007at6_0_130.mat", 12_000.0,
+                                                  "de.bpfo"),
+                                                 ("normal_0_97.mat", 48_000.0, None)])
+def test_real_cwru_records_in_the_report(shared_dir, record, fs_hz, family):
+    """On the CWRU rig's own records (its preset's documented geometry), the report's
+    envelope entry names the drive-end outer-race fault with its 2x within 1 % of the
+    nominal BPFO (measured 0.32 % above it, 2x and 3x too: the rig's recorded speed is a
+    little low; slip -0.32 %), and
+    nothing on the healthy record."""
+    from cmtools.records import read_record
+
+    rec = read_record(shared_dir / "datasets" / "real" / "cwru_bearing" / record, fs_hz=fs_hz)
+    rep = build_report(rec, "cwru-rig", channels=["de/acceleration"], campbell=None)
+    env = rep.spectra[0].to_dict()["envelope"]
+    fams = {f["family"]: f for b in env["bearings"] for f in b["families"]}
+    if family is None:
+        assert fams == {} and env["n_lines_found"] == 0
+        return
+    assert set(fams) == {family}
+    lines = {ln["match"]: ln for ln in fams[family]["lines"]}
+    assert {family, f"{family}.2x"} <= set(lines)
+    nominal = {b["bearing"]: b for b in env["bearings"]}["de"]["defect_frequencies_hz"]["bpfo"]
+    for k, name in ((1, family), (2, f"{family}.2x")):
+        assert lines[name]["frequency_hz"] == pytest.approx(k * nominal, rel=0.01)

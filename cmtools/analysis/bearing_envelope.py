@@ -63,7 +63,9 @@ class BearingEnvelope:
         Confidence from which a line counts as found.
     lines : pandas.DataFrame
         One row per defect line of every bearing (1x-3x of BPFO, BPFI, BSF, FTF) and per
-        found sideband of a defect line (:data:`LINE_COLUMNS`): ``nominal_frequency_hz``
+        found sideband of a found family (one with an explained defect line, as in
+        ``families``; identify may explain a sideband whose carrier stays tentative, which
+        names no family here) (:data:`LINE_COLUMNS`): ``nominal_frequency_hz``
         (no slip), ``line_frequency_hz`` (at the family's fitted slip when it has one),
         ``found`` (identify explains a peak with it), the peak's ``frequency_hz``,
         ``amplitude`` and ``confidence``, and the family's ``slip`` (fraction, positive:
@@ -109,10 +111,12 @@ class BearingEnvelope:
             rows.append(_row(name, "bearing", int(r.harmonic), fam, nom.get(name, np.nan),
                              float(r.frequency_hz) if p is None else float(p.line_frequency_hz),
                              p, slips.get(fam)))
-        for name, p in found.items():           # the found sidebands of defect lines
+        for name, p in found.items():           # the found sidebands of found families
             if p.kind != "sideband" or name not in carriers or carriers[name] not in nom:
                 continue
             fam = _family_of(name, carriers)
+            if fam not in slips:     # a family is found by its defect line, not a sideband
+                continue
             rows.append(_row(name, "sideband", p.harmonic, fam, nom.get(name, np.nan),
                              float(p.line_frequency_hz), p, slips.get(fam)))
         table = pd.DataFrame(rows, columns=LINE_COLUMNS)

@@ -134,6 +134,11 @@ def test_the_channel_section_shows_the_envelope_figure_whose_legend_agrees(fault
     section = section[:section.index("</details>")]
     assert 'id="fig-envelope_gen_acceleration_y"' in section
     assert "bearing path: gen_de.bpfo" in section
+    md = (out / "report.md").read_text()
+    md = md[md.index("## Bearing path (envelope)"):]
+    assert env.summary().startswith("band 2000-4000 Hz (kurtogram), found gen_de.bpfo 1x, 2x")
+    assert "bpfo 1x, 2x" in md.splitlines()[2]
+    assert f'<figcaption>Envelope spectrum of gen/acceleration/y: {env.summary()}' in section
     from cmtools.report._figures import envelope_figure
 
     fig = envelope_figure(env)

@@ -139,6 +139,21 @@ class BearingEnvelope:
         """The defect lines and sidebands found (explained peaks)."""
         return self.lines[self.lines["found"]].reset_index(drop=True)
 
+    def summary(self) -> str:
+        """One line: the band, how it was chosen, and each family found with its harmonics,
+        sidebands and slip, e.g. ``band 2000-4000 Hz (kurtogram), found de.bpfo 1x, 2x,
+        slip 1.5 %``."""
+        lo, hi = self.band_hz
+        found = []
+        for r in self.families.itertuples(index=False):
+            nsb = len(r.sidebands)
+            found.append(f"{r.family} {', '.join(f'{int(h)}x' for h in r.harmonics)}"
+                         + (f" + {nsb} sidebands" if nsb else "")
+                         + f", slip {100 * float(r.slip):.2g} %")
+        return (f"band {lo:.0f}-{hi:.0f} Hz ({self.band_source}"
+                + (", pre-whitened" if self.prewhitened else "") + "), "
+                + (f"found {'; '.join(found)}" if found else "no bearing line found"))
+
     def to_frame(self) -> pd.DataFrame:
         """The lines table (:attr:`lines`): every defect line looked for, found or not."""
         return self.lines.copy()

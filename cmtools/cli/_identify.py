@@ -84,16 +84,8 @@ def run(args) -> int:
     if len(res.combinations):
         print(f"# unexplained peaks at sums/differences of explained lines: {len(res.combinations)}")
         print_frame(res.combinations, "table")
-    env = res.envelope
-    if env is not None:
-        lo, hi = env.band_hz
-        fams = env.families
-        found = "; ".join(f"{r.family} {', '.join(f'{h}x' for h in r.harmonics)}"
-                          + (f" + {len(r.sidebands)} sidebands" if len(r.sidebands) else "")
-                          + f", slip {100 * r.slip:.2g} %" for r in fams.itertuples(index=False))
-        print(f"# bearing path: band {lo:.0f}-{hi:.0f} Hz ({env.band_source}"
-              + (", pre-whitened" if env.prewhitened else "") + "), "
-              + (f"found {found}" if found else "no bearing line found"))
+    if res.envelope is not None:
+        print(f"# bearing path: {res.envelope.summary()}")
     nf = res.natural_frequency_candidates
     if len(nf):
         print(f"# natural-frequency candidates: {len(nf)}")

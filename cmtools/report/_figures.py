@@ -291,20 +291,9 @@ def envelope_figure(env):
 
 
 def envelope_caption(env) -> str:
-    """One sentence: band, how it was chosen, and the families found with their slip."""
-    lo, hi = env.band_hz
-    how = "chosen by the kurtogram" if env.band_source == "kurtogram" else "given"
-    found = env.found
-    fams = []
-    for fam, g in found.groupby("family", sort=False):
-        harm = ", ".join(f"{int(h)}x" for h in g.loc[g["kind"] == "bearing", "harmonic"])
-        nsb = int((g["kind"] == "sideband").sum())
-        fams.append(f"{fam} ({harm}" + (f", {nsb} sidebands" if nsb else "")
-                    + f"; slip {100 * float(g['slip'].iloc[0]):.2g} %)")
-    return (f"Envelope spectrum of {env.channel}, band {lo:.0f}-{hi:.0f} Hz ({how}"
-            + (", pre-whitened" if env.prewhitened else "") + "); dashed: nominal defect "
-            "lines of every bearing; "
-            + (f"found: {'; '.join(fams)}." if fams else "no bearing line found."))
+    """The figure's caption: the result's one-line summary (band, families found, slip)."""
+    return (f"Envelope spectrum of {env.channel}: {env.summary()}; dashed: the nominal defect "
+            "lines of every bearing, triangles: the lines found.")
 
 
 def campbell_figure(cs):

@@ -458,6 +458,9 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = ()) -> str
                f"{s['n_unexplained']} unexplained"
                + (f"; ground truth {gt['found']} of {gt['lines_below_nyquist']} lines found"
                   if gt else "") + ".\n")
+    if report.envelopes:
+        out.append("\n## Bearing path (envelope)\n\n" + "".join(
+            f"- {_md(e.channel)}: {_md(e.summary())}\n" for e in report.envelopes))
     if len(report.unexplained):
         out += ["\n## Unexplained peaks\n\n",
                 _md_table(_cols(report.unexplained, ["channel"] + _PEAK_COLS))]

@@ -93,7 +93,10 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
         Sample rate, Hz.
     band_hz : (float, float) or "kurtogram"
         Demodulation band, Hz; ``"kurtogram"`` (default) picks the band of maximum
-        spectral kurtosis with :func:`fast_kurtogram` (``kurtogram_options`` passed on).
+        spectral kurtosis with :func:`fast_kurtogram` (``kurtogram_options`` passed on;
+        ``max_samples`` there: the kurtogram analyses only the central ``max_samples`` of a
+        longer record -- the band's kurtosis is a property of the impacts, not of the record's
+        length -- while the envelope is of the whole record).
     max_frequency_hz : float, optional
         Highest envelope frequency wanted, Hz (the envelope's sample rate covers at least
         twice this and twice the band width). Default: the band width.
@@ -120,8 +123,13 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
     if isinstance(band_hz, str):
         if band_hz != "kurtogram":
             raise field_error("band_hz", "must be (low_hz, high_hz) or 'kurtogram'", band_hz)
-        kg = _kurtogram(x, fs, _spectrum(x, taper=TAPER, prewhiten=prewhiten),
-                        **(kurtogram_options or {}))
+        opts = dict(kurtogram_options or {})
+        cap = opts.pop("max_samples", None)
+        xk = x
+        if cap is not None and x.size > int(cap):
+            start = (x.size - int(cap)) // 2
+            xk = x[start:start + int(cap)]
+        kg = _kurtogram(xk, fs, _spectrum(xk, taper=TAPER, prewhiten=prewhiten), **opts)
         band = kg.best_band_hz
     else:
         band = as_band(band_hz, fs)

@@ -111,8 +111,8 @@ from ._plot import axes, unit_label
 from ._combinations import (COMBINATION_PRIOR, combination_lines, combination_products,
                             family_evidence, family_keys)
 from ._natural import natural_frequency_candidates
-from ._bearing import (SQUARED_ENVELOPE, _defect_band_hz, _envelope_lines, _fit_slips,
-                       bearing_families)
+from ._bearing import (KURTOGRAM_MAX_SAMPLES, SQUARED_ENVELOPE, _defect_band_hz,
+                       _envelope_lines, _fit_slips, bearing_families)
 from ._consistency import MISMATCH_RATIO, _stage_check
 from ._images import _name_packet_images, _packet_images, _subset_peaks
 from ._skirt import ModulationSpectrum, explain_skirts
@@ -653,7 +653,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         bl = base_lines[base_lines["kind"] == "bearing"]
         if max_envelope_hz is None:
             max_envelope_hz = min(fs / 4, 3.5 * float(bl["frequency_hz"].max()) if len(bl) else 1000.0)
-        k_opts = {}
+        k_opts = {"max_samples": KURTOGRAM_MAX_SAMPLES}
         if isinstance(envelope_band_hz, str) and len(bl):
             k_opts["min_band_width_hz"] = min(_defect_band_hz(base_lines), fs / 8)
         es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, max_frequency_hz=max_envelope_hz,

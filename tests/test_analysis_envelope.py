@@ -69,3 +69,23 @@ def test_envelope_plot_and_table():
     assert "Hz" in ax.get_xlabel() and "m/s^2" in ax.get_ylabel()
     assert list(es.to_frame().columns) == ["frequency_hz", "amplitude"]
     assert fast_kurtogram(bearing_fault(40_000), FS).plot().get_xlabel() == "frequency [Hz]"
+
+
+def test_kurtogram_on_the_central_samples_of_a_long_record_finds_the_same_band():
+    """``kurtogram_options={"max_samples": N}``: the band of an impact train's resonance is
+    found from the central N samples as from the whole record, and the envelope spectrum
+    is still of the whole record (its resolution 1 / duration)."""
+    from cmtools.analysis import envelope_spectrum
+
+    fs, seconds, rate, f_res = 12_000.0, 12.0, 97.0, 3000.0
+    n = int(fs * seconds)
+    x = np.random.default_rng(8).standard_normal(n) * 0.3
+    tb = np.arange(120) / fs
+    burst = np.exp(-0.04 * 2 * np.pi * f_res * tb) * np.sin(2 * np.pi * f_res * tb)
+    for i in (np.arange(0, seconds, 1 / rate) * fs).astype(int)[:-1]:
+        x[i:i + burst.size] += burst[:n - i]
+    full = envelope_spectrum(x, fs, max_frequency_hz=400.0)
+    part = envelope_spectrum(x, fs, max_frequency_hz=400.0, kurtogram_options={"max_samples": 1 << 15})
+    assert full.band_hz == part.band_hz and full.band_hz[0] <= f_res <= full.band_hz[1]
+    assert part.spectrum.resolution_hz == pytest.approx(1 / seconds, rel=0.01)
+    np.testing.assert_array_equal(full.amplitude, part.amplitude)

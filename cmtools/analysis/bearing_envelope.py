@@ -18,6 +18,7 @@ import pandas as pd
 from cmtools._json import clean
 
 from ._plot import axes, unit_label
+from .spectrum import _decimate_for_plot
 
 __all__ = ["BearingEnvelope", "bearing_path", "LINE_COLUMNS"]
 
@@ -207,7 +208,9 @@ class BearingEnvelope:
         lo, hi = self.band_hz
         how = ("kurtogram" if self.band_source == "kurtogram" else "given") + \
             (", pre-whitened" if self.prewhitened else "")
-        ax.plot(s.frequency_hz[m], s.values[m], lw=0.6, color="0.35",
+        # at most 4000 points (the maximum of each run of bins: every line keeps its height)
+        f_plot, v_plot = _decimate_for_plot(s.frequency_hz[m], s.values[m], 4000)
+        ax.plot(f_plot, v_plot, lw=0.6, color="0.35",
                 label=f"{'squared ' if self.squared else ''}envelope spectrum, band "
                       f"{lo:.0f}-{hi:.0f} Hz ({how})")
         colour = {fam: f"C{i % 10}" for i, fam in enumerate(pd.unique(first["family"]))}

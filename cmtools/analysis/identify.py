@@ -111,15 +111,15 @@ from ._plot import axes, unit_label
 from ._combinations import (COMBINATION_PRIOR, combination_lines, combination_products,
                             family_evidence, family_keys)
 from ._natural import natural_frequency_candidates
-from ._bearing import (SQUARED_ENVELOPE, _defect_band_hz, _envelope_lines, _fit_slips,
-                       bearing_families)
-from ._consistency import MISMATCH_RATIO, _stage_check, _tracking_quality
+from ._bearing import (KURTOGRAM_MAX_SAMPLES, SQUARED_ENVELOPE, _defect_band_hz,
+                       _envelope_lines, _fit_slips, bearing_families)
+from ._consistency import MISMATCH_RATIO, _stage_check
 from ._images import _name_packet_images, _packet_images, _subset_peaks
 from ._skirt import ModulationSpectrum, explain_skirts
-from ._speed import (MIN_REVOLUTIONS, TRACKING_GOOD_FRACTION, slowest_shaft_hz, speed_evidence,
-                     warning)
+from ._speed import MIN_REVOLUTIONS, slowest_shaft_hz, speed_evidence, warning
+from .bearing_envelope import BearingEnvelope, bearing_path
 from .envelope import envelope_spectrum
-from .orders import order_spectrum
+from ._order_path import _order_method
 from .peaks import DEFAULT_MIN_SNR, find_peaks
 from .spectrum import Spectrum, _decimate_for_plot, amplitude_spectrum
 from .wavelet import node_spectra
@@ -212,6 +212,9 @@ class Identification:
     warnings: list = field(default_factory=list)
     family_evidence: pd.DataFrame = field(default_factory=pd.DataFrame)
     bearing_families: pd.DataFrame = field(default_factory=pd.DataFrame)
+    #: the bearing path's result on this channel (:class:`BearingEnvelope`): for
+    #: ``method="envelope"``, and beside other methods with ``bearing_envelope=True``
+    envelope: BearingEnvelope | None = None
 
     def lines_found(self, name_pattern: str) -> pd.DataFrame:
         """Explained peaks whose line name matches a regular expression."""
@@ -233,7 +236,8 @@ class Identification:
                 "sideband_families": frame_rows(self.sideband_families),
                 "family_evidence": frame_rows(self.family_evidence),
                 "bearing_families": frame_rows(self.bearing_families),
-                "warnings": [dict(w) for w in self.warnings], **{
+                "warnings": [dict(w) for w in self.warnings],
+                "envelope": None if self.envelope is None else self.envelope.to_dict(), **{
                     k: v for k, v in self.details.items() if isinstance(v, (int, float, str, list))}}
 
     def plot(self, ax=None, *, fmax_hz: float | None = None, annotate: int = 12):
@@ -352,7 +356,7 @@ def match_peaks(peaks, lines: pd.DataFrame, *, resolution_hz: float, speed_toler
     # slip-aware bearing families: the lines of a family move together by one fitted factor
     # and are then matched within a tight tolerance (the chance p keeps the wide window)
     lf, tol = _fit_slips(fpk, lines, lf, tol, resolution_hz, resolution_tolerance_bins,
-                         speed_tolerance)
+                         speed_tolerance, weight=snr)
     rules = SupportRules(names, kinds, harm, carriers, modulations)
     band = (0.0, float(lf.max()) if lf.size else 1.0) if band_hz is None else band_hz
     _, evident = family_evidence(fpk, lf, tol, family_keys(lines), band_hz=band, exclude=alias)
@@ -522,16 +526,6 @@ def _pick_channel(record, channel):
                       f"({', '.join(record.names)})", None)
 
 
-def _speed_channel(record):
-    for n in record.names:
-        c = record.channel(n)
-        if c.quantity == "speed":
-            return "speed", c
-        if c.quantity == "pulse":
-            return "tacho", c
-    return None, None
-
-
 def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float | None = None,
              method: str = "fft", speed_tolerance: float = 0.02, min_snr: float = DEFAULT_MIN_SNR,
              max_peaks: int = 100, band_hz: tuple[float, float] | None = None,
@@ -540,7 +534,8 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
              max_envelope_hz: float | None = None, shaft_harmonics: int | None = None,
              resolution_tolerance_bins: float = 1.0, refine: bool = True,
              combinations: bool = True, order_when_speed_varies: bool = True,
-             load_modulation: bool = True, prewhiten: bool = False) -> Identification:
+             load_modulation: bool = True, prewhiten: bool = False,
+             bearing_envelope: bool = False) -> Identification:
     """Identify the frequencies in one channel of a record.
 
     Parameters
@@ -580,6 +575,15 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         agree, the lines are recomputed at the refined speed and speed-locked lines are
         matched within :data:`REFINED_SPEED_TOLERANCE` (bearing lines keep
         ``speed_tolerance`` for rolling slip). ``details["speed_rpm_estimated"]`` holds it.
+    envelope_band_hz : (float, float) or "kurtogram"
+        Demodulation band of the envelope path, Hz (default: the kurtogram's).
+    prewhiten : bool
+        Envelope path: cepstral pre-whitening before the kurtogram and the demodulation.
+    bearing_envelope : bool
+        Also run the bearing path (``method="envelope"`` at this result's speed, the same
+        channel, band and thresholds) and return its :class:`BearingEnvelope` as
+        ``envelope``, when the drivetrain has bearings or ``envelope_band_hz`` is given
+        (for ``method="envelope"`` it is always returned).
 
     Returns
     -------
@@ -649,7 +653,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         bl = base_lines[base_lines["kind"] == "bearing"]
         if max_envelope_hz is None:
             max_envelope_hz = min(fs / 4, 3.5 * float(bl["frequency_hz"].max()) if len(bl) else 1000.0)
-        k_opts = {}
+        k_opts = {"max_samples": KURTOGRAM_MAX_SAMPLES}
         if isinstance(envelope_band_hz, str) and len(bl):
             k_opts["min_band_width_hz"] = min(_defect_band_hz(base_lines), fs / 8)
         es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, max_frequency_hz=max_envelope_hz,
@@ -657,7 +661,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
                                prewhiten=prewhiten, squared=SQUARED_ENVELOPE)
         spec = es.spectrum
         details.update(envelope_band_hz=list(es.band_hz), band_kurtosis=es.band_kurtosis,
-                       envelope="squared" if SQUARED_ENVELOPE else "plain",
+                       envelope_kind="squared" if SQUARED_ENVELOPE else "plain",
                        prewhitened=bool(prewhiten),
                        envelope_min_band_hz=k_opts.get("min_band_width_hz"))
     else:
@@ -748,12 +752,25 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
             warns.append(warning("drivetrain_mismatch", msg))
     hf, sf = _families(table, lines)
     bearings = bearing_families(table, lines)
+    envelope = None
+    if method == "envelope":
+        envelope = BearingEnvelope.from_identification(
+            table, lines, bearings, es, channel=ch.name, speed_rpm=speed_rpm,
+            reporting_threshold=reporting_threshold, min_band_hz=k_opts.get("min_band_width_hz"),
+            band_source="kurtogram" if isinstance(envelope_band_hz, str) else "given",
+            nominal=base_lines)
+    elif bearing_envelope:
+        envelope = bearing_path(record, dt, channel=ch.name, speed_rpm=speed_rpm,
+                                envelope_band_hz=envelope_band_hz, prewhiten=prewhiten,
+                                max_envelope_hz=max_envelope_hz, speed_tolerance=speed_tolerance,
+                                min_snr=min_snr, max_peaks=max_peaks,
+                                reporting_threshold=reporting_threshold)
     nat = natural_frequency_candidates(x, fs, lines, table, speed_tolerance=speed_tolerance,
                                        band_hz=search if method in ("fft", "wavelet") else None)
     combos = combination_products(table, lines, resolution_hz=spec.resolution_hz)
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
                           details, nat, combos, warnings=warns, family_evidence=fams,
-                          bearing_families=bearings)
+                          bearing_families=bearings, envelope=envelope)
 
 
 def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resolution_hz,
@@ -781,47 +798,3 @@ def _line_table(dt, speed_rpm, options, f_hi):
     carrier_h = t["carrier"].astype(str).str.extract(r"\.(\d+)x$")[0].astype(float)
     t = t[~side | ~(carrier_h > 3)]
     return t.reset_index(drop=True)
-
-
-def _order_method(record, x, fs, dt, lines, speed_rpm, tol, details, warns):
-    kind, ch = _speed_channel(record)
-    if kind == "speed":
-        ev = speed_evidence(record, dt)
-        factor = ev.to_reference if ev is not None and ev.channel == ch.name else 1.0
-        o = order_spectrum(x, fs, speed_rpm=np.abs(np.asarray(ch.data, float)) * factor)
-        details["speed_source"] = f"channel {ch.name}"
-    elif kind == "tacho":
-        o = order_spectrum(x, fs, tacho=np.asarray(ch.data, float))
-        details["speed_source"] = f"tacho channel {ch.name}"
-    else:
-        cand = lines[lines["kind"].isin(["mesh", "shaft", "rotor"]) & (lines["harmonic"] == 1)
-                     & (lines["frequency_hz"] < fs / 2.5)]
-        if not len(cand):
-            raise field_error("method", "'order' needs a speed or pulse channel, or a shaft/mesh line "
-                              "to track", "order")
-        s = amplitude_spectrum(x, fs, window="hann")
-        best, best_amp = None, -1.0
-        for _, ln in cand.iterrows():
-            m = np.abs(s.frequency_hz - ln["frequency_hz"]) <= 3 * tol * ln["frequency_hz"] + 2 * s.resolution_hz
-            a = float(np.max(s.values[m])) if np.any(m) else 0.0
-            if a > best_amp:
-                best, best_amp = ln, a
-        order = best["frequency_hz"] / (speed_rpm / 60.0)
-        o = order_spectrum(x, fs, track={"order": order, "speed_range_rpm":
-                                         (speed_rpm * (1 - 3 * tol), speed_rpm * (1 + 3 * tol))})
-        details["speed_source"] = f"tracked line {best['name']} (order {order:.6g})"
-        quality = _tracking_quality(x, fs, best["frequency_hz"], 3 * tol)
-        details["speed_tracking_quality"] = quality
-        if quality < TRACKING_GOOD_FRACTION:
-            warns.append(warning("speed_tracking_poor", f"the tracked line {best['name']} is "
-                                 f"unambiguous over {100 * quality:.0f} % of the record (less than "
-                                 f"{100 * TRACKING_GOOD_FRACTION:.0f} %): the order spectrum may "
-                                 "follow another line; give a speed or tacho channel"))
-    mean_rpm = float(o.angle_signal.n_revolutions * 60.0 / (o.angle_signal.time_s[-1] - o.angle_signal.time_s[0]))
-    details["mean_speed_rpm"] = mean_rpm
-    s = o.spectrum
-    hz = Spectrum(s.frequency_hz * mean_rpm / 60.0, s.values, "amplitude", s.unit, s.quantity, s.window,
-                  s.fs_hz * mean_rpm / 60.0, s.n_samples, s.nfft, s.resolution_hz * mean_rpm / 60.0,
-                  s.bin_width_hz * mean_rpm / 60.0, s.enbw_hz * mean_rpm / 60.0,
-                  metadata={"from_orders": True})
-    return hz, mean_rpm

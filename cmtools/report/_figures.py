@@ -76,7 +76,7 @@ def _spectrum_panel(ax, cs, threshold, fmax, fmin=0.0, n_labels=12, title=None, 
     conf = pk[pk["confidence"] >= threshold]
     for cat in ("matched", "natural_candidate", "unexplained"):
         allc = conf[conf["category"] == cat]
-        order = allc.assign(_skirt=is_skirt(allc["match_name"]))
+        order = allc.assign(_skirt=is_skirt(allc["match"]))
         sub = order.sort_values(["_skirt", "amplitude"], ascending=[True, False]).head(MAX_MARKERS)
         if len(sub):
             shown = "" if len(sub) == len(allc) else f", {len(sub)} strongest marked"
@@ -125,7 +125,7 @@ def _natural_lines(ax, natural, fmin, fmax):
 
 def _peak_label(row) -> str:
     if row.category == "matched":
-        return f"{row.match_name}\n{row.frequency_hz:.4g} Hz"
+        return f"{row.match}\n{row.frequency_hz:.4g} Hz"
     if row.category == "natural_candidate":
         return f"fn? {row.frequency_hz:.4g} Hz"
     return f"? {row.frequency_hz:.4g} Hz"
@@ -134,7 +134,7 @@ def _peak_label(row) -> str:
 def _label_peaks(ax, pk, threshold, leg, markers, n_labels):
     # a line's load-modulation skirt and the load's slow variation are marked, not labelled:
     # the labels go to the lines
-    strong = pk[(pk["confidence"] >= threshold) & ~is_skirt(pk["match_name"])]
+    strong = pk[(pk["confidence"] >= threshold) & ~is_skirt(pk["match"])]
     strong = strong.sort_values("amplitude", ascending=False)
     items = [(r.frequency_hz, r.amplitude * 1.25, _peak_label(r), _COLORS[r.category])
              for r in strong.head(3 * n_labels).itertuples(index=False)]
@@ -152,7 +152,7 @@ MESH_ZOOM_REL = 0.06
 def _mesh_centre(cs, table, threshold, nyq):
     """The strongest confident mesh line of the channel, else the lowest 1x mesh line."""
     pk = cs.peaks[(cs.peaks["confidence"] >= threshold) & (cs.peaks["category"] == "matched")]
-    mesh = pk[pk["match_kind"].astype(str) == "mesh"] if "match_kind" in pk.columns else pk[:0]
+    mesh = pk[pk["kind"].astype(str) == "mesh"] if "kind" in pk.columns else pk[:0]
     if len(mesh):
         return float(mesh.loc[mesh["amplitude"].astype(float).idxmax(), "frequency_hz"])
     t = table[(table["kind"] == "mesh") & table["name"].str.endswith(".mesh.1x")
@@ -270,7 +270,7 @@ def wavelet_bands_figure(ws):
         bp = ws.band_peaks[ws.band_peaks["node"] == b].sort_values("amplitude", ascending=False)
         items = []
         for p in bp.itertuples(index=False):
-            name = p.match_name if isinstance(p.match_name, str) else "?"
+            name = p.match if isinstance(p.match, str) else "?"
             items.append((p.frequency_hz, p.amplitude, f"{name} {p.frequency_hz:.4g} Hz",
                           "#1a7f37" if name != "?" else "#cf222e"))
         leg = ax.legend(loc="upper right", fontsize=6.5)
@@ -280,27 +280,20 @@ def wavelet_bands_figure(ws):
     return fig
 
 
-def envelope_figure(entry):
-    """Envelope spectrum of one bearing with its defect lines (dashed, each labelled with
-    its name and frequency in the legend), up to 3.5 times the highest line."""
-    fig = _figure(11.0, 3.0)
-    ax = fig.add_axes([0.065, 0.16, 0.7, 0.72])
-    f, a = entry["frequency_hz"], entry["amplitude"]
-    top = max([ln["frequency_hz"] for ln in entry["lines"]] or [float(f[-1]) / 3.5])
-    m = (f > 0) & (f <= min(float(f[-1]), 3.5 * top))
-    band = entry["band_hz"]
-    ax.plot(f[m], a[m], lw=0.6, color="0.35", label="envelope spectrum" + (
-        f", band {band[0]:.0f}-{band[1]:.0f} Hz" if band else ""))
-    for i, ln in enumerate(entry["lines"]):
-        ax.axvline(ln["frequency_hz"], ls="--", lw=0.8, color=f"C{i % 10}",
-                   label=f"{ln['name']} {ln['frequency_hz']:.4g} Hz")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"envelope amplitude (peak){_unit(entry['unit'])}")
-    ax.set_title(f"{entry['channel']}: envelope spectrum, bearing {entry['bearing']}",
-                 fontsize=9, loc="left", y=1.0)
-    ax.grid(True, lw=0.3, alpha=0.6)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+def envelope_figure(env):
+    """The bearing path of one channel (:meth:`cmtools.analysis.BearingEnvelope.plot`): its
+    envelope spectrum with the band, every bearing's nominal defect lines (dashed) and the
+    lines found (labelled). One small figure per channel."""
+    fig = _figure(10.0, 2.8)
+    ax = fig.add_axes([0.07, 0.17, 0.62, 0.72])
+    env.plot(ax)
     return fig
+
+
+def envelope_caption(env) -> str:
+    """The figure's caption: the result's one-line summary (band, families found, slip)."""
+    return (f"Envelope spectrum of {env.channel}: {env.summary()}; dashed: the nominal defect "
+            "lines of every bearing, triangles: the lines found.")
 
 
 def campbell_figure(cs):
@@ -398,11 +391,9 @@ def render_figures(report, folder, progress=None) -> list[dict]:
              "by the kinematic table, ground truth or load skirt; orange: natural-frequency "
              "candidate; red: unexplained); dotted: the natural frequencies of the resonance "
              "screening.")
-    for k, entry in enumerate(getattr(report, "envelopes", None) or ()):
-        save(envelope_figure(entry), f"envelope_{slug(entry['channel'])}_{k}",
-             f"Envelope spectrum, bearing {entry['bearing']}", "envelope",
-             f"Envelope spectrum of {entry['channel']} for bearing {entry['bearing']}, with its "
-             "defect lines (dashed).")
+    for env in report.envelopes:
+        save(envelope_figure(env), f"envelope_{slug(env.channel)}",
+             f"Envelope spectrum of {env.channel}", "envelope", envelope_caption(env))
     ws = report.wavelet
     if ws is not None:
         save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",

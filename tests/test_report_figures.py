@@ -101,3 +101,63 @@ def test_every_label_sits_on_a_marker_and_natural_markers_carry_their_frequency(
             for f in c.natural_frequencies_hz:
                 if lo <= f <= hi:
                     assert f"{f:.4g}" in texts, (cs.channel, f)
+
+
+_PARALLEL_CHECK = r"""
+import hashlib, json, sys, tempfile, threading
+from pathlib import Path
+from cmtools.batch._synthetic import synthetic_record
+from cmtools.report import build_report
+from cmtools.report._figures import figure_jobs, render_figures
+
+rec = synthetic_record(18.0, duration_s=2.0, fs_hz=1024.0, noise=0.02, seed=5)
+rep = build_report(rec, "srikanth2016", channels=["gearbox/acceleration/y"], campbell=None)
+out = {"threads": threading.active_count(), "jobs": figure_jobs(2)}
+lines = []
+for jobs in (1, 2):
+    d = Path(tempfile.mkdtemp())
+    figs = render_figures(rep, d, progress=lines.append, jobs=jobs)
+    out[str(jobs)] = {f["id"]: hashlib.sha256((d / (f["id"] + ".png")).read_bytes()).hexdigest()
+                      for f in figs}
+    out[f"order{jobs}"] = [f["id"] for f in figs]
+out["lines"] = lines
+print(json.dumps(out))
+"""
+
+
+def test_figures_drawn_by_two_processes_are_the_same_bytes():
+    """Forked figure workers (a process with no other thread) give the same PNG bytes, the
+    same figure list in the same order, and a progress line per channel figure."""
+    import json
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-c", _PARALLEL_CHECK], capture_output=True,
+                         text=True, timeout=240)
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert out["threads"] == 1 and out["jobs"] == 2
+    assert out["1"] == out["2"] and len(out["1"]) >= 3          # a pool needs >= 3
+    assert out["order1"] == out["order2"]
+    n_spectra = sum(i.startswith("spectrum_") for i in out["order1"])
+    assert len(out["lines"]) == 2 * n_spectra
+
+
+def test_figure_jobs_fall_back_to_one_process_beside_other_threads():
+    import threading
+
+    from cmtools.errors import InputError
+    from cmtools.report._figures import figure_jobs
+
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert figure_jobs(4) == 1 and figure_jobs("auto") == 1   # never fork beside a thread
+    finally:
+        stop.set()
+        t.join()
+    assert figure_jobs(1) == 1
+    for bad in (0, -2, 1.5, "many", True):
+        with pytest.raises(InputError, match=r"^jobs: must be a positive integer or 'auto'"):
+            figure_jobs(bad)

@@ -46,6 +46,8 @@ def register(sub) -> None:
     fig.add_argument("--no-figures", action="store_true",
                      help="draw no figures (most of a small record's report time): "
                           "summary, tables and report.json only")
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="processes drawing the figures (default: one per core, at most 4)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     p.set_defaults(func=run)
@@ -62,6 +64,7 @@ def run(args) -> int:
     check_number(args.speed, "--speed", low=0, high=1e5, low_open=True, unit="rpm",
                  allow_none=True)
     check_number(args.fs, "--fs", low=0, high=1e7, low_open=True, unit="Hz", allow_none=True)
+    check_number(args.jobs, "--jobs", low=1, high=256, integer=True, allow_none=True)
     check_number(args.confidence_threshold, "--confidence-threshold", low=0, high=1,
                  allow_none=True)
     band = parse_band(args.envelope_band)
@@ -82,7 +85,8 @@ def run(args) -> int:
                           read_options={"fs_hz": args.fs} if args.fs else None,
                           progress=progress, **settings)
     out = write_report(report, args.output, embed_figures=not args.link_figures,
-                       figures=not args.no_figures, progress=progress)
+                       figures=not args.no_figures,
+                       jobs="auto" if args.jobs is None else args.jobs, progress=progress)
     s = report.summary()
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "

@@ -18,7 +18,7 @@ MAX_MARKERS = 40
 MAX_POINTS = 4000
 _COLORS = {"matched": "#1a7f37", "natural_candidate": "#d9822b", "unexplained": "#cf222e"}
 _MARKERS = {"matched": "v", "natural_candidate": "D", "unexplained": "x"}
-_LABELS = {"matched": "explained (kinematic table or ground truth)", "natural_candidate":
+_LABELS = {"matched": "explained (kinematic family or load skirt)", "natural_candidate":
            "natural-frequency candidate", "unexplained": "unexplained"}
 
 
@@ -345,18 +345,57 @@ def _quantise(path) -> None:
     q.save(path, compress_level=6)
 
 
-def render_figures(report, folder, progress=None) -> list[dict]:
-    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list
-    (``progress(line)`` is called before each channel's figure)."""
+#: (draw, path, tight) of the figures being drawn: a forked worker inherits it and is sent
+#: only an index (the report's arrays are never pickled)
+_PENDING: list = []
+
+
+def _draw_one(i: int) -> int:
+    draw, path, tight = _PENDING[i]
+    fig = draw()
+    extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
+    fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)
+    _quantise(path)
+    return i
+
+
+def figure_jobs(jobs) -> int:
+    """Worker processes for the figures: ``jobs`` (an int >= 1) or ``"auto"`` (one per
+    core, at most 4), and 1 wherever forking is not safe: no ``fork`` start method, or
+    other Python threads running (a test runner's or a scheduler's), whose locks a forked
+    child could inherit held."""
+    import multiprocessing
+    import os
+    import threading
+
+    if jobs == "auto":
+        jobs = min(4, os.cpu_count() or 1)
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        from cmtools.errors import field_error
+
+        raise field_error("jobs", "must be a positive integer or 'auto'", jobs)
+    if jobs > 1 and ("fork" not in multiprocessing.get_all_start_methods()
+                     or threading.active_count() > 1):
+        return 1
+    return jobs
+
+
+def render_figures(report, folder, progress=None, jobs: int | str = 1) -> list[dict]:
+    """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list.
+
+    ``progress(line)`` is called for each channel's figure (before it is drawn, or as it
+    is finished when ``jobs`` > 1). ``jobs``: worker processes (``"auto"``: see
+    :func:`figure_jobs`); the figures are the same bytes either way (tested).
+    """
     from pathlib import Path
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    out = []
-
+    out: list[dict] = []
+    specs: list[tuple] = []          # (draw, path, tight, progress line or None)
     taken: set[str] = set()
 
-    def save(fig, name, title, section, caption, tight=False):
+    def save(draw, name, title, section, caption, tight=False, line=None):
         if name.casefold() in taken or len(name.encode("utf-8")) > 120:
             import hashlib      # names that differ only in punctuation or case, or too long
 
@@ -364,10 +403,7 @@ def render_figures(report, folder, progress=None) -> list[dict]:
                 name = name[:-1]
             name = f"{name}-{hashlib.sha256(title.encode('utf-8')).hexdigest()[:8]}"
         taken.add(name.casefold())
-        path = folder / f"{name}.png"
-        extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
-        fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)
-        _quantise(path)
+        specs.append((draw, folder / f"{name}.png", tight, line))
         out.append({"id": name, "file": f"figures/{name}.png", "title": title,
                     "section": section, "caption": caption})
 
@@ -381,28 +417,63 @@ def render_figures(report, folder, progress=None) -> list[dict]:
             list(range(1, len(f_n) + 1))
         natural = list(zip(f_n, orders))
     for k, cs in enumerate(report.spectra):
-        if progress is not None:
-            progress(f"figure {k + 1}/{len(report.spectra)}: {cs.channel}")
         sec = "internal_torque" if cs.internal else "spectra"
-        save(spectrum_figure(cs, report.kinematics, thr, natural), f"spectrum_{slug(cs.channel)}",
+        save(lambda cs=cs: spectrum_figure(cs, report.kinematics, thr, natural),
+             f"spectrum_{slug(cs.channel)}",
              f"Spectrum of {cs.channel}", sec,
              f"Amplitude spectrum of {cs.channel}, full band (left), mesh region (right), "
              f"low frequencies (below); peaks of confidence >= {thr:g} marked (green: explained "
-             "by the kinematic table, ground truth or load skirt; orange: natural-frequency "
-             "candidate; red: unexplained); dotted: the natural frequencies of the resonance "
-             "screening.")
+             "by a kinematic family or a load skirt; orange: natural-frequency candidate; red: "
+             "unexplained); dotted: the natural frequencies of the resonance screening.",
+             line=f"figure {k + 1}/{len(report.spectra)}: {cs.channel}")
     for env in report.envelopes:
-        save(envelope_figure(env), f"envelope_{slug(env.channel)}",
+        save(lambda env=env: envelope_figure(env), f"envelope_{slug(env.channel)}",
              f"Envelope spectrum of {env.channel}", "envelope", envelope_caption(env))
     ws = report.wavelet
     if ws is not None:
-        save(wavelet_map_figure(ws), "wavelet_energy_map", "Wavelet-packet band-energy map",
+        save(lambda: wavelet_map_figure(ws), "wavelet_energy_map",
+             "Wavelet-packet band-energy map",
              "wavelet_packets", f"Band mean square over time and energy share per band of "
              f"{ws.channel} ({ws.wavelet}, level {ws.level}).")
-        save(wavelet_bands_figure(ws), "wavelet_band_spectra", "Band spectra used",
+        save(lambda: wavelet_bands_figure(ws), "wavelet_band_spectra", "Band spectra used",
              "wavelet_packets", "Node spectra of the most energetic bands, with their peaks.")
     if report.campbell is not None:
-        save(campbell_figure(report.campbell), "campbell", "Campbell diagram", "campbell",
+        save(lambda: campbell_figure(report.campbell), "campbell", "Campbell diagram",
+             "campbell",
              f"Excitation lines against natural frequencies of {report.campbell.drivetrain}.",
              tight=True)
+    _draw_all(specs, figure_jobs(jobs), progress)
     return out
+
+
+def _draw_all(specs, jobs, progress) -> None:
+    global _PENDING
+    _PENDING = [s[:3] for s in specs]
+    if jobs <= 1 or len(specs) < 3:
+        try:
+            for i, (_, _, _, line) in enumerate(specs):
+                if progress is not None and line:
+                    progress(line)
+                _draw_one(i)
+        finally:
+            _PENDING = []
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ex = ProcessPoolExecutor(max_workers=min(jobs, len(specs)),
+                             mp_context=multiprocessing.get_context("fork"))
+    try:
+        futures = {ex.submit(_draw_one, i): i for i in range(len(specs))}
+        for fut in as_completed(futures):
+            i = fut.result()                      # a worker's error is raised here
+            if progress is not None and specs[i][3]:
+                progress(specs[i][3] + " (drawn)")
+    except BaseException:
+        ex.shutdown(wait=False, cancel_futures=True)
+        for p in list(getattr(ex, "_processes", {}).values()):
+            p.terminate()                         # Ctrl-C / SIGTERM: stop drawing at once
+        raise
+    finally:
+        _PENDING = []
+    ex.shutdown(wait=True)

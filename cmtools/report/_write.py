@@ -47,13 +47,14 @@ def validate_report_json(data: dict, *, required: bool = True) -> bool:
 
 
 def _render_into(report, output_set, embed_figures: bool = True, progress=None,
-                 figures: bool = True) -> list[dict]:
+                 figures: bool = True, jobs=1) -> list[dict]:
     from cmtools.report._figures import render_figures
     from cmtools.report._render import render_html, render_markdown
     from cmtools.report._tables import write_tables
 
     drawn = figures
-    figures = render_figures(report, output_set.path("figures"), progress) if drawn else []
+    figures = render_figures(report, output_set.path("figures"), progress, jobs) if drawn \
+        else []
     tables = write_tables(report, output_set.stage)
     data = report.to_dict()
     data["figures"] = figures
@@ -71,7 +72,7 @@ def _render_into(report, output_set, embed_figures: bool = True, progress=None,
 
 
 def write_report(report, out_dir, *, embed_figures: bool = True, figures: bool = True,
-                 progress=None, manifest_extra: dict | None = None) -> Path:
+                 jobs: int | str = 1, progress=None, manifest_extra: dict | None = None) -> Path:
     """Write ``report.html`` (self-contained), ``report.md``, ``report.json``,
     ``figures/*.png``, ``tables/*.csv`` (the long tables) and, last, ``manifest.json`` into
     ``out_dir``.
@@ -98,6 +99,11 @@ def write_report(report, out_dir, *, embed_figures: bool = True, figures: bool =
         the pages say so). Drawing is most of a small record's report time (about 80 % for
         a 2 s one-channel record); a fleet run that reads the summary, the tables and
         report.json can leave them out and draw them later for the records that matter.
+    jobs : int or "auto"
+        Processes that draw the figures (``"auto"``: one per core, at most 4). They are
+        forked from this process, so only where that is safe: with other Python threads
+        running (a test runner, a Dask worker) or without ``fork`` one process draws them
+        all. The figures are the same bytes either way.
     progress : callable, optional
         Called with one line per figure drawn.
     manifest_extra : dict, optional
@@ -111,7 +117,11 @@ def write_report(report, out_dir, *, embed_figures: bool = True, figures: bool =
     from cmtools import __version__
     from cmtools.outputs import OutputSet
 
+    if figures:
+        from cmtools.report._figures import figure_jobs
+
+        figure_jobs(jobs)                       # a bad value is refused before any work
     extra = {"cmtools": __version__, **(manifest_extra or {})}
     with OutputSet(out_dir, option="--output", kind="cmtools-report", extra=extra) as out:
-        _render_into(report, out, embed_figures, progress, figures)
+        _render_into(report, out, embed_figures, progress, figures, jobs)
     return Path(out_dir)

@@ -108,11 +108,19 @@ import hashlib, json, sys, tempfile, threading
 from pathlib import Path
 from cmtools.batch._synthetic import synthetic_record
 from cmtools.report import build_report
-from cmtools.report._figures import figure_jobs, render_figures
+from cmtools._workers import worker_count
+from cmtools.report._figures import render_figures
 
+import numpy as np
 rec = synthetic_record(18.0, duration_s=2.0, fs_hz=1024.0, noise=0.02, seed=5)
-rep = build_report(rec, "srikanth2016", channels=["gearbox/acceleration/y"], campbell=None)
-out = {"threads": threading.active_count(), "jobs": figure_jobs(2)}
+rep = build_report(rec, "srikanth2016", campbell=None, jobs=1)
+par = build_report(rec, "srikanth2016", campbell=None, jobs=2)
+out = {"threads": threading.active_count(), "jobs": worker_count(2),
+       "channels": len(rep.spectra),
+       "same_peaks": bool(rep.identified.equals(par.identified)),
+       "same_spectra": all(np.array_equal(a.spectrum.values, b.spectrum.values)
+                           for a, b in zip(rep.spectra, par.spectra)),
+       "same_warnings": rep.warnings == par.warnings}
 lines = []
 for jobs in (1, 2):
     d = Path(tempfile.mkdtemp())
@@ -125,9 +133,10 @@ print(json.dumps(out))
 """
 
 
-def test_figures_drawn_by_two_processes_are_the_same_bytes():
-    """Forked figure workers (a process with no other thread) give the same PNG bytes, the
-    same figure list in the same order, and a progress line per channel figure."""
+def test_two_processes_give_the_same_report_and_the_same_figure_bytes():
+    """Forked workers (in a process with no other thread) analyse the channels into the
+    same peaks, spectra and warnings, and draw the same PNG bytes, in the same figure list
+    order, with a progress line per channel figure."""
     import json
     import subprocess
     import sys
@@ -136,7 +145,8 @@ def test_figures_drawn_by_two_processes_are_the_same_bytes():
                          text=True, timeout=240)
     assert res.returncode == 0, res.stderr[-2000:]
     out = json.loads(res.stdout.strip().splitlines()[-1])
-    assert out["threads"] == 1 and out["jobs"] == 2
+    assert out["threads"] == 1 and out["jobs"] == 2 and out["channels"] == 2
+    assert out["same_peaks"] and out["same_spectra"] and out["same_warnings"]
     assert out["1"] == out["2"] and len(out["1"]) >= 3          # a pool needs >= 3
     assert out["order1"] == out["order2"]
     n_spectra = sum(i.startswith("spectrum_") for i in out["order1"])
@@ -146,8 +156,8 @@ def test_figures_drawn_by_two_processes_are_the_same_bytes():
 def test_figure_jobs_fall_back_to_one_process_beside_other_threads():
     import threading
 
+    from cmtools._workers import worker_count as figure_jobs
     from cmtools.errors import InputError
-    from cmtools.report._figures import figure_jobs
 
     stop = threading.Event()
     t = threading.Thread(target=stop.wait)

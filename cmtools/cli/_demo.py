@@ -131,7 +131,7 @@ def run(args) -> int:
 
     progress = progress_printer("demo")
     report = build_report(record, "srikanth2016", channels=list(DEMO_CHANNELS),
-                          source_path=record_path, progress=progress)
+                          source_path=record_path, progress=progress, jobs="auto")
     folder = write_report(report, out / "report", jobs="auto", progress=progress)
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     s = report.summary()

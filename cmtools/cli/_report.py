@@ -47,7 +47,8 @@ def register(sub) -> None:
                      help="draw no figures (most of a small record's report time): "
                           "summary, tables and report.json only")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
-                   help="processes drawing the figures (default: one per core, at most 4)")
+                   help="processes analysing the channels and drawing the figures (default: "
+                        "one per core, at most 4)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     p.set_defaults(func=run)
@@ -83,7 +84,8 @@ def run(args) -> int:
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
                           read_options={"fs_hz": args.fs} if args.fs else None,
-                          progress=progress, **settings)
+                          progress=progress, jobs="auto" if args.jobs is None else args.jobs,
+                          **settings)
     out = write_report(report, args.output, embed_figures=not args.link_figures,
                        figures=not args.no_figures,
                        jobs="auto" if args.jobs is None else args.jobs, progress=progress)

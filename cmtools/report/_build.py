@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from cmtools import __version__
+from cmtools._workers import fork_map, worker_count
 from cmtools.errors import InputError, field_error
 from cmtools.report._identify import (PEAK_COLUMNS, UNRESOLVED_BINS, compare_ground_truth,
                                      from_identification, ground_truth_coverage,
@@ -229,7 +230,8 @@ def _versions() -> dict:
 def build_report(record, drivetrain, speed_rpm: float | None = None, channels=None, *,
                  campbell="auto", natural_frequencies_hz=None, title: str | None = None,
                  source_path=None, source_sha256: str | None = None,
-                 read_options: dict | None = None, progress=None, **settings) -> Report:
+                 read_options: dict | None = None, progress=None, jobs: int | str = 1,
+                 **settings) -> Report:
     """Analyse a record into an automated frequency report (data only; see write_report).
 
     Parameters
@@ -271,6 +273,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     progress : callable, optional
         Called with one line of text per step (each channel, then the sections), e.g.
         ``lambda line: print(line, file=sys.stderr)``.
+    jobs : int or "auto"
+        Processes that analyse the channels (``"auto"``: one per core, at most 4), forked
+        from this one where that is safe (no other Python thread running; else one
+        process, see :mod:`cmtools._workers`). The report is the same either way.
     **settings
         Override :data:`DEFAULTS`: ``window`` (spectrum window, "hann"), ``min_snr`` (peak
         detection threshold over the local median floor, 6), ``max_peaks`` per channel (200),
@@ -311,6 +317,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         raise field_error("settings", f"must be among {', '.join(DEFAULTS)}", sorted(unknown))
     opts = {**DEFAULTS, **settings}
     _envelope_band(opts["envelope_band_hz"])           # checked before any work
+    worker_count(jobs)
     rec, path = _load_record(record, read_options)
     path = path or (Path(source_path) if source_path is not None else None)
     dt, dt_label = _load_drivetrain(drivetrain)
@@ -329,10 +336,13 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                           f"line is above the record's Nyquist frequency {nyq:g} Hz", rec.fs_hz)
 
     say = progress if callable(progress) else (lambda line: None)
+    analysed = fork_map(lambda k: _identify_analysis(rec, dt, chans[k], speed_rpm, opts, nat),
+                        len(chans), jobs,
+                        before=lambda k: say(f"channel {k + 1}/{len(chans)}: {chans[k].name}"),
+                        on_done=lambda k: say(f"channel {k + 1}/{len(chans)}: "
+                                              f"{chans[k].name} (done)"))
     spectra, frames, details, warns = [], [], {}, []
-    for k, ch in enumerate(chans):
-        say(f"channel {k + 1}/{len(chans)}: {ch.name}")
-        spec, ident, det, w = _identify_analysis(rec, dt, ch, speed_rpm, opts, nat)
+    for ch, (spec, ident, det, w) in zip(chans, analysed):
         envelope = det.pop("_envelope", None)
         # the ground truth only scores: it names no peak and changes no confidence
         ident = name_ground_truth(

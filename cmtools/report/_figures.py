@@ -345,47 +345,20 @@ def _quantise(path) -> None:
     q.save(path, compress_level=6)
 
 
-#: (draw, path, tight) of the figures being drawn: a forked worker inherits it and is sent
-#: only an index (the report's arrays are never pickled)
-_PENDING: list = []
-
-
-def _draw_one(i: int) -> int:
-    draw, path, tight = _PENDING[i]
+def _draw(spec) -> None:
+    draw, path, tight = spec[:3]
     fig = draw()
     extra = {"bbox_inches": "tight", "pad_inches": 0.12} if tight else {}
     fig.savefig(path, dpi=DPI, metadata={"Software": None}, **extra)
     _quantise(path)
-    return i
-
-
-def figure_jobs(jobs) -> int:
-    """Worker processes for the figures: ``jobs`` (an int >= 1) or ``"auto"`` (one per
-    core, at most 4), and 1 wherever forking is not safe: no ``fork`` start method, or
-    other Python threads running (a test runner's or a scheduler's), whose locks a forked
-    child could inherit held."""
-    import multiprocessing
-    import os
-    import threading
-
-    if jobs == "auto":
-        jobs = min(4, os.cpu_count() or 1)
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        from cmtools.errors import field_error
-
-        raise field_error("jobs", "must be a positive integer or 'auto'", jobs)
-    if jobs > 1 and ("fork" not in multiprocessing.get_all_start_methods()
-                     or threading.active_count() > 1):
-        return 1
-    return jobs
 
 
 def render_figures(report, folder, progress=None, jobs: int | str = 1) -> list[dict]:
     """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list.
 
     ``progress(line)`` is called for each channel's figure (before it is drawn, or as it
-    is finished when ``jobs`` > 1). ``jobs``: worker processes (``"auto"``: see
-    :func:`figure_jobs`); the figures are the same bytes either way (tested).
+    is finished when drawn by workers). ``jobs``: processes drawing them (``"auto"``: see
+    :func:`cmtools._workers.worker_count`); the same bytes either way (tested).
     """
     from pathlib import Path
 
@@ -442,38 +415,12 @@ def render_figures(report, folder, progress=None, jobs: int | str = 1) -> list[d
              "campbell",
              f"Excitation lines against natural frequencies of {report.campbell.drivetrain}.",
              tight=True)
-    _draw_all(specs, figure_jobs(jobs), progress)
+    from cmtools._workers import fork_map
+
+    def line(i, suffix=""):
+        if progress is not None and specs[i][3]:
+            progress(specs[i][3] + suffix)
+
+    fork_map(lambda i: _draw(specs[i]), len(specs), jobs, before=line,
+             on_done=lambda i: line(i, " (drawn)"))
     return out
-
-
-def _draw_all(specs, jobs, progress) -> None:
-    global _PENDING
-    _PENDING = [s[:3] for s in specs]
-    if jobs <= 1 or len(specs) < 3:
-        try:
-            for i, (_, _, _, line) in enumerate(specs):
-                if progress is not None and line:
-                    progress(line)
-                _draw_one(i)
-        finally:
-            _PENDING = []
-        return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    ex = ProcessPoolExecutor(max_workers=min(jobs, len(specs)),
-                             mp_context=multiprocessing.get_context("fork"))
-    try:
-        futures = {ex.submit(_draw_one, i): i for i in range(len(specs))}
-        for fut in as_completed(futures):
-            i = fut.result()                      # a worker's error is raised here
-            if progress is not None and specs[i][3]:
-                progress(specs[i][3] + " (drawn)")
-    except BaseException:
-        ex.shutdown(wait=False, cancel_futures=True)
-        for p in list(getattr(ex, "_processes", {}).values()):
-            p.terminate()                         # Ctrl-C / SIGTERM: stop drawing at once
-        raise
-    finally:
-        _PENDING = []
-    ex.shutdown(wait=True)

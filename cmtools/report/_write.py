@@ -117,10 +117,9 @@ def write_report(report, out_dir, *, embed_figures: bool = True, figures: bool =
     from cmtools import __version__
     from cmtools.outputs import OutputSet
 
-    if figures:
-        from cmtools.report._figures import figure_jobs
+    from cmtools._workers import worker_count
 
-        figure_jobs(jobs)                       # a bad value is refused before any work
+    worker_count(jobs)                          # a bad value is refused before any work
     extra = {"cmtools": __version__, **(manifest_extra or {})}
     with OutputSet(out_dir, option="--output", kind="cmtools-report", extra=extra) as out:
         _render_into(report, out, embed_figures, progress, figures, jobs)

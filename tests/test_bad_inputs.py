@@ -282,6 +282,7 @@ def _cases():
         ("report-confidence-2", R + ["--confidence-threshold", "2", "-o", "{tmp}/rep2"],
          "--confidence-threshold: must be"),
         ("report-fs-0", R + ["--fs", "0", "-o", "{tmp}/rep3"], "--fs: must be"),
+        ("report-jobs-0", R + ["--jobs", "0", "-o", "{tmp}/rep4"], "--jobs: must be"),
         ("report-natural-frequencies-text", R + ["--natural-frequencies", "{tmp}/nat.txt", "-o",
                                                  "{tmp}/rep4"], "--natural-frequencies"),
         ("batch-workers-0", B + ["--workers", "0", "-o", "{tmp}/b0"], "--workers: must be"),

@@ -216,6 +216,22 @@ def _channel_summary(report) -> str:
             f"<tbody>{''.join(rows)}</tbody></table>{more}")
 
 
+def _channels_text(report) -> str:
+    """'every vibration channel analysed', or how many were when a choice left some out."""
+    from cmtools.report._build import ANALYSED_QUANTITIES
+
+    ch = report.channels
+    if ch is None or not len(ch) or "analysed" not in ch:
+        return "every vibration channel analysed"
+    internal = (ch["quantity"] == "internal_torque") | (
+        (ch["quantity"] == "torque") & ch["name"].astype(str).str.contains("internal"))
+    able = ch[ch["quantity"].isin(ANALYSED_QUANTITIES) & ~internal]
+    done = int(able["analysed"].astype(bool).sum())
+    if done == len(able):
+        return "every vibration channel analysed"
+    return f"{done} of {len(able)} vibration channels analysed, as chosen"
+
+
 def _first_screen(report, summary) -> list[str]:
     e = html.escape
     rec = report.record
@@ -230,8 +246,8 @@ def _first_screen(report, summary) -> list[str]:
             f"<li><code>{e(x['code'])}</code> {e(x['message'])}</li>" for x in w) + "</ul></div>")
     else:
         parts.append('<div class="box g" id="warnings"><p><b>Warnings: none</b> (speed '
-                     "steady, drivetrain as recorded, record long enough, every vibration "
-                     "channel analysed)</p></div>")
+                     "steady, drivetrain as recorded, record long enough, "
+                     f"{e(_channels_text(report))})</p></div>")
     cls, head, lines = _resonance_lines(report)
     parts.append(f'<div class="box {cls}" id="resonance"><p><b>{e(head)}</b> '
                  '<a href="#campbell">diagram and crossings</a></p><ul>'

@@ -260,3 +260,8 @@ def test_real_cwru_records_in_the_report(shared_dir, record, fs_hz, family):
     nominal = {b["bearing"]: b for b in env["bearings"]}["de"]["defect_frequencies_hz"]["bpfo"]
     for k, name in ((1, family), (2, f"{family}.2x")):
         assert lines[name]["frequency_hz"] == pytest.approx(k * nominal, rel=0.01)
+
+
+def test_the_bearing_path_can_be_left_out(drivetrain):
+    rep = build_report(_record(True), drivetrain, campbell=None, bearing_envelope=False)
+    assert rep.envelopes == [] and rep.spectra[0].to_dict()["envelope"] is None

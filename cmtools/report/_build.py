@@ -36,7 +36,8 @@ DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_thre
             "wavelet": "sym8", "wavelet_level": None, "wavelet_bands_shown": 4,
             "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
             "speed_tolerance": 0.02, "combinations": True,
-            "margin": 0.05, "envelope_band_hz": None, "prewhiten": False}
+            "margin": 0.05, "envelope_band_hz": None, "prewhiten": False,
+            "bearing_envelope": True}
 #: quantities the bearing path (envelope spectrum) runs on: structural vibration
 ENVELOPE_QUANTITIES = ("acceleration", "velocity", "displacement")
 
@@ -198,7 +199,8 @@ def _identify_analysis(rec, dt, ch, speed, opts, nat):
                    max_peaks=int(opts["max_peaks"]), window=opts["window"],
                    reporting_threshold=float(opts["confidence_threshold"]),
                    band_hz=_search_band(rec.n_samples, rec.fs_hz),
-                   bearing_envelope=ch.quantity in ENVELOPE_QUANTITIES and not _is_internal(ch),
+                   bearing_envelope=bool(opts["bearing_envelope"])
+                   and ch.quantity in ENVELOPE_QUANTITIES and not _is_internal(ch),
                    envelope_band_hz=_envelope_band(opts["envelope_band_hz"]),
                    prewhiten=bool(opts["prewhiten"]))
     ident = from_identification(res, channel=ch.name, unit=ch.unit,
@@ -291,9 +293,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         a simulated record's ground truth is explained by it), ``envelope_band_hz``
         (None: the kurtogram's band; ``(low_hz, high_hz)``: the bearing path's demodulation
         band, then run on every vibration channel even without bearings) and ``prewhiten``
-        (False: cepstral pre-whitening before the envelope). The bearing path
-        (:func:`cmtools.analysis.identify` with ``bearing_envelope=True``) runs on every
-        acceleration, velocity or displacement channel of a drivetrain with bearings.
+        (False: cepstral pre-whitening before the envelope), ``bearing_envelope`` (True: the
+        bearing path, :func:`cmtools.analysis.identify` with ``bearing_envelope=True``, on
+        every acceleration, velocity or displacement channel of a drivetrain with bearings;
+        about 0.7 s per 60 s channel at 25.6 kHz and one small figure).
 
     Returns
     -------

@@ -83,10 +83,11 @@ def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance, weight
 #: the envelope band must carry a defect family up to this harmonic (plus a shaft sideband)
 ENVELOPE_HARMONICS = 3
 #: the kurtogram of identify's envelope path analyses at most this many central samples
-#: (2^17: 5.1 s at 25.6 kHz, 10.9 s at 12 kHz, hundreds of impacts of any race defect; the
+#: (2^18: 10.2 s at 25.6 kHz, 21.8 s at 12 kHz, hundreds of impacts of any race defect; the
 #: same kurtogram levels as any longer record); on a 60 s channel at 25.6 kHz the whole
 #: record's kurtogram took 3.5 s of the 4.5 s bearing path. CWRU and MFPT results unchanged
-KURTOGRAM_MAX_SAMPLES = 1 << 17
+#: (2^17 moved the band of the 48 kHz healthy CWRU record and lost its motor.1x line)
+KURTOGRAM_MAX_SAMPLES = 1 << 18
 #: identify searches the plain envelope spectrum: the squared one (an option of
 #: envelope_spectrum) made cross-family claims on real records (fe.bpfi and de.ftf next to
 #: the CWRU drive-end outer-race fault, test.bpfo on an MFPT inner-race record)

@@ -208,8 +208,9 @@ class BearingEnvelope:
         lo, hi = self.band_hz
         how = ("kurtogram" if self.band_source == "kurtogram" else "given") + \
             (", pre-whitened" if self.prewhitened else "")
-        # at most 4000 points (the maximum of each run of bins: every line keeps its height)
-        f_plot, v_plot = _decimate_for_plot(s.frequency_hz[m], s.values[m], 4000)
+        # at most 1500 points, 2 per pixel of the axes (the maximum of each run of bins:
+        # every line keeps its height)
+        f_plot, v_plot = _decimate_for_plot(s.frequency_hz[m], s.values[m], 1500)
         ax.plot(f_plot, v_plot, lw=0.6, color="0.35",
                 label=f"{'squared ' if self.squared else ''}envelope spectrum, band "
                       f"{lo:.0f}-{hi:.0f} Hz ({how})")

@@ -296,7 +296,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         (False: cepstral pre-whitening before the envelope), ``bearing_envelope`` (True: the
         bearing path, :func:`cmtools.analysis.identify` with ``bearing_envelope=True``, on
         every acceleration, velocity or displacement channel of a drivetrain with bearings;
-        about 0.7 s per 60 s channel at 25.6 kHz and one small figure).
+        about 0.9 s per 60 s channel at 25.6 kHz and one small figure).
 
     Returns
     -------

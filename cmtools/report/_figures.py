@@ -167,9 +167,10 @@ def spectrum_figure(cs, table, threshold, natural=None):
     s = cs.spectrum
     nyq = float(s.frequency_hz[-1])
     fig = _figure(11.0, 6.4)
-    ax1 = fig.add_axes([0.065, 0.57, 0.6, 0.37])
-    ax3 = fig.add_axes([0.69, 0.57, 0.295, 0.37])
-    ax2 = fig.add_axes([0.065, 0.08, 0.92, 0.37])
+    # left margin: room for "1e+06" tick labels and the y label
+    ax1 = fig.add_axes([0.085, 0.57, 0.585, 0.37])
+    ax3 = fig.add_axes([0.705, 0.57, 0.28, 0.37])
+    ax2 = fig.add_axes([0.085, 0.08, 0.9, 0.37])
     mesh = table[(table["kind"] == "mesh") & (table["frequency_hz"] < nyq)]["frequency_hz"]
     strong = cs.peaks[cs.peaks["confidence"] >= threshold]["frequency_hz"]
     top = max([float(mesh.max()) if len(mesh) else 0.0,

@@ -40,7 +40,7 @@ def test_gaussian_noise_has_near_zero_spectral_kurtosis():
 
 @pytest.mark.parametrize("band", ["kurtogram", (3000.0, 5500.0)])
 def test_envelope_spectrum_finds_the_impact_rate_and_harmonic(band):
-    es = envelope_spectrum(bearing_fault(), FS, band_hz=band, max_frequency_hz=500.0)
+    es = envelope_spectrum(bearing_fault(), FS, band_hz=band, fmax_hz=500.0)
     pk = find_peaks(es.spectrum, band_hz=(5.0, 500.0))
     for h in (1, 2):
         i = pk.nearest(h * RATE_HZ, 0.02 * h * RATE_HZ)
@@ -84,8 +84,8 @@ def test_kurtogram_on_the_central_samples_of_a_long_record_finds_the_same_band()
     burst = np.exp(-0.04 * 2 * np.pi * f_res * tb) * np.sin(2 * np.pi * f_res * tb)
     for i in (np.arange(0, seconds, 1 / rate) * fs).astype(int)[:-1]:
         x[i:i + burst.size] += burst[:n - i]
-    full = envelope_spectrum(x, fs, max_frequency_hz=400.0)
-    part = envelope_spectrum(x, fs, max_frequency_hz=400.0, kurtogram_options={"max_samples": 1 << 15})
+    full = envelope_spectrum(x, fs, fmax_hz=400.0)
+    part = envelope_spectrum(x, fs, fmax_hz=400.0, kurtogram_options={"max_samples": 1 << 15})
     assert full.band_hz == part.band_hz and full.band_hz[0] <= f_res <= full.band_hz[1]
     assert part.spectrum.resolution_hz == pytest.approx(1 / seconds, rel=0.01)
     np.testing.assert_array_equal(full.amplitude, part.amplitude)

@@ -45,7 +45,7 @@ def mfpt(shared_dir, record):
 
 
 def fault_line_error(x, fs, rpm, bearing, line):
-    es = envelope_spectrum(x, fs, max_frequency_hz=500.0)          # band by kurtogram
+    es = envelope_spectrum(x, fs, fmax_hz=500.0)          # band by kurtogram
     pk = find_peaks(es.spectrum, band_hz=(5.0, 500.0))
     expected = bearing_lines(bearing, rpm / 60.0)[line]
     i = pk.nearest(expected, SEARCH * expected)
@@ -80,7 +80,7 @@ def test_mfpt_race_faults_within_1p5_percent_at_nominal_speed(shared_dir, record
 def test_cwru_healthy_record_has_no_bearing_fault_line(shared_dir):
     x, fs, rpm, bearing, rec = cwru(shared_dir, "normal_0_97.mat")
     assert rec["condition"] == "healthy" and fs == 48_000.0
-    es = envelope_spectrum(x, fs, max_frequency_hz=500.0)
+    es = envelope_spectrum(x, fs, fmax_hz=500.0)
     pk = find_peaks(es.spectrum, band_hz=(5.0, 500.0))
     shaft = rpm / 60.0
     for name, f in bearing_lines(bearing, shaft).items():

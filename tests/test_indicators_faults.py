@@ -74,8 +74,8 @@ def test_ses_is_the_analysis_squared_envelope_over_its_mean(healthy):
     from cmtools.indicators import squared_envelope_spectrum
 
     x = healthy + _impulses(BPFO, 3.0, np.random.default_rng(11))
-    ses = squared_envelope_spectrum(x, FS, band_hz=(2500.0, 4500.0), max_frequency_hz=600.0)
-    es = envelope_spectrum(x, FS, band_hz=(2500.0, 4500.0), max_frequency_hz=600.0,
+    ses = squared_envelope_spectrum(x, FS, band_hz=(2500.0, 4500.0), fmax_hz=600.0)
+    es = envelope_spectrum(x, FS, band_hz=(2500.0, 4500.0), fmax_hz=600.0,
                            window="hann", squared=True)
     # 4 s of envelope at 4009.5 Hz is 16038 samples, already an even fast length (no
     # padding): both grids are 0.25 Hz

@@ -71,7 +71,7 @@ class EnvelopeSpectrum:
                              ylabel=unit_label("envelope amplitude (peak)", s.unit))
 
 
-def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | None = None,
+def envelope_spectrum(x, fs, *, band_hz="kurtogram", fmax_hz: float | None = None,
                       window: str = "hann", unit: str = "", quantity: str = "",
                       kurtogram_options: dict | None = None, prewhiten: bool = False,
                       squared: bool = False) -> EnvelopeSpectrum:
@@ -89,7 +89,7 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
         ``max_samples`` there: the kurtogram analyses only the central ``max_samples`` of a
         longer record -- the band's kurtosis is a property of the impacts, not of the record's
         length -- while the envelope is of the whole record).
-    max_frequency_hz : float, optional
+    fmax_hz : float, optional
         Highest envelope frequency wanted, Hz (the envelope's sample rate covers at least
         twice this and twice the band width). Default: the band width.
     window : str
@@ -109,27 +109,27 @@ def envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float | N
     -------
     EnvelopeSpectrum
     """
-    p, fs_env, band, kurt, kg = _squared_envelope(x, fs, band_hz, max_frequency_hz,
+    p, fs_env, band, kurt, kg = _squared_envelope(x, fs, band_hz, fmax_hz,
                                                   kurtogram_options, prewhiten)
     env = np.sqrt(p)
     es = amplitude_spectrum(p if squared else env, fs_env, window=window,
                             unit=(f"({unit})^2" if unit else "") if squared else unit,
                             quantity=quantity or ("squared envelope" if squared else "envelope"))
-    if max_frequency_hz is not None:
-        keep = es.frequency_hz <= max_frequency_hz
+    if fmax_hz is not None:
+        keep = es.frequency_hz <= fmax_hz
         es.frequency_hz, es.values = es.frequency_hz[keep], es.values[keep]
     es.metadata.update({"band_hz": band, "kurtosis": kurt, "prewhitened": bool(prewhiten),
                         "squared": bool(squared)})
     return EnvelopeSpectrum(es, band, env, fs_env, kg, kurt)
 
 
-def _squared_envelope(x, fs, band_hz="kurtogram", max_frequency_hz=None, kurtogram_options=None,
+def _squared_envelope(x, fs, band_hz="kurtogram", fmax_hz=None, kurtogram_options=None,
                       prewhiten=False):
     """The demodulation behind :func:`envelope_spectrum` (and the normalised SES of
     :func:`cmtools.indicators.squared_envelope_spectrum`): checks the inputs, picks the band
     (given, or the fast kurtogram's on the Tukey-tapered record) and returns
     ``(p, fs_env, band, band_kurtosis, kurtogram)``: ``p = |c|^2`` of the band's complex
-    envelope at ``fs_env`` Hz (covering ``max_frequency_hz`` and the band width), the band's
+    envelope at ``fs_env`` Hz (covering ``fmax_hz`` and the band width), the band's
     spectral kurtosis, and the :class:`Kurtogram` (None for a given band)."""
     x = as_signal(x)
     fs = as_fs(fs)
@@ -147,7 +147,7 @@ def _squared_envelope(x, fs, band_hz="kurtogram", max_frequency_hz=None, kurtogr
         band = kg.best_band_hz
     else:
         band = as_band(band_hz, fs)
-    rate = 0.0 if max_frequency_hz is None else as_positive(max_frequency_hz, "max_frequency_hz")
+    rate = 0.0 if fmax_hz is None else as_positive(fmax_hz, "fmax_hz")
     spec, nfft = _spectrum(x, prewhiten=prewhiten)
     c, fs_env = band_envelope(spec, nfft, len(x), fs, band, min_rate_hz=max(rate, band[1] - band[0]))
     p = c.real ** 2 + c.imag ** 2

@@ -656,7 +656,7 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         k_opts = {"max_samples": KURTOGRAM_MAX_SAMPLES}
         if isinstance(envelope_band_hz, str) and len(bl):
             k_opts["min_band_width_hz"] = min(_defect_band_hz(base_lines), fs / 8)
-        es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, max_frequency_hz=max_envelope_hz,
+        es = envelope_spectrum(x, fs, band_hz=envelope_band_hz, fmax_hz=max_envelope_hz,
                                unit=ch.unit, quantity=ch.quantity, kurtogram_options=k_opts,
                                prewhiten=prewhiten, squared=SQUARED_ENVELOPE)
         spec = es.spectrum

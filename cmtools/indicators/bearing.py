@@ -90,7 +90,7 @@ class SquaredEnvelopeSpectrum:
                              ylabel="SES / mean squared envelope [-]")
 
 
-def squared_envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: float = 1000.0,
+def squared_envelope_spectrum(x, fs, *, band_hz="kurtogram", fmax_hz: float = 1000.0,
                               kurtogram_options: dict | None = None) -> SquaredEnvelopeSpectrum:
     """Normalised squared-envelope spectrum of a record.
 
@@ -110,7 +110,7 @@ def squared_envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: f
         Sample rate, Hz.
     band_hz : (float, float) or "kurtogram"
         Demodulation band, Hz, or the fast kurtogram's best band.
-    max_frequency_hz : float
+    fmax_hz : float
         Highest SES frequency needed, Hz (the envelope's rate covers twice it; the spectrum
         ends there).
 
@@ -118,7 +118,7 @@ def squared_envelope_spectrum(x, fs, *, band_hz="kurtogram", max_frequency_hz: f
     -------
     SquaredEnvelopeSpectrum
     """
-    p, fs_env, band, kurt, _ = _squared_envelope(x, fs, band_hz, float(max_frequency_hz),
+    p, fs_env, band, kurt, _ = _squared_envelope(x, fs, band_hz, float(fmax_hz),
                                                  kurtogram_options)
     mean_p = float(np.mean(p))
     if not mean_p > 0:
@@ -268,7 +268,7 @@ def bearing_indicators(x, fs, bearings: dict, *, band_hz="kurtogram", n_harmonic
         # a kurtogram band narrower than the highest harmonic cannot show it in its envelope
         opts = {"min_band_width_hz": min(n_harmonics * top, as_fs(fs) / 8), **(kurtogram_options or {})}
         ses = squared_envelope_spectrum(x, fs, band_hz=band_hz,
-                                        max_frequency_hz=1.2 * (n_harmonics + 1) * top,
+                                        fmax_hz=1.2 * (n_harmonics + 1) * top,
                                         kurtogram_options=opts)
     band = [float(ses.band_hz[0]), float(ses.band_hz[1])]
     rows = [{"indicator": "envelope.band_kurtosis", "source": "band", "value": ses.band_kurtosis,

@@ -13,6 +13,9 @@ from cmtools.batch._synthetic import synthetic_fleet
 from cmtools.cli import main
 from cmtools.errors import InputError
 
+# module-scoped fixtures are built once: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("batch_fleet")
+
 N = 8   # records (one corrupt): the batch machinery is under test, 8 keep both workers busy
 
 
@@ -112,7 +115,8 @@ def test_settings_change_is_not_skipped(fleet, tmp_path):
     assert run_batch(one, "srikanth2016", out).n_skipped == 0
     figs = json.loads((report / "report.json").read_text())["figures"]
     assert figs and all((report / f["file"]).read_bytes()[:4] == b"\x89PNG" for f in figs)
-    assert run_batch(one, "srikanth2016", out, confidence_threshold=0.7).n_skipped == 0
+    assert run_batch(one, "srikanth2016", out, confidence_threshold=0.7,
+                     figures=False).n_skipped == 0
 
 
 def test_dask_local_cluster_gives_identical_summaries(local_run, fleet, tmp_path):

@@ -25,7 +25,9 @@ import pytest
 from cmtools.batch._synthetic import synthetic_fleet
 from cmtools.outputs import MANIFEST, verify_output_set
 
-pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork (POSIX)")
+pytestmark = [pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork (POSIX)"),
+              # module-scoped fixtures are built once: the module runs on one xdist worker
+              pytest.mark.xdist_group("interruption")]
 CTX = mp.get_context("fork") if hasattr(os, "fork") else None
 SIGNALS = {"SIGINT": signal.SIGINT, "SIGTERM": signal.SIGTERM, "SIGKILL": signal.SIGKILL}
 #: exit status of the CLI per signal (SIGKILL: the kernel's -9)

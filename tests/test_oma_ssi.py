@@ -16,6 +16,9 @@ from _oma_synth import response, structure
 from cmtools.errors import InputError
 from cmtools.oma import fdd, mac, mpc, ssi_cov
 
+# module-scoped fixtures are built once: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("oma_ssi")
+
 SETS = [
     # (frequencies Hz, damping ratios, channels, fs Hz, duration s, tones Hz, seed)
     ((1.6, 12.0, 31.0, 47.0, 88.0), (0.03, 0.015, 0.01, 0.02, 0.012), 6, 400.0, 600.0,

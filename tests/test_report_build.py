@@ -14,6 +14,9 @@ from cmtools.drivetrain import load_drivetrain
 from cmtools.records import Channel, Record
 from cmtools.report import build_report, load_schema, write_report
 
+# module-scoped fixtures are built once: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("report_build")
+
 jsonschema = pytest.importorskip("jsonschema")
 
 SPEED = 18.0

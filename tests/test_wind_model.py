@@ -10,6 +10,9 @@ from cmtools.errors import InputError
 from cmtools.wind import (WindSpec, gust, kaimal_psd, ramp, rotational_sampling_response,
                           spatial_filter_response, time_grid, von_karman_psd, wind_speed)
 
+# module-scoped fixtures are built once: the module runs on one pytest-xdist worker
+pytestmark = pytest.mark.xdist_group("wind_model")
+
 SPEC = WindSpec.srikanth2016()
 
 

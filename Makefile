@@ -13,13 +13,17 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
+# set-up also compiles the numba kernels once (about 20 s cold; cached beside the modules),
+# so the test workers and the first demo do not each pay it
 $(STAMP): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test]"
+	$(PY) -m cmtools._warmup
 	touch $(STAMP)
 
 # the demo needs the package only (no test tools)
 $(CORE): $(PY) pyproject.toml
 	$(PY) -m pip install --quiet -e .
+	$(PY) -m cmtools._warmup
 	touch $(CORE)
 
 venv: $(STAMP)

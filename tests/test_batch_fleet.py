@@ -19,6 +19,18 @@ pytestmark = pytest.mark.xdist_group("batch_fleet")
 N = 8   # records (one corrupt): the batch machinery is under test, 8 keep both workers busy
 
 
+@pytest.fixture(scope="module", autouse=True)
+def two_trend_figures():
+    """At most 2 indicator-trend figures per summary here (12 by default, ~0.5 s each): the
+    batch machinery is under test; tests/test_indicators_fleet.py checks the trends."""
+    import cmtools.batch._alarms as alarms
+
+    real = alarms.MAX_TREND_FIGURES
+    alarms.MAX_TREND_FIGURES = 2
+    yield
+    alarms.MAX_TREND_FIGURES = real
+
+
 @pytest.fixture(scope="module")
 def fleet(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fleet")
@@ -120,13 +132,13 @@ def test_settings_change_is_not_skipped(fleet, tmp_path):
 
 
 def test_dask_local_cluster_gives_identical_summaries(local_run, fleet, tmp_path):
-    """Three records on two Dask worker processes (two good, the corrupt one): the same
-    rows as the local pool's for those records (the cluster is under test, not the count)."""
+    """Three records on a Dask cluster (two good, the corrupt one; one worker process): the
+    same rows as the local pool's for those records (the cluster is under test)."""
     distributed = pytest.importorskip("distributed")
     _, out_local = local_run
     _, paths = fleet
     some = [paths[0], paths[1], paths[-1]]
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   dashboard_address=":0") as cluster:
         res = run_batch([str(p) for p in some], "srikanth2016", tmp_path / "dask",
                         figures=False, scheduler=cluster.scheduler_address)

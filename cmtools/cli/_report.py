@@ -81,14 +81,15 @@ def run(args) -> int:
         settings["max_peaks"] = args.max_peaks
     channels = args.channels.split(",") if args.channels else None
     progress = None if args.quiet else progress_printer("report")
+    jobs = "auto" if args.jobs is None else args.jobs
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
                           read_options={"fs_hz": args.fs} if args.fs else None,
-                          progress=progress, jobs="auto" if args.jobs is None else args.jobs,
+                          progress=progress, jobs=jobs,
                           **settings)
     out = write_report(report, args.output, embed_figures=not args.link_figures,
                        figures=not args.no_figures,
-                       jobs="auto" if args.jobs is None else args.jobs, progress=progress)
+                       jobs=jobs, progress=progress)
     s = report.summary()
     print(f"report: {out / 'report.html'}")
     print(f"  {s['n_matched']} matched, {s['n_natural_candidates']} natural-frequency "

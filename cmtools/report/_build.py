@@ -43,8 +43,14 @@ DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_thre
 ENVELOPE_QUANTITIES = ("acceleration", "velocity", "displacement")
 
 
+def is_internal(quantity: str, name: str) -> bool:
+    """A simulator's internal-torque channel (quantity ``internal_torque``, or ``torque``
+    with 'internal' in the name): not a vibration channel."""
+    return quantity == "internal_torque" or (quantity == "torque" and "internal" in name)
+
+
 def _is_internal(ch) -> bool:
-    return ch.quantity == "internal_torque" or (ch.quantity == "torque" and "internal" in ch.name)
+    return is_internal(ch.quantity, ch.name)
 
 
 def _load_record(record, read_options=None):

@@ -218,14 +218,13 @@ def _channel_summary(report) -> str:
 
 def _channels_text(report) -> str:
     """'every vibration channel analysed', or how many were when a choice left some out."""
-    from cmtools.report._build import ANALYSED_QUANTITIES
+    from cmtools.report._build import ANALYSED_QUANTITIES, is_internal
 
     ch = report.channels
     if ch is None or not len(ch) or "analysed" not in ch:
         return "every vibration channel analysed"
-    internal = (ch["quantity"] == "internal_torque") | (
-        (ch["quantity"] == "torque") & ch["name"].astype(str).str.contains("internal"))
-    able = ch[ch["quantity"].isin(ANALYSED_QUANTITIES) & ~internal]
+    internal = [is_internal(q, str(n)) for q, n in zip(ch["quantity"], ch["name"])]
+    able = ch[ch["quantity"].isin(ANALYSED_QUANTITIES) & ~pd.Series(internal, index=ch.index)]
     done = int(able["analysed"].astype(bool).sum())
     if done == len(able):
         return "every vibration channel analysed"

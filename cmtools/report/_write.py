@@ -52,23 +52,22 @@ def _render_into(report, output_set, embed_figures: bool = True, progress=None,
     from cmtools.report._render import render_html, render_markdown
     from cmtools.report._tables import write_tables
 
-    drawn = figures
-    figures = render_figures(report, output_set.path("figures"), progress, jobs) if drawn \
+    listed = render_figures(report, output_set.path("figures"), progress, jobs) if figures \
         else []
     tables = write_tables(report, output_set.stage)
     data = report.to_dict()
-    data["figures"] = figures
-    data["figures_drawn"] = bool(drawn)
+    data["figures"] = listed
+    data["figures_drawn"] = bool(figures)
     data["tables"] = tables
     output_set.extra["schema_validated"] = validate_report_json(data, required=False)
     output_set.path("report.md").write_text(
-        render_markdown(report, figures, tables, figures_drawn=drawn), encoding="utf-8")
+        render_markdown(report, listed, tables, figures_drawn=figures), encoding="utf-8")
     output_set.path("report.html").write_text(
-        render_html(report, figures, output_set.stage, tables, embed_figures,
-                    figures_drawn=drawn), encoding="utf-8")
+        render_html(report, listed, output_set.stage, tables, embed_figures,
+                    figures_drawn=figures), encoding="utf-8")
     output_set.path("report.json").write_text(
         json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    return figures
+    return listed
 
 
 def write_report(report, out_dir, *, embed_figures: bool = True, figures: bool = True,

@@ -42,22 +42,30 @@ def _call(i: int):
     return _FUNC[0](i)
 
 
-def fork_map(func, n: int, jobs, on_done=None, before=None) -> list:
+def fork_map(func, n: int, jobs, on_done=None, before=None, *, order=None,
+             meanwhile=None) -> list:
     """``[func(0), ..., func(n - 1)]``, computed by up to ``worker_count(jobs)`` forked
     processes (in this one when that is 1 or ``n`` < 2).
 
     ``before(i)`` is called before ``func(i)`` runs in this process, ``on_done(i)`` as each
-    result arrives from a worker (progress lines). An exception in ``func`` is raised here;
+    result arrives from a worker (progress lines). ``order``: the indices in the order they
+    are started (longest first balances the workers); the result list is in index order
+    either way. ``meanwhile()``: work of this process done while the workers compute (after
+    the last piece in this process when there are no workers); its result is returned as
+    the second element, ``(results, meanwhile())``. An exception in ``func`` is raised here;
     Ctrl-C or SIGTERM stop the workers at once.
     """
+    order = list(range(n)) if order is None else [int(i) for i in order]
+    if sorted(order) != list(range(n)):
+        raise ValueError("order: must be a permutation of range(n)")
     workers = min(worker_count(jobs), n)
     if workers <= 1:
-        out = []
-        for i in range(n):
+        out: list = [None] * n
+        for i in order:
             if before is not None:
                 before(i)
-            out.append(func(i))
-        return out
+            out[i] = func(i)
+        return out if meanwhile is None else (out, meanwhile())
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -65,7 +73,8 @@ def fork_map(func, n: int, jobs, on_done=None, before=None) -> list:
     results: list = [None] * n
     ex = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"))
     try:
-        futures = {ex.submit(_call, i): i for i in range(n)}
+        futures = {ex.submit(_call, i): i for i in order}
+        extra = meanwhile() if meanwhile is not None else None
         for fut in as_completed(futures):
             i = futures[fut]
             results[i] = fut.result()
@@ -79,4 +88,4 @@ def fork_map(func, n: int, jobs, on_done=None, before=None) -> list:
     finally:
         _FUNC.clear()
     ex.shutdown(wait=True)
-    return results
+    return results if meanwhile is None else (results, extra)

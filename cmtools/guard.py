@@ -28,6 +28,7 @@ import os
 import signal
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Iterator
 
 from cmtools.errors import InputError, field_error
@@ -175,13 +176,13 @@ def available_memory_bytes() -> int:
             avail = 8 * 1024**3
     for p in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
         with contextlib.suppress(OSError, ValueError):
-            text = open(p, encoding="ascii").read().strip()
+            text = Path(p).read_text(encoding="ascii").strip()
             if text.isdigit():
                 used = 0
                 with contextlib.suppress(OSError, ValueError):
                     cur = p.replace("memory.max", "memory.current").replace(
                         "limit_in_bytes", "usage_in_bytes")
-                    used = int(open(cur, encoding="ascii").read().strip())
+                    used = int(Path(cur).read_text(encoding="ascii").strip())
                 avail = min(avail, max(int(text) - used, 0))
     return int(avail)
 

@@ -222,8 +222,12 @@ def is_skirt(names: pd.Series) -> pd.Series:
     return n.str.endswith("load.skirt") | (n == "load.variation")
 
 
+_MARKED = ("match", "kind", "harmonic", "line_frequency_hz", "error_hz", "tolerance_hz",
+           "confidence", "explained", "family", "p_coincidence", "family_support")
+
+
 def _mark(table, i, name, f_match, tol, confidence, threshold, f):
-    table.loc[i, ["match", "kind", "harmonic", "line_frequency_hz", "error_hz", "tolerance_hz",
-                  "confidence", "explained", "family", "p_coincidence", "family_support"]] = [
-        name, "load", 1, f_match, f - f_match, tol, confidence, confidence >= threshold, "load",
-        np.nan, 0]
+    # one scalar set per cell (``.at``): a row-and-column-list ``.loc`` set cost ~6 ms a row
+    for col, value in zip(_MARKED, (name, "load", 1, f_match, f - f_match, tol, confidence,
+                                    confidence >= threshold, "load", np.nan, 0)):
+        table.at[i, col] = value

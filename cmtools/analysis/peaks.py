@@ -283,24 +283,8 @@ def find_peaks(spectrum: Spectrum, *, min_snr: float = DEFAULT_MIN_SNR,
     cand = np.concatenate(found) if found else np.zeros(0, dtype=np.int64)
     # non-maximum suppression: main lobe and sidelobes of stronger peaks
     order = cand[np.argsort(-v[cand])]
-    kept: list[int] = []
-    for i in order:
-        a = v[i]
-        ok = True
-        for j in kept:
-            d = abs(int(i) - j) / p          # natural bins
-            if d <= lobe:
-                ok = False
-                break
-            if d < nu_k[-1] - 1:
-                side = np.max(np.interp([d - 0.6, d, d + 0.6], nu_k, k_k)) * v[j]
-                if a <= 2.0 * side:
-                    ok = False
-                    break
-        if ok:
-            kept.append(int(i))
-            if max_peaks is not None and len(kept) >= 4 * max_peaks:
-                break
+    kept = _suppress(order, v, p, lobe, nu_k, k_k,
+                     None if max_peaks is None else 4 * max_peaks)
     idx = np.asarray(kept, dtype=np.int64)
     if interpolate and idx.size:
         delta, amp, tone = _kernel_fit(v, idx, p, nu_k, k_k)
@@ -320,6 +304,41 @@ def find_peaks(spectrum: Spectrum, *, min_snr: float = DEFAULT_MIN_SNR,
     fl = floor[idx]
     return Peaks(freq, amp, fl, amp / fl, idx, bw, zeta, tone, spectrum.resolution_hz,
                  spectrum.value_unit, spectrum)
+
+
+def _suppress(order, v, p, lobe, nu_k, k_k, limit):
+    """Non-maximum suppression: candidates ``order`` (strongest first) kept unless inside
+    the main lobe (``d <= lobe`` natural bins) of a stronger kept peak, or not above twice
+    that peak's sidelobe level at their distance (``d < nu_k[-1] - 1``). Only kept peaks
+    within that reach can reject a candidate, so they are looked up in a sorted list."""
+    import bisect
+
+    side_reach = float(nu_k[-1]) - 1.0
+    reach_bins = max(lobe, side_reach) * p + 1.0      # a superset; the tests below decide
+    near_sorted: list[int] = []
+    kept: list[int] = []
+    for i in order:
+        i = int(i)
+        a = v[i]
+        ok = True
+        lo = bisect.bisect_left(near_sorted, i - reach_bins)
+        hi = bisect.bisect_right(near_sorted, i + reach_bins)
+        for j in near_sorted[lo:hi]:
+            d = abs(i - j) / p          # natural bins
+            if d <= lobe:
+                ok = False
+                break
+            if d < side_reach:
+                side = np.max(np.interp([d - 0.6, d, d + 0.6], nu_k, k_k)) * v[j]
+                if a <= 2.0 * side:
+                    ok = False
+                    break
+        if ok:
+            kept.append(i)
+            bisect.insort(near_sorted, i)
+            if limit is not None and len(kept) >= limit:
+                break
+    return kept
 
 
 def _level_half_width(nu, k, level):

@@ -354,12 +354,19 @@ def _draw(spec) -> None:
     _quantise(path)
 
 
-def render_figures(report, folder, progress=None, jobs: int | str = 1) -> list[dict]:
+#: relative drawing cost of a figure kind (the costliest are started first, so that the
+#: workers finish together): the Campbell diagram (bbox-tight, drawn twice) and the spectra
+_COST = {"campbell": 3, "spectra": 2, "internal_torque": 2}
+
+
+def render_figures(report, folder, progress=None, jobs: int | str = 1, meanwhile=None):
     """Draw every figure of ``report`` into ``folder`` (PNG); return the figure list.
 
     ``progress(line)`` is called for each channel's figure (before it is drawn, or as it
     is finished when drawn by workers). ``jobs``: processes drawing them (``"auto"``: see
     :func:`cmtools._workers.worker_count`); the same bytes either way (tested).
+    ``meanwhile(listed)``: work of this process while the workers draw, given the figure
+    list; then ``(listed, meanwhile(listed))`` is returned.
     """
     from pathlib import Path
 
@@ -422,6 +429,9 @@ def render_figures(report, folder, progress=None, jobs: int | str = 1) -> list[d
         if progress is not None and specs[i][3]:
             progress(specs[i][3] + suffix)
 
-    fork_map(lambda i: _draw(specs[i]), len(specs), jobs, before=line,
-             on_done=lambda i: line(i, " (drawn)"))
-    return out
+    cost = [_COST.get(o["section"], 1) for o in out]
+    order = sorted(range(len(specs)), key=lambda i: -cost[i])
+    done = fork_map(lambda i: _draw(specs[i]), len(specs), jobs, before=line,
+                    on_done=lambda i: line(i, " (drawn)"), order=order,
+                    meanwhile=None if meanwhile is None else (lambda: meanwhile(out)))
+    return out if meanwhile is None else (out, done[1])

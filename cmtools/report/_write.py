@@ -52,16 +52,25 @@ def _render_into(report, output_set, embed_figures: bool = True, progress=None,
     from cmtools.report._render import render_html, render_markdown
     from cmtools.report._tables import write_tables
 
-    listed = render_figures(report, output_set.path("figures"), progress, jobs) if figures \
-        else []
-    tables = write_tables(report, output_set.stage)
-    data = report.to_dict()
-    data["figures"] = listed
-    data["figures_drawn"] = bool(figures)
-    data["tables"] = tables
-    output_set.extra["schema_validated"] = validate_report_json(data, required=False)
-    output_set.path("report.md").write_text(
-        render_markdown(report, listed, tables, figures_drawn=figures), encoding="utf-8")
+    def pages(listed):
+        """Everything but the HTML page (which embeds the figures): done while the
+        figures are drawn."""
+        tables = write_tables(report, output_set.stage)
+        data = report.to_dict()
+        data["figures"] = listed
+        data["figures_drawn"] = bool(figures)
+        data["tables"] = tables
+        output_set.extra["schema_validated"] = validate_report_json(data, required=False)
+        output_set.path("report.md").write_text(
+            render_markdown(report, listed, tables, figures_drawn=figures), encoding="utf-8")
+        return tables, data
+
+    if figures:
+        listed, (tables, data) = render_figures(report, output_set.path("figures"), progress,
+                                                jobs, meanwhile=pages)
+    else:
+        listed = []
+        tables, data = pages(listed)
     output_set.path("report.html").write_text(
         render_html(report, listed, output_set.stage, tables, embed_figures,
                     figures_drawn=figures), encoding="utf-8")

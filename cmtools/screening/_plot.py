@@ -16,6 +16,9 @@ _VERDICT_STYLE = {
     "clear": dict(marker=".", s=25, facecolor="0.4", edgecolor="0.4", zorder=4),
 }
 _DASHES = {1: "-", 2: "--", 3: ":"}
+#: leader lines of margin labels: a plain line from the text's anchor (no clipping at the
+#: text's box by bezier splitting, which was most of the figure's drawing time)
+_LEADER = {"shrinkA": 2, "shrinkB": 0, "patchA": None}
 
 
 def spread(positions, min_gap: float, lo: float = 0.0, hi: float = 1.0) -> np.ndarray:
@@ -105,7 +108,8 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
         ax.annotate(f"{res.modes.mode_name(j)}  {f_n[j]:.4g} Hz", xy=(0, frac(f_n[j])),
                     xycoords="axes fraction", xytext=(-0.085, ys[j]),
                     textcoords="axes fraction", ha="right", va="center", fontsize=7,
-                    color="0.25", arrowprops=dict(arrowstyle="-", color="0.7", lw=0.5))
+                    color="0.25",
+                    arrowprops=dict(arrowstyle="-", color="0.7", lw=0.5, **_LEADER))
 
     # excitation lines, labels in the right margin (or the top margin if they leave at the top)
     xs = np.linspace(x0, x1, 200)
@@ -128,7 +132,7 @@ def plot_campbell(res, ax=None, *, yscale=None, label_lines=True, max_mode_label
             ax.annotate(_short(e), xy=(1, p), xycoords="axes fraction", xytext=(1.015, y),
                         textcoords="axes fraction", ha="left", va="center", fontsize=7,
                         color=_KIND_COLOR.get(e.kind, "k"),
-                        arrowprops=dict(arrowstyle="-", color="0.75", lw=0.5))
+                        arrowprops=dict(arrowstyle="-", color="0.75", lw=0.5, **_LEADER))
         fig_w_in = fig.get_size_inches()[0] * ax.get_position().width
         widths = [len(_short(e)) * 0.55 * 6.5 / 72 / fig_w_in for e, _ in top]
         xs_top = spread([p for _, p in top], max(widths, default=0.1) + 0.01, 0.0, 0.999)

@@ -32,7 +32,7 @@ _PARALLEL_KEYS = {"type", "gear", "pinion", "radius_m", "inertia_kg_m2", "mass_k
                   "bearing_stiffness_n_per_m", "mesh_stiffness_n_per_m",
                   "mesh_damping_ns_per_m", "contact_ratio", "notes"} | _GEOMETRY_KEYS
 _RATIO_KEYS = {"type", "ratio", "inertia_kg_m2", "notes"}
-_BEARING_KEYS = {"name", "key", "shaft", "rolling_elements", "element_diameter_mm",
+_BEARING_KEYS = {"name", "key", "shaft", "member", "rolling_elements", "element_diameter_mm",
                  "pitch_diameter_mm", "contact_angle_deg", "rotating_race"}
 _SHAFT_KEYS = {"name", "stiffness_nm_per_rad", "damping_nms_per_rad"}
 
@@ -330,8 +330,14 @@ def _bearing(d: Any, field: str, shaft_names: set, planetary: set) -> Bearing:
     key = d.get("key", _slug(name))
     if not isinstance(key, str) or not re.fullmatch(r"[a-z][a-z0-9_]*", key):
         raise field_error(f"{field}.key", "must be lower-case letters, digits and _", key)
+    member = d.get("member")
+    if member is not None and not (isinstance(member, str)
+                                   and re.fullmatch(r"[a-z][a-z0-9_]*", member)):
+        raise field_error(f"{field}.member", "must be a model body name (lower-case letters, "
+                          "digits and _, e.g. gear3)", member)
     return Bearing(name=name, key=key, shaft=shaft, rolling_elements=n, element_diameter_mm=de,
-                   pitch_diameter_mm=dp, contact_angle_deg=angle, rotating_race=race)
+                   pitch_diameter_mm=dp, contact_angle_deg=angle, rotating_race=race,
+                   member=member)
 
 
 def _natural_frequencies(raw: Any) -> tuple:

@@ -280,6 +280,10 @@ class Bearing:
         Units: deg.
     rotating_race : {"inner", "outer"}
         The race that turns with the shaft (planet bearings: ``outer``).
+    member : str or None
+        Body of the dynamic model whose bearing seat this is (``gear3``, ``sun``...): where
+        the simulator puts a bearing fault on that body (``Fault(kind, location=member)``).
+        None: a fault on a body uses the only bearing of that body's shaft, if it has one.
     """
 
     name: str
@@ -290,6 +294,7 @@ class Bearing:
     pitch_diameter_mm: float
     contact_angle_deg: float = 0.0
     rotating_race: Literal["inner", "outer"] = "inner"
+    member: str | None = None
 
     @property
     def diameter_ratio(self) -> float:

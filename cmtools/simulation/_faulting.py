@@ -96,11 +96,59 @@ def _member_shaft_hz(model, ratios, rotor_rpm, member):
     return abs(ratios[i[0]]) * rotor_rpm / 60.0
 
 
+def member_shafts(dt, member) -> set:
+    """Shaft keys (``rotor``, ``shaft1``...) carrying the model body ``member``."""
+    from cmtools.dynamics.assembly import member_components
+
+    keys = dt.shaft_keys
+    out = set()
+    for syst, comp in member_components(dt).items():
+        if comp != member:
+            continue
+        if syst == "rotor":
+            out.add(keys[0])
+        elif syst == "generator":
+            out.add(keys[-1])
+        else:
+            k, part = syst.split(".")
+            k = int(k[5:])
+            st = dt.stages[k - 1]
+            inp = "gear" if st.type == "parallel" else getattr(st, "input", "input")
+            outp = "pinion" if st.type == "parallel" else getattr(st, "output", "output")
+            if part == inp:
+                out.add(keys[k - 1])
+            elif part == outp:
+                out.add(keys[k])
+    return out
+
+
+def fault_bearing(dt, member):
+    """The description's bearing of the body ``member`` and how it was found, or None.
+
+    A bearing declaring ``member`` first; else the only bearing on the body's shaft.
+    """
+    from cmtools.drivetrain._names import resolve_shaft
+
+    own = [b for b in dt.bearings if getattr(b, "member", None) == member]
+    if own:
+        return own[0], f"drivetrain bearing {own[0].key!r} (member {member})"
+    shafts = member_shafts(dt, member)
+    on = [b for b in dt.bearings if not b.shaft.startswith("stage")
+          and resolve_shaft(dt, b.shaft) in shafts]
+    if len(on) == 1:
+        return on[0], f"drivetrain bearing {on[0].key!r} (only bearing on {on[0].shaft})"
+    return None, None
+
+
 def _geometry(f, dt):
     if f.bearing is not None:
         b = f.bearing
         return (b.rolling_elements, b.element_diameter_mm, b.pitch_diameter_mm,
                 b.contact_angle_deg), "given"
+    b, how = fault_bearing(dt, f.location)
+    if b is not None:
+        return (b.rolling_elements, b.element_diameter_mm, b.pitch_diameter_mm,
+                b.contact_angle_deg), how
     return _f.ASSUMED_BEARING, "assumed"
 
 

@@ -28,8 +28,14 @@ def test_modes_table_for_the_18_dof_model(capsys):
     assert "18 DOFs" in out and "rigid" in out and "rotor vs generator torsion" in out
 
 
-def test_modes_bad_input_is_one_line_and_status_2(capsys):
-    assert main(["modes", "-d", "zhang2017-2mw"]) == 2
+def test_modes_bad_input_is_one_line_and_status_2(capsys, tmp_path):
+    # zhang2017-2mw's teeth without its dynamic parameters (FORMAT.md's minimal example)
+    bare = tmp_path / "kinematic.toml"
+    bare.write_text('[operating]\nspeed_rpm = { cut_in = 1050, rated = 1790, cut_out = 1900 }\n'
+                    '[[stages]]\ntype = "planetary"\nsun = 21\nplanet = 37\nring = 96\n'
+                    '[[stages]]\ntype = "parallel"\ngear = 97\npinion = 23\n'
+                    '[[stages]]\ntype = "parallel"\ngear = 103\npinion = 21\n')
+    assert main(["modes", "-d", str(bare)]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "needs rotor.inertia_kg_m2" in err
     assert main(["modes", "-d", "no-such-preset"]) == 2

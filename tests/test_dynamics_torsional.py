@@ -235,9 +235,25 @@ def test_assemble_rejects_zero_inertia_zero_stiffness_and_no_dofs():
         assemble([], [], [], [], [])
 
 
+def kinematic_only(preset="zhang2017-2mw") -> dict:
+    """A preset's description with every dynamic parameter removed (teeth, bearings kept)."""
+    import tomllib
+    from importlib import resources
+
+    raw = tomllib.loads(resources.files("cmtools.drivetrain.presets").joinpath(
+        f"{preset}.toml").read_text())
+    for key in ("rotor", "shafts", "generator", "damping"):
+        raw.pop(key, None)
+    for st in raw["stages"]:
+        for key in ("radius_m", "inertia_kg_m2", "mass_kg", "bearing_stiffness_n_per_m",
+                    "mesh_stiffness_n_per_m", "contact_ratio"):
+            st.pop(key, None)
+    return raw
+
+
 def test_drivetrain_without_parameters_lists_every_missing_field():
     with pytest.raises(InputError) as exc:
-        torsional_model(load_drivetrain("zhang2017-2mw"))
+        torsional_model(parse_drivetrain(kinematic_only()))
     msg = str(exc.value)
     assert "\n" not in msg
     for f in ("rotor.inertia_kg_m2", "stages[0].inertia_kg_m2.carrier", "stages[0].mass_kg.planet",

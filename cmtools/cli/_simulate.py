@@ -49,6 +49,12 @@ def register(sub) -> None:
     p.add_argument("--speed-profile", default=None, metavar="FILE.csv",
                    help="prescribed speed: a CSV with columns time_s and speed_rpm (e.g. a "
                         "measured series), instead of --speed")
+    p.add_argument("--generator-torque", default=None, metavar="START:STOP[:DURATION]",
+                   help="generator-torque-controlled run-up or coast-down: the generator "
+                        "torque ramps from START to STOP N m over DURATION s (default the "
+                        "record length; 0:0 = driven by the wind alone) and the speed "
+                        "results from the dynamics, starting at --speed (default rated); "
+                        "instead of --ramp / --speed-profile")
     p.add_argument("--fault", action="append", default=[], metavar="KIND:LOCATION[:OPT=V]",
                    help="seeded fault, e.g. outer_race:gear3:severity=0.5 or "
                         "tooth_crack:gear3:tooth=5 (repeatable; bearing and shaft faults "
@@ -131,6 +137,27 @@ def _excitation(args):
             raise InputError(f"--excitation-set: {key} must be a number, got {value!r}") \
                 from None
     return (Excitation.field if args.excitation == "field" else Excitation.none)(**changes)
+
+
+def _torque(args):
+    from cmtools.errors import InputError
+    from cmtools.simulation import torque_ramp
+
+    if args.generator_torque is None:
+        return None
+    for other, opt in ((args.ramp, "--ramp"), (args.speed_profile, "--speed-profile")):
+        if other is not None:
+            raise InputError(f"--generator-torque: must not be combined with {opt}, got "
+                             f"{args.generator_torque!r}")
+    try:
+        vals = [float(v) for v in args.generator_torque.split(":")]
+    except ValueError:
+        vals = []
+    if len(vals) not in (2, 3) or not all(math.isfinite(v) for v in vals) \
+            or (len(vals) == 3 and not vals[2] > 0):
+        raise InputError(f"--generator-torque: must be START:STOP[:DURATION] in N m and s "
+                         f"(DURATION > 0), got {args.generator_torque!r}")
+    return torque_ramp(vals[0], vals[1], vals[2] if len(vals) == 3 else args.duration)
 
 
 def _profile(args):
@@ -218,6 +245,7 @@ def run(args) -> int:
     wind = _wind(args)
     excitation = _excitation(args)
     faults = [Fault.parse(text) for text in args.fault]
+    torque = _torque(args)
     profile = _profile(args)
     long_run = args.duration * args.fs > 2e5 or args.duration > 30
     bar = _Bar(enabled=not args.quiet and long_run and sys.stderr.isatty())
@@ -229,7 +257,7 @@ def run(args) -> int:
                           mesh_waveform=args.mesh_waveform, engine=args.engine,
                           progress=_RunTime(bar, args.yes, args.duration),
                           excitation=excitation, sensors=args.sensors, faults=faults,
-                          speed_profile=profile)
+                          speed_profile=profile, generator_torque=torque)
     for w in caught:
         print(f"cmtools simulate: warning: {w.message}", file=sys.stderr)
     elapsed_s = time.perf_counter() - t0

@@ -348,7 +348,7 @@ def _natural_frequencies(raw: Any) -> tuple:
     for i, d in enumerate(raw):
         field = f"natural_frequencies[{i}]"
         d = _table(d, field)
-        _check_keys(d, {"name", "source", "frequencies_hz"}, field)
+        _check_keys(d, {"name", "source", "frequencies_hz", "screening_default"}, field)
         name = _string(_required(d, "name", field, "name and frequencies_hz"), f"{field}.name")
         if name in names:
             raise field_error(f"{field}.name", "must be unique", name)
@@ -357,8 +357,12 @@ def _natural_frequencies(raw: Any) -> tuple:
         if not isinstance(freqs, list) or not freqs:
             raise field_error(f"{field}.frequencies_hz", "must be a non-empty list of numbers", freqs)
         values = tuple(_number(f, f"{field}.frequencies_hz[{j}]") for j, f in enumerate(freqs))
+        default = d.get("screening_default", False)
+        if not isinstance(default, bool):
+            raise field_error(f"{field}.screening_default", "must be true or false", default)
         sets.append(NaturalFrequencySet(name=name, frequencies_hz=values,
-                                        source=str(d.get("source", ""))))
+                                        source=str(d.get("source", "")),
+                                        screening_default=default))
     return tuple(sets)
 
 

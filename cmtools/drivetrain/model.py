@@ -331,11 +331,17 @@ class NaturalFrequencySet:
         Units: Hz.
     source : str
         Where they come from.
+    screening_default : bool
+        Campbell screening (and the report's resonance section) uses this set when no
+        natural frequencies are given, even when the description can build a dynamic model:
+        for a machine whose published model is more complete than the one its (partly
+        assumed) parameters build (``zhang2017-2mw``: a 100-DOF SIMPACK model).
     """
 
     name: str
     frequencies_hz: tuple
     source: str = ""
+    screening_default: bool = False
 
 
 @dataclass(frozen=True)

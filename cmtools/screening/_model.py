@@ -17,9 +17,10 @@ def model_modes(drivetrain, model: str | None = None):
     ----------
     drivetrain : Drivetrain
     model : {"torsional-lateral", "torsional"}, optional
-        Default: the torsional-lateral model (seed 003 style, planets lumped in phase) when
-        the description has what it needs, else the torsional model, else the first
-        published natural-frequency set of the description (no mode shapes).
+        Default: a published set marked ``screening_default`` (no mode shapes); else the
+        torsional-lateral model (seed 003 style, planets lumped in phase) when the
+        description has what it needs, else the torsional model, else the first published
+        natural-frequency set of the description (no mode shapes).
 
     Returns
     -------
@@ -38,6 +39,10 @@ def model_modes(drivetrain, model: str | None = None):
     except ImportError:
         raise InputError("natural_frequencies: must be given (cmtools.dynamics is not "
                          "available in this installation), got None") from None
+    if model is None:
+        for s in drivetrain.natural_frequencies:
+            if s.screening_default:
+                return s
     builders = {"torsional-lateral": torsional_lateral_model, "torsional": torsional_model}
     order = [model] if model else list(MODELS)
     errors = []

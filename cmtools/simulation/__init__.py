@@ -13,6 +13,7 @@ Public API::
     Sensor, cms_layout                         housing accelerometers (measurement chain)
     Fault, FAULT_KINDS                         seeded gear, bearing and shaft faults
     ramp_profile, step_profile                 prescribed speed profiles (speed_profile=)
+    TorqueSchedule, torque_ramp                generator-torque control (generator_torque=)
     simulate_fleet(drivetrain, out_dir, ...) -> FleetResult   records per turbine
 """
 
@@ -26,7 +27,7 @@ from cmtools.simulation.newmark import (NewmarkResult, Output, TimeStepChoice,
 from cmtools.simulation._simulate import SimulationWarning, ground_truth, simulate
 from cmtools.simulation.excitation import Excitation
 from cmtools.simulation.faults import FAULT_KINDS, Fault
-from cmtools.simulation.speed import ramp_profile, step_profile
+from cmtools.simulation.speed import TorqueSchedule, ramp_profile, step_profile, torque_ramp
 from cmtools.simulation.fleet import FleetResult, simulate_fleet
 from cmtools.simulation.sensors import Sensor, cms_layout
 
@@ -34,4 +35,4 @@ __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffnes
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
            "kernel_compile_seconds", "simulate", "ground_truth", "SimulationWarning", "Excitation", "Sensor",
-           "cms_layout", "Fault", "FAULT_KINDS", "ramp_profile", "step_profile", "simulate_fleet", "FleetResult"]
+           "cms_layout", "Fault", "FAULT_KINDS", "ramp_profile", "step_profile", "TorqueSchedule", "torque_ramp", "simulate_fleet", "FleetResult"]

@@ -152,7 +152,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
              generator="proportional", rated_slip=0.01, cp="mph", air_density_kg_m3=1.225,
              pitch_deg=2.0, wind_fs_hz=25.0, damping_hz=None, dt_s=None, period_error=5e-4,
              engine="auto", progress=None, excitation: Excitation | None = None,
-             sensors=None, faults=(), speed_profile=None, _truth_only=False):
+             sensors=None, faults=(), speed_profile=None, generator_torque=None,
+             _truth_only=False):
     """Simulate a record of the drivetrain under stochastic wind (seed 003).
 
     Parameters
@@ -243,6 +244,16 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         holds the knots and the crossings of the model's modes with the rotor, shaft and
         mesh orders (1x-3x) inside the profile. Needs ``generator="proportional"``; the
         time step and the ground-truth table are those of the profile's top speed.
+    generator_torque : cmtools.simulation.speed.TorqueSchedule, optional
+        Generator-torque control: the generator's electrical torque follows this schedule
+        (N m, e.g. :func:`cmtools.simulation.torque_ramp`; 0 = a run-up driven by the
+        aerodynamic torque alone) and the rotor speed results from the dynamics, starting
+        at ``speed_rpm`` (default rated) for the reference shaft. The rigid-body speed
+        ``J dw/dt = T_R(t, w) - |G| T_G(t)`` is integrated on the wind samples
+        (trapezoidal, :func:`cmtools.simulation.speed.torque_controlled_speed`) and run as
+        a ``speed_profile`` (so everything said there holds); ``metadata["speed_profile"]``
+        also holds the schedule, ``J`` and the source ``"generator_torque"``. Exclusive
+        with ``speed_profile``; the wind's rotational sampling uses the initial speed.
 
     Returns
     -------
@@ -269,6 +280,19 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     if generator not in ("proportional", "slip"):
         raise field_error("generator", "must be proportional or slip", generator)
     prof = None
+    torque_ctl = generator_torque is not None
+    if torque_ctl:
+        from cmtools.simulation.speed import TorqueSchedule
+
+        if not isinstance(generator_torque, TorqueSchedule):
+            raise field_error("generator_torque", "must be a TorqueSchedule",
+                              type(generator_torque).__name__)
+        if speed_profile is not None:
+            raise field_error("speed_profile", "must be None with a generator_torque "
+                              "schedule", type(speed_profile).__name__)
+        if generator != "proportional":
+            raise field_error("generator", "must be proportional with a generator_torque "
+                              "schedule", generator)
     if speed_profile is not None:
         from cmtools.simulation.speed import check_profile
 
@@ -301,6 +325,12 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         raise InputError(f"{exc}, {', '.join(missing)}") from None
     if missing:
         raise InputError(f"drivetrain {dt.name!r}: the simulation needs {', '.join(missing)}")
+    wind_rotor_rpm = None
+    torque_meta = None
+    if torque_ctl:
+        prof, speed_rpm, wind_rotor_rpm, torque_meta = _torque_controlled_profile(
+            dt, model, generator_torque, speed_rpm, duration_s, seed, wind, wind_fs_hz,
+            pitch_deg, air_density_kg_m3, cp)
     sensor_list = _resolve_sensors(sensors, dt, model) if sensors is not None else []
     fault_list = _check_faults(faults, model, sensor_list)
     meshes_sp = model.meshes
@@ -324,7 +354,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     if not isinstance(spec, WindSpec):
         raise field_error("wind", "must be a WindSpec", type(spec).__name__)
     spec = dataclasses.replace(spec, rotor_radius_m=float(dt.rotor.radius_m),
-                               rotor_speed_rpm=rotor_rpm,
+                               rotor_speed_rpm=(rotor_rpm if wind_rotor_rpm is None
+                                                else wind_rotor_rpm),
                                n_blades=int(dt.rotor.blades) if dt.rotor.blades else 3)
     if not (wind_fs_hz > 0):
         raise field_error("wind_fs_hz", "must be positive", wind_fs_hz)
@@ -561,6 +592,8 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                             reference_speed_for_tables_rpm=speed_rpm,
                             tacho="rotor/pulse: 1 during the first 2 % of every rotor turn",
                             crossings=crossings(prof[0], prof[1], duration_s, lines, natural))
+        if torque_meta is not None:
+            profile_meta.update(torque_meta)
     fault_forces = {f"bearing.{f.location}.y": np.zeros(n_out) for f in fault_list
                     if f.kind not in ("tooth_crack", "pitting")}
     fault_rows = fault_rows + _housing_fault_forces(fault_list, fault_forces, fs_hz, n_out,
@@ -639,6 +672,57 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
         sensors=sensor_meta, faults=fault_rows, speed_profile=profile_meta,
         kinematics=frame_rows(table), provenance=provenance())
     return Record(channels, fs_hz, metadata=metadata, ground_truth=truth)
+
+
+def _torque_controlled_profile(dt, model, schedule, speed_rpm, duration_s, seed, wind,
+                               wind_fs_hz, pitch_deg, air_density_kg_m3, cp):
+    """The speed profile (knots), top speed, wind rotor speed and metadata of a
+    generator-torque-controlled run (see :mod:`cmtools.simulation.speed`)."""
+    from cmtools.simulation.speed import rigid_body, torque_controlled_speed
+    from cmtools.wind.aero import CpWarning
+
+    if speed_rpm is None:
+        if getattr(dt, "operating", None) is None:
+            raise field_error("speed_rpm", "is required as the initial speed (the drivetrain "
+                              "has no operating range)", None)
+        speed_rpm = dt.operating.rated_rpm
+    if not (isinstance(speed_rpm, (int, float)) and speed_rpm > 0):
+        raise field_error("speed_rpm", "must be a positive number (rpm)", speed_rpm)
+    if not (wind_fs_hz > 0):
+        raise field_error("wind_fs_hz", "must be positive", wind_fs_hz)
+    rb = rigid_body(model)
+    i_gen = [i for i, (c, k) in enumerate(zip(model.dof_components, model.dof_kinds))
+             if c == "generator" and k == "rotation"]
+    if rb is None or not i_gen:
+        raise InputError(f"drivetrain {dt.name!r}: generator-torque control needs one "
+                         "rigid-body mode and a generator")
+    ratios, j_tot = rb
+    gear = float(ratios[i_gen[0]])
+    q_rot = _rotor_speed_rpm(dt, speed_rpm) / float(speed_rpm)
+    rotor0 = q_rot * float(speed_rpm)
+    spec = wind if wind is not None else WindSpec.srikanth2016()
+    if not isinstance(spec, WindSpec):
+        raise field_error("wind", "must be a WindSpec", type(spec).__name__)
+    spec = dataclasses.replace(spec, rotor_radius_m=float(dt.rotor.radius_m),
+                               rotor_speed_rpm=rotor0,
+                               n_blades=int(dt.rotor.blades) if dt.rotor.blades else 3)
+    n_w = int(math.ceil(duration_s * wind_fs_hz)) + 2
+    t_w = np.arange(n_w) / wind_fs_hz
+    u = wind_speed(spec, t_w, int(seed)).speed
+
+    def aero(k, rotor_rpm):
+        return aero_torque(u[k:k + 1], rotor_rpm, radius_m=spec.rotor_radius_m,
+                           pitch_deg=pitch_deg, air_density_kg_m3=air_density_kg_m3,
+                           cp=cp).torque_n_m[0]
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CpWarning)
+        rotor = torque_controlled_speed(t_w, aero, gear, j_tot, schedule, rotor0)
+    ref = rotor / q_rot
+    meta = dict(source="generator_torque", generator_torque=schedule.to_dict(),
+                inertia_referred_to_rotor_kg_m2=j_tot, gear_ratio=abs(gear),
+                integration="trapezoidal on the wind samples (rigid body)")
+    return (t_w, ref), float(ref.max()), rotor0, meta
 
 
 def ground_truth(drivetrain, duration_s, fs_hz, seed, **settings):

@@ -12,6 +12,18 @@ vibrations about the prescribed rigid rotation (its inertia load ``-M r alpha(t)
 with the generator torque taking the share ``J alpha / G`` that makes the drivetrain follow
 the profile), and the record gets each shaft's speed and a once-per-revolution tacho of the
 rotor (``rotor/pulse``).
+
+Generator-torque control (``simulate(..., generator_torque=TorqueSchedule)``, e.g.
+:func:`torque_ramp`): the generator torque follows the schedule and the rotor speed results
+from the dynamics. The rigid-body equation ``J dw/dt = T_R(t, w) - |G| T_G(t)`` (``J`` the
+drivetrain's inertia referred to the rotor, :func:`rigid_body`; ``T_R`` the aerodynamic
+torque at the wind samples, which depends on the speed through the tip-speed ratio) is
+integrated on the wind-sample grid by :func:`torque_controlled_speed`, and that speed is
+then the profile above: a linear model's rigid-body motion is exactly separable from its
+vibrations (the mean and time-varying stiffness and the damping do not act on it), and with
+the profile's inertia load the generator load of the prescribed-profile path equals
+``-T_G`` (within half the change of ``T_R / |G|`` over one wind step, from the profile's
+piecewise-constant acceleration).
 """
 
 from __future__ import annotations
@@ -23,7 +35,8 @@ import numpy as np
 from cmtools.errors import field_error
 
 __all__ = ["ramp_profile", "step_profile", "reference_revolutions", "check_profile",
-           "crossings"]
+           "crossings", "TorqueSchedule", "torque_ramp", "rigid_body",
+           "torque_controlled_speed"]
 
 
 def _profile(time_s, speed_rpm, source):
@@ -143,3 +156,134 @@ def crossings(time_knots_s, speed_knots_rpm, duration_s, lines, natural_hz) -> l
                              natural_frequency_hz=float(fn), crossing_speed_rpm=float(ns),
                              time_s=ts))
     return rows
+
+
+# --------------------------------------------------------------------------- torque control
+class TorqueSchedule:
+    """Generator torque over time for a torque-controlled run (``simulate(generator_torque=)``).
+
+    The electrical torque the generator applies against its rotation, linearly interpolated
+    between knots and held outside them; the rotor speed then follows from the dynamics
+    (aerodynamic torque minus the generator torque referred to the rotor, over the
+    drivetrain's total inertia), instead of being prescribed.
+
+    Parameters
+    ----------
+    time_s : array_like
+        Knot times, s (increasing).
+    torque_n_m : array_like
+        Generator torque at the knots, N m (>= 0 brakes; 0 = a free run-up driven by the
+        aerodynamic torque alone).
+    source : str
+        How the schedule was made (``ramp``, ``given``).
+    """
+
+    def __init__(self, time_s, torque_n_m, source="given"):
+        t = np.atleast_1d(np.asarray(time_s, float))
+        q = np.atleast_1d(np.asarray(torque_n_m, float))
+        if t.ndim != 1 or t.size < 1 or t.shape != q.shape or not np.all(np.isfinite(t)) \
+                or np.any(np.diff(t) <= 0):
+            raise field_error("generator_torque.time_s", "must be increasing times (s), one "
+                              "per torque", list(t))
+        if not np.all(np.isfinite(q)):
+            raise field_error("generator_torque.torque_n_m", "must be finite torques (N m)",
+                              list(q))
+        self.time_s, self.torque_n_m, self.source = t, q, str(source)
+
+    def __call__(self, t_s):
+        """Generator torque (N m) at the times ``t_s`` (s)."""
+        return np.interp(np.asarray(t_s, float), self.time_s, self.torque_n_m)
+
+    def to_dict(self) -> dict:
+        """Plain dict (metadata)."""
+        return dict(time_s=[float(v) for v in self.time_s],
+                    torque_n_m=[float(v) for v in self.torque_n_m], source=self.source)
+
+
+def torque_ramp(start_n_m: float, stop_n_m: float, duration_s: float, *,
+                start_s: float = 0.0) -> TorqueSchedule:
+    """Generator torque ramp from ``start_n_m`` to ``stop_n_m`` over ``duration_s``.
+
+    Parameters
+    ----------
+    start_n_m, stop_n_m : float
+        Generator torque at the start and end of the ramp, N m (equal: a constant torque;
+        0: no generator torque, the aerodynamic torque alone drives the run-up).
+    duration_s : float
+        Ramp duration, s.
+    start_s : float
+        Ramp start, s (the torque is held at ``start_n_m`` before it, ``stop_n_m`` after).
+    """
+    for nm, v in (("start_n_m", start_n_m), ("stop_n_m", stop_n_m)):
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
+            raise field_error(nm, "must be a finite torque (N m)", v)
+    if isinstance(duration_s, bool) or not (isinstance(duration_s, (int, float))
+                                            and math.isfinite(duration_s) and duration_s > 0):
+        raise field_error("duration_s", "must be a positive number (s)", duration_s)
+    t = [float(start_s), float(start_s) + float(duration_s)]
+    q = [float(start_n_m), float(stop_n_m)]
+    if start_s > 0:
+        t, q = [0.0] + t, [q[0]] + q
+    return TorqueSchedule(t, q, "ramp")
+
+
+def rigid_body(model):
+    """Rigid-body mode of a free drivetrain model: ``(ratios, J_total)``.
+
+    ``ratios``: every coordinate's motion per unit rotor rotation (the kinematic ratios,
+    signed); ``J_total = ratios^T M ratios``, kg m^2, the inertia referred to the rotor.
+    None when the model has not exactly one rigid-body mode (a clamped generator).
+    """
+    import scipy.linalg
+
+    w2, vecs = scipy.linalg.eigh(model.K, model.M)
+    f = np.sqrt(np.clip(w2, 0.0, None))
+    rigid = f < 1e-6 * f.max()
+    if rigid.sum() != 1:
+        return None
+    i_rot = [i for i, (c, k) in enumerate(zip(model.dof_components, model.dof_kinds))
+             if c == "rotor" and k == "rotation"]
+    phi = vecs[:, np.nonzero(rigid)[0][0]]
+    r = phi / phi[i_rot[0]]
+    return r, float(r @ model.M @ r)
+
+
+def torque_controlled_speed(t_knots_s, aero_fn, gear_ratio, j_total_kg_m2, schedule,
+                            rotor_rpm0, *, iterations=50):
+    """Rotor speed (rpm) at ``t_knots_s`` of the rigid body under aerodynamic and generator torque.
+
+    ``J dw/dt = T_R(t, w) - |G| T_G(t)`` (rotor-referred), integrated by the trapezoidal rule
+    on the knots (second order; exact for a torque linear in time and independent of the
+    speed): ``w_{k+1} = w_k + h / (2 J) (T_net,k + T_net,k+1)``, the implicit speed
+    dependence of ``T_R`` solved by fixed-point iteration. ``aero_fn(k, rotor_rpm)``: the
+    aerodynamic torque (N m) at knot ``k`` and that rotor speed. The speed may not fall to
+    zero: an InputError names the time it would.
+    """
+    from cmtools.errors import InputError
+
+    t = np.asarray(t_knots_s, float)
+    w = np.empty(t.size)
+    w[0] = 2 * np.pi * float(rotor_rpm0) / 60.0
+    g = abs(float(gear_ratio))
+    tg = schedule(t)
+    tr = float(aero_fn(0, rotor_rpm0))
+    for k in range(t.size - 1):
+        h = t[k + 1] - t[k]
+        net0 = tr - g * tg[k]
+        wn = w[k] + h * net0 / j_total_kg_m2
+        for _ in range(iterations):
+            if wn <= 0:
+                raise InputError(f"generator_torque: must keep the rotor turning, got a "
+                                 f"rotor speed <= 0 at t = {t[k + 1]:.4g} s")
+            tr1 = float(aero_fn(k + 1, wn * 60 / (2 * np.pi)))
+            new = w[k] + 0.5 * h * (net0 + tr1 - g * tg[k + 1]) / j_total_kg_m2
+            done = abs(new - wn) <= 1e-14 * abs(new)
+            wn = new
+            if done:
+                break
+        if wn <= 0:
+            raise InputError(f"generator_torque: must keep the rotor turning, got a rotor "
+                             f"speed <= 0 at t = {t[k + 1]:.4g} s")
+        w[k + 1] = wn
+        tr = float(aero_fn(k + 1, wn * 60 / (2 * np.pi)))
+    return w * 60 / (2 * np.pi)

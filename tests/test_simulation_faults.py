@@ -53,7 +53,7 @@ def test_severity_zero_is_the_healthy_record_bit_for_bit(healthy):
 def test_outer_race_defect_at_bpfo_on_its_own_sensor(healthy):
     r = _sim(faults=["outer_race:gear3:severity=1"])
     row = r.metadata["faults"][0]
-    fd = bearing_defect_frequencies(row["shaft_hz"], 16, 30.0, 200.0)["bpfo"]
+    fd = bearing_defect_frequencies(row["shaft_hz"], 17, 15.0, 110.0)["bpfo"]   # preset HSS
     assert row["defect_frequency_hz"] == pytest.approx(fd, rel=1e-12)
     # bodies and sensors the gear3 bearing does not reach are untouched (no feedback)
     for n in ("gear3/acceleration/y", "main_bearing/acceleration/vertical",

@@ -41,7 +41,7 @@ def test_fleet_ids_times_and_growing_fault(tmp_path):
     np.testing.assert_allclose(per_rpm, per_rpm[0], rtol=1e-9)
     for row in rows:
         assert row["defect_frequency_hz"] == pytest.approx(
-            bearing_defect_frequencies(row["shaft_hz"], 16, 30.0, 200.0)["bpfo"], rel=1e-12)
+            bearing_defect_frequencies(row["shaft_hz"], 17, 15.0, 110.0)["bpfo"], rel=1e-12)
 
 
 def test_fleet_bad_input(tmp_path):

@@ -59,13 +59,13 @@ def test_truth_rows_are_the_inputs():
     w2 = scipy.linalg.eigh(m.K, m.M, eigvals_only=True)
     fn = np.sqrt(np.clip(w2, 0, None))[1:] / (2 * np.pi)
     np.testing.assert_allclose(gt[gt["kind"] == "natural"]["frequency_hz"], fn, rtol=1e-9)
-    # the bearing fault's row is BPFO of the assumed geometry at gear3's speed
+    # the bearing fault's row is BPFO of the preset's HSS bearing (17 x 15 on 110 mm), gear3
     f = gt[gt["kind"] == "fault"]
     bp = f[f.index.str.contains("outer_race")].iloc[0]
     assert bp["amplitude"] == 0.5
     shaft_hz = 612.226077 / 60.0                       # shaft3 at 18 rpm (kinematics)
     assert bp["frequency_hz"] == pytest.approx(
-        bearing_defect_frequencies(shaft_hz, 16, 30.0, 200.0)["bpfo"], rel=1e-6)
+        bearing_defect_frequencies(shaft_hz, 17, 15.0, 110.0)["bpfo"], rel=1e-6)
     # the tooth fault repeats once per turn of gear3 (32 teeth)
     tc = f[f.index.str.contains("tooth_crack")].iloc[0]
     assert tc["frequency_hz"] == pytest.approx(gt.loc["stage3.mesh.1x", "frequency_hz"] / 32,

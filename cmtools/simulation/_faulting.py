@@ -47,7 +47,9 @@ def _tooth_meshes(model, location):
     hits = []
     m = re.fullmatch(r"planet(\d+)", location)
     for j, s in enumerate(model.meshes):
-        if m:
+        if m and location in s.between:                  # planets="individual"
+            hits.append((j, s.between.index(location)))
+        elif m:
             if s.name.endswith(f"planet{m.group(1)}") and "planets" in s.between:
                 hits.append((j, s.between.index("planets")))
         elif location in s.between:

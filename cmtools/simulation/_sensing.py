@@ -37,8 +37,24 @@ def _ring_meshes(model, mesh_info):
     return [(j, info) for j, info in enumerate(mesh_info) if "ring_planet" in info["name"]]
 
 
-def force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0, gshaft):
-    """Hidden outputs (N) named after the force sources the sensors use."""
+def force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0, gshaft,
+                  te_col0=None):
+    """Hidden outputs (N) named after the force sources the sensors use.
+
+    A ring-planet mesh force is the tooth contact force ``k(t) u.x - k_mean e(t)``: with a
+    transmission error ``e`` (load column ``te_col0 + j`` of mesh ``j``, applied as the load
+    ``k_mean e u``) the deflection ``u.x`` includes the part of ``e`` the mesh takes up
+    without force (first order in ``e``, as the load). Without it a planet's own profile
+    deviation or tooth fault never reached the ring through that planet's mesh force (with
+    lumped planets every planet's ``k u.x`` is the same).
+    """
+
+    def mesh_terms(j, coef):
+        terms = [("mesh_force", j, coef)]
+        if te_col0 is not None:
+            terms.append(("load", te_col0 + j, -coef * tv_meshes[j].stiffness.mean_n_m))
+        return terms
+
     need = {p[0] for s in sensor_list for p in s.paths}
     outs = []
     bearing = {}
@@ -56,14 +72,14 @@ def force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0, gshaf
             hit = [j for j, info in ring if info["name"].endswith(f"ring_planet{p}")]
             if not hit:
                 raise field_error("sensors.paths", "must name forces of the model", src)
-            outs.append(Output.of(src, "mesh_force", hit[0], signs[hit[0]]))
+            outs.append(Output(src, mesh_terms(hit[0], signs[hit[0]])))
         elif src == "torque_arm":
             if not ring:
                 raise field_error("sensors.paths", "must name forces of the model", src)
             st = dt.stages[int(ring[0][1]["stage"][5:]) - 1]
             rb = st.radius_m["ring"] * math.cos(math.radians(st.pressure_angle_deg or 20.0))
-            outs.append(Output(src, [("mesh_force", j, signs[j] * rb / TORQUE_ARM_M)
-                                     for j, _ in ring]))
+            outs.append(Output(src, [t for j, _ in ring
+                                     for t in mesh_terms(j, signs[j] * rb / TORQUE_ARM_M)]))
         elif src == "hss_torque":
             if not gshaft:
                 raise field_error("sensors.paths", "must name forces of the model", src)

@@ -20,7 +20,8 @@ characteristic (constant torque plus ``c_slip * generator speed deviation``, rat
 Channels (``<component>/<quantity>[/<axis>]``): angular acceleration of every body, the
 transverse accelerations, shaft speeds (rpm, each in its own sense of rotation), per mesh
 the internal resistive torque ``k(t) * DTE * base radius`` (about the mesh's first rotating
-member) and the dynamic transmission error, the external output torque on the generator
+member; with a transmission error ``e`` the tooth contact force ``k(t) DTE - k_mean e``
+times the base radius) and the dynamic transmission error, the external output torque on the generator
 shaft (the high-speed shaft torque, = generator inertia torque + electrical torque), the
 effective wind speed and the aerodynamic torque. Signs: DTEs, internal torques and the shaft
 torque are positive under the mean driving load.
@@ -477,6 +478,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             C[ig, ig] += (abs(T_R[0] / gear_ratio)) / (rated_slip * w_gen)
     load_fs = wind_fs_hz
     te_info, fault_rows = [], []
+    te_col0 = None
     if (fault_list or prof is not None) and excitation is None:
         excitation = Excitation.none()
     if excitation is not None:
@@ -489,6 +491,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
             return _tooth_fault_te(fault_list, t_s, dt, model, mesh_info, delta0,
                                    angle_fn=angle_fn)
 
+        te_col0 = B.shape[1]                        # mesh j's TE is load column te_col0 + j
         B, G, load_fs, te_info, fault_rows = _broadband_loads(
             excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model, dt, tv_meshes,
             mesh_info, fault_te=fault_te, angle_fn=angle_fn)
@@ -548,8 +551,13 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
                 add(Output.of(f"{comp}/speed", "velocity", i, sgn * 60 / (2 * np.pi)), "speed")
                 speed_rows.append((len(outs) - 1, abs(ratios[i])))
     for j, (tm, info) in enumerate(zip(tv_meshes, mesh_info)):
-        add(Output.of(f"{info['name']}/internal_torque", "mesh_force", j,
-                      signs[j] * info["base_radius_m"]), "internal_torque")
+        # tooth contact force k(t) u.x - k_mean e(t): with a transmission error e (load
+        # column te_col0 + j) the deflection u.x includes the part the mesh takes up freely
+        it_terms = [("mesh_force", j, signs[j] * info["base_radius_m"])]
+        if te_col0 is not None:
+            it_terms.append(("load", te_col0 + j,
+                             -signs[j] * info["base_radius_m"] * tm.stiffness.mean_n_m))
+        add(Output(f"{info['name']}/internal_torque", it_terms), "internal_torque")
         add(Output.of(f"{info['name']}/transmission_error", "mesh_deflection", j, signs[j]),
             "transmission_error")
     gshaft = [s for s in model.springs if s.kind in ("shaft", "coupling")
@@ -564,7 +572,7 @@ def simulate(drivetrain, duration_s, fs_hz, seed, *, wind: WindSpec | None = Non
     hidden = []
     if sensor_list:
         hidden = _force_outputs(sensor_list, model, dt, tv_meshes, mesh_info, signs, x0,
-                                gshaft)
+                                gshaft, te_col0=te_col0)
 
     # ---------------------------------------------------------------- time step, run
     exc = [f * h for f in f_mesh.values() for h in range(1, kept_harmonics + 1)]

@@ -104,7 +104,10 @@ def test_report_json_validates_and_matches_the_report(report, written):
     assert data["summary"]["ground_truth"]["found"] == len(TONES)
     assert {f["file"] for f in data["figures"]} == {
         "figures/" + p.name for p in (written / "figures").glob("*.png")}
-    assert len(data["figures"]) == 5   # 2 spectra, band-energy map, band spectra, Campbell
+    # 2 spectra, band-energy map, band spectra, the bearing envelope (the preset has
+    # rolling bearings), Campbell
+    assert len(data["figures"]) == 6
+    assert sum(f["section"] == "envelope" for f in data["figures"]) == 1
     # a broken document is rejected
     bad = dict(data, speed_rpm=-1.0)
     with pytest.raises(jsonschema.ValidationError):
@@ -113,7 +116,7 @@ def test_report_json_validates_and_matches_the_report(report, written):
 
 def test_html_is_self_contained_and_markdown_links_figures(written):
     html = (written / "report.html").read_text()
-    assert html.count('src="data:image/png;base64,') == 5
+    assert html.count('src="data:image/png;base64,') == 6
     for needle in ("http://", "https://", "<script", "<link"):
         assert needle not in html
     md = (written / "report.md").read_text()

@@ -104,8 +104,14 @@ def test_another_drivetrain_only_on_request_and_labelled(record):
 
 
 def test_nothing_to_screen_is_a_visible_note(record):
+    # zhang2017-2mw's teeth without its dynamic parameters or published frequencies
     zhang = load_drivetrain("zhang2017-2mw")
-    bare = dataclasses.replace(zhang, natural_frequencies=())
+    stages = tuple(dataclasses.replace(st, inertia_kg_m2={}, mass_kg={}, radius_m={},
+                                       mesh_stiffness_n_per_m=({} if st.type == "planetary"
+                                                               else None))
+                   for st in zhang.stages)
+    bare = dataclasses.replace(zhang, natural_frequencies=(), stages=stages,
+                               rotor=dataclasses.replace(zhang.rotor, inertia_kg_m2=None))
     rep = build_report(record, "srikanth2016", campbell={"drivetrain": bare})
     assert rep.campbell is None
     assert any(n.startswith("resonance not screened") for n in rep.notes)

@@ -18,8 +18,10 @@ DURATION = 10.0
 SENSOR = "hss_bearing/acceleration/radial"
 
 
-FIGURES = {"srikanth2016": ("docs/simulated_cms.png", DURATION, None),
-           "zhang2017-2mw": ("docs/simulated_cms_zhang2017.png", 5.0, 1790.0)}
+#: figure, record length s, speed rpm, envelope band Hz (zhang2017-2mw: above its
+#: high-speed mesh harmonics, which fill 2.5-4.5 kHz and modulate at the mesh rate)
+FIGURES = {"srikanth2016": ("docs/simulated_cms.png", DURATION, None, (2500.0, 4500.0)),
+           "zhang2017-2mw": ("docs/simulated_cms_zhang2017.png", 5.0, 1790.0, (5000.0, 9000.0))}
 
 
 def make(drivetrain="srikanth2016", path=None, duration=None, speed_rpm=None):
@@ -31,8 +33,8 @@ def make(drivetrain="srikanth2016", path=None, duration=None, speed_rpm=None):
     from cmtools._atomic import atomic_path
     from cmtools.simulation import Excitation, simulate
 
-    d_path, d_dur, d_speed = FIGURES.get(drivetrain, (f"docs/simulated_cms_{drivetrain}.png",
-                                                      DURATION, None))
+    d_path, d_dur, d_speed, band_hz = FIGURES.get(
+        drivetrain, (f"docs/simulated_cms_{drivetrain}.png", DURATION, None, (2500.0, 4500.0)))
     path = path or d_path
     duration = duration or d_dur
     speed_rpm = speed_rpm or d_speed
@@ -50,7 +52,7 @@ def make(drivetrain="srikanth2016", path=None, duration=None, speed_rpm=None):
         x = rec.channel(SENSOR).data
         f, P = signal.welch(x, FS, nperseg=8192)
         ax1.semilogy(f, np.sqrt(P), color=color, lw=0.7, label=label)
-        b, a = signal.butter(4, [2500.0, 4500.0], btype="band", fs=FS)
+        b, a = signal.butter(4, list(band_hz), btype="band", fs=FS)
         env = np.abs(signal.hilbert(signal.filtfilt(b, a, x)))
         fe, Pe = signal.welch(env - env.mean(), FS, nperseg=int(4 * FS))
         ax2.plot(fe, np.sqrt(Pe), color=color, lw=0.8, label=label)
@@ -70,7 +72,8 @@ def make(drivetrain="srikanth2016", path=None, duration=None, speed_rpm=None):
                     label="BPFO harmonics" if k == 1 else None)
     ax2.set_xlim(0, 4.5 * bpfo)
     ax2.set_xlabel("frequency (Hz)")
-    ax2.set_ylabel("envelope ASD, 2.5-4.5 kHz band (m/s$^2$/$\\sqrt{Hz}$)")
+    ax2.set_ylabel(f"envelope ASD, {band_hz[0] / 1000:g}-{band_hz[1] / 1000:g} kHz band "
+                   "(m/s$^2$/$\\sqrt{Hz}$)")
     ax2.legend(loc="upper right")
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -266,9 +266,10 @@ def test_generator_torque_ramp_gives_the_quadratic_speed():
 def test_free_run_up_energy_balance():
     """Zero generator torque, steady wind: the work of the aerodynamic torque (record
     channels rotor/torque x rotor/speed, trapezoid at the output rate) equals the kinetic
-    energy gained, 1/2 J (w1^2 - w0^2). Tolerance 2e-3: the torque is linear between wind
-    samples while the speed's knots (trapezoidal rigid-body integration, second order in
-    the 0.04 s wind step) lag by O(h^2 dT/dt); measured below."""
+    energy gained, 1/2 J (w1^2 - w0^2). Tolerance 1e-4: the rigid speed is integrated at
+    second order in the 0.04 s wind step while the torque changes by ~1e-3 of itself per
+    step (the speed rises 1.6 %), the record's speed adds its small vibration, and the
+    work is a trapezoid at 1 kHz; measured 2.2e-6 (16.000 -> 16.256 rpm)."""
     dt = load_drivetrain("srikanth2016")
     rec = simulate(dt, 2.0, 1000.0, 1, wind=STEADY, speed_rpm=16.0,
                    generator_torque=torque_ramp(0.0, 0.0, 2.0))
@@ -276,7 +277,7 @@ def test_free_run_up_energy_balance():
     w = rec["rotor/speed"] * 2 * np.pi / 60
     work = np.trapezoid(rec["rotor/torque"] * w, rec.time_s())
     gained = 0.5 * j * (w[-1] ** 2 - w[0] ** 2)
-    assert gained > 0 and work == pytest.approx(gained, rel=2e-3)
+    assert gained > 0 and work == pytest.approx(gained, rel=1e-4)
     assert rec["rotor/speed"][-1] > 16.0 and "rotor/pulse" in rec.names
 
 

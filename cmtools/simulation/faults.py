@@ -31,8 +31,11 @@ to ground: ``gear3``, ``sun``...)
     the housing like the bearing faults (quasi-static: far below the lateral modes).
 
 Bearing geometry: a :class:`cmtools.drivetrain.model.Bearing` given with the fault, else
-the drivetrain's bearing on that member's shaft, else assumed (16 rollers, 30 mm on a
-200 mm pitch circle, contact angle 0; marked ``assumed`` in the metadata).
+the drivetrain's bearing declaring that body as its ``member``, else the only bearing on
+that body's shaft (``srikanth2016``, ``srikanth2016-geometric`` and ``zhang2017-2mw`` have
+one per sensed body: catalogue-sized, marked assumed in the presets), else assumed (16
+rollers, 30 mm on a 200 mm pitch circle, contact angle 0). ``metadata["faults"]`` says
+which (``geometry.source``).
 
 Random streams: slip draws from the fault's own stream (seed, fault index).
 """

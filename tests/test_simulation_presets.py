@@ -227,9 +227,10 @@ def _no_aero(lam, pitch_deg):
 def test_constant_generator_torque_coast_down_is_net_torque_over_inertia():
     """No aerodynamic torque, constant generator torque T: the rotor decelerates at
     G T / J (J referred to the rotor, from the description), every knot exact to
-    rounding (1e-10; the trapezoidal rule is exact for a constant torque); the record's speed channel (rigid
-    speed + vibration) has that slope within 1e-4 (measured 1.1e-5: the elastic response
-    to the mesh stiffness variation; static equilibrium at the start leaves no transient)."""
+    rounding (1e-10; the trapezoidal rule is exact for a constant torque); the record's
+    speed channel (rigid speed + vibration) has that slope within 1e-4 (measured 1.1e-5:
+    the elastic response to the mesh stiffness variation; static equilibrium at the start
+    leaves no transient)."""
     dt = load_drivetrain("srikanth2016")
     t_g = 2000.0
     rec = simulate(dt, 2.0, 1000.0, 1, wind=STEADY, cp=_no_aero, speed_rpm=18.0,

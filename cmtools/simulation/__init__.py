@@ -34,5 +34,6 @@ from cmtools.simulation.sensors import Sensor, cms_layout
 __all__ = ["MeshStiffness", "rectangular_mesh_stiffness", "fourier_mesh_stiffness",
            "planet_mesh_phases", "TimeVaryingMesh", "Output", "NewmarkResult", "integrate",
            "newmark_dense", "TimeStepChoice", "propose_time_step", "StreamingDecimator",
-           "kernel_compile_seconds", "simulate", "ground_truth", "SimulationWarning", "Excitation", "Sensor",
-           "cms_layout", "Fault", "FAULT_KINDS", "ramp_profile", "step_profile", "TorqueSchedule", "torque_ramp", "simulate_fleet", "FleetResult"]
+           "kernel_compile_seconds", "simulate", "ground_truth", "SimulationWarning",
+           "Excitation", "Sensor", "cms_layout", "Fault", "FAULT_KINDS", "ramp_profile",
+           "step_profile", "TorqueSchedule", "torque_ramp", "simulate_fleet", "FleetResult"]

@@ -21,8 +21,8 @@ Channels (``<component>/<quantity>[/<axis>]``): angular acceleration of every bo
 transverse accelerations, shaft speeds (rpm, each in its own sense of rotation), per mesh
 the internal resistive torque ``k(t) * DTE * base radius`` (about the mesh's first rotating
 member; with a transmission error ``e`` the tooth contact force ``k(t) DTE - k_mean e``
-times the base radius) and the dynamic transmission error, the external output torque on the generator
-shaft (the high-speed shaft torque, = generator inertia torque + electrical torque), the
+times the base radius) and the dynamic transmission error, the external output torque on
+the generator shaft (the high-speed shaft torque, = generator inertia torque + electrical torque), the
 effective wind speed and the aerodynamic torque. Signs: DTEs, internal torques and the shaft
 torque are positive under the mean driving load.
 """

@@ -2,9 +2,10 @@
 rolling-bearing geometry and bearing faults on the presets, generator-torque-controlled
 run-up and coast-down (closed forms), planets passing the fixed ring sensor on a record.
 
-Costs (2 cores): modes and kinematics < 0.5 s; zhang2017 records 2 x 0.5 s + CLI 0.25 s
-(~3 s); torque control 3 srikanth2016 runs of 1-2 s (~4 s); planet-pass record 103 s at
-240 Hz with a 9.6 kHz step (~3.5 s).
+Costs (measured, 2 shared cores; 6 s for the file after imports): modes, kinematics and
+ground truths < 0.1 s each; zhang2017 records 2 x 0.5 s (1.2 s) + CLI 0.25 s (0.4 s);
+torque control, 3 srikanth2016 runs of 1-2 s (0.2-0.3 s each); planet-pass record 103 s
+at 240 Hz with a 9.6 kHz step (2.3 s).
 """
 
 from __future__ import annotations
@@ -124,13 +125,12 @@ def test_zhang2017_simulates_with_sensors_and_a_bearing_fault(zhang_pair):
     d = {s: np.sqrt(np.mean((faulty[s] - healthy[s]) ** 2)) for s in
          ("hss_bearing/acceleration/radial", "ims_bearing/acceleration/radial")}
     assert d["hss_bearing/acceleration/radial"] > 3 * d["ims_bearing/acceleration/radial"] > 0
-    for name in healthy.names:                        # only the sensors change
-        if "/acceleration/" in name and name.split("/")[0] in ("hss_bearing", "ims_bearing",
-                                                               "generator_de"):
-            continue
-        if name.startswith(("main_bearing", "planetary_ring")):
-            continue
-        np.testing.assert_array_equal(healthy[name], faulty[name])
+    # only the sensors whose paths hold the gear3 bearing force change (no feedback on the
+    # shaft dynamics): bodies, meshes and the main-bearing and ring sensors are bit-equal
+    reached = ("hss_bearing", "ims_bearing", "generator_de")
+    for name in healthy.names:
+        if name.split("/")[0] not in reached:
+            np.testing.assert_array_equal(healthy[name], faulty[name])
 
 
 def test_zhang2017_cli_with_sensors_and_fault(tmp_path, capsys):

@@ -32,7 +32,7 @@ _PARALLEL_KEYS = {"type", "gear", "pinion", "radius_m", "inertia_kg_m2", "mass_k
                   "bearing_stiffness_n_per_m", "mesh_stiffness_n_per_m",
                   "mesh_damping_ns_per_m", "contact_ratio", "notes"} | _GEOMETRY_KEYS
 _RATIO_KEYS = {"type", "ratio", "inertia_kg_m2", "notes"}
-_BEARING_KEYS = {"name", "key", "shaft", "rolling_elements", "element_diameter_mm",
+_BEARING_KEYS = {"name", "key", "shaft", "member", "rolling_elements", "element_diameter_mm",
                  "pitch_diameter_mm", "contact_angle_deg", "rotating_race"}
 _SHAFT_KEYS = {"name", "stiffness_nm_per_rad", "damping_nms_per_rad"}
 
@@ -330,8 +330,14 @@ def _bearing(d: Any, field: str, shaft_names: set, planetary: set) -> Bearing:
     key = d.get("key", _slug(name))
     if not isinstance(key, str) or not re.fullmatch(r"[a-z][a-z0-9_]*", key):
         raise field_error(f"{field}.key", "must be lower-case letters, digits and _", key)
+    member = d.get("member")
+    if member is not None and not (isinstance(member, str)
+                                   and re.fullmatch(r"[a-z][a-z0-9_]*", member)):
+        raise field_error(f"{field}.member", "must be a model body name (lower-case letters, "
+                          "digits and _, e.g. gear3)", member)
     return Bearing(name=name, key=key, shaft=shaft, rolling_elements=n, element_diameter_mm=de,
-                   pitch_diameter_mm=dp, contact_angle_deg=angle, rotating_race=race)
+                   pitch_diameter_mm=dp, contact_angle_deg=angle, rotating_race=race,
+                   member=member)
 
 
 def _natural_frequencies(raw: Any) -> tuple:
@@ -342,7 +348,7 @@ def _natural_frequencies(raw: Any) -> tuple:
     for i, d in enumerate(raw):
         field = f"natural_frequencies[{i}]"
         d = _table(d, field)
-        _check_keys(d, {"name", "source", "frequencies_hz"}, field)
+        _check_keys(d, {"name", "source", "frequencies_hz", "screening_default"}, field)
         name = _string(_required(d, "name", field, "name and frequencies_hz"), f"{field}.name")
         if name in names:
             raise field_error(f"{field}.name", "must be unique", name)
@@ -351,8 +357,12 @@ def _natural_frequencies(raw: Any) -> tuple:
         if not isinstance(freqs, list) or not freqs:
             raise field_error(f"{field}.frequencies_hz", "must be a non-empty list of numbers", freqs)
         values = tuple(_number(f, f"{field}.frequencies_hz[{j}]") for j, f in enumerate(freqs))
+        default = d.get("screening_default", False)
+        if not isinstance(default, bool):
+            raise field_error(f"{field}.screening_default", "must be true or false", default)
         sets.append(NaturalFrequencySet(name=name, frequencies_hz=values,
-                                        source=str(d.get("source", ""))))
+                                        source=str(d.get("source", "")),
+                                        screening_default=default))
     return tuple(sets)
 
 

@@ -280,6 +280,10 @@ class Bearing:
         Units: deg.
     rotating_race : {"inner", "outer"}
         The race that turns with the shaft (planet bearings: ``outer``).
+    member : str or None
+        Body of the dynamic model whose bearing seat this is (``gear3``, ``sun``...): where
+        the simulator puts a bearing fault on that body (``Fault(kind, location=member)``).
+        None: a fault on a body uses the only bearing of that body's shaft, if it has one.
     """
 
     name: str
@@ -290,6 +294,7 @@ class Bearing:
     pitch_diameter_mm: float
     contact_angle_deg: float = 0.0
     rotating_race: Literal["inner", "outer"] = "inner"
+    member: str | None = None
 
     @property
     def diameter_ratio(self) -> float:
@@ -326,11 +331,17 @@ class NaturalFrequencySet:
         Units: Hz.
     source : str
         Where they come from.
+    screening_default : bool
+        Campbell screening (and the report's resonance section) uses this set when no
+        natural frequencies are given, even when the description can build a dynamic model:
+        for a machine whose published model is more complete than the one its (partly
+        assumed) parameters build (``zhang2017-2mw``: a 100-DOF SIMPACK model).
     """
 
     name: str
     frequencies_hz: tuple
     source: str = ""
+    screening_default: bool = False
 
 
 @dataclass(frozen=True)

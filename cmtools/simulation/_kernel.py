@@ -141,7 +141,7 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, phase, cyc, t_row, t_off, t_coef,
-                need_mesh, uxs, buf, h1, r1, ring, out1, fstate):
+                need_mesh, uxs, buf, h1, r1, ring, out1, fstate, ptab, pw, Wp):
     n = x.shape[0]
     m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
     mm = mode.shape[0]       # meshes
@@ -180,6 +180,9 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     A = np.empty((m, m))
     acol = phase[0]
     rcol = phase[1]
+    npat = ptab.shape[0]     # level matrices (0: Woodbury at every step)
+    nwp = Wp.shape[2]
+    sv2 = np.empty(nwp)
     f_row = fstate[0]
     f_pos = fstate[1]
     f_cnt = fstate[2]
@@ -213,6 +216,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
         # mesh stiffness variation at time k h: mesh phase from the step (constant speed)
         # or from the reference angle carried as load column phase[0] (revolutions, its
         # rate in phase[1], rev/s; cyc = mesh cycles per revolution)
+        code = 0
+        at_level = npat > 0
         for j in range(mm):
             md = mode[j]
             if md == 0:
@@ -235,6 +240,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     if i1 == ntab:
                         i1 = 0
                     dkm[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
+                    at_level = False
                 else:
                     # rectangle weighted by the hat of the neighbouring steps (see
                     # _rect_fraction); the window [ph - fh, ph + fh] is mostly inside
@@ -242,15 +248,43 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     d = duty[j]
                     if ph >= fj and ph + fj <= d:
                         dkm[j] = dhi[j]
+                        code += pw[j]
                     elif ph >= d + fj and ph + fj <= 1.0:
                         dkm[j] = dlo[j]
                     else:                          # the window holds a switching instant
                         dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * _rect_fraction(ph, fj, d)
+                        at_level = False
         for j in range(m):
             dk[j] = 0.0
         for j in range(mm):
             dk[grp[j]] += dkm[j]
-        if s > 0:
+        if s > 0 and at_level:
+            # ---- every rectangular mesh at one of its levels: the step matrix of this
+            # level pattern, y = Wp[q] [xt, vt, g] (no Woodbury correction)
+            q = ptab[code]
+            for i in range(n):
+                ai = st[i]
+                vi = st[n + i]
+                sv2[i] = st[n2 + i] + h * vi + bh * ai
+                sv2[n + i] = vi + gh * ai
+            for i in range(p):
+                sv2[n2 + i] = g[i]
+            for r in range(n):
+                acc = 0.0
+                for i in range(nwp):
+                    acc += Wp[q, r, i] * sv2[i]
+                y[r] = acc
+            for i in range(n):
+                st[i] = y[i]
+                st[n2 + i] = sv2[i] + bh * y[i]
+                st[n + i] = sv2[n + i] + gh * y[i]
+            if need_mesh:
+                for j in range(m):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += UT[j, i] * st[n2 + i]
+                    uxs[j] = acc
+        elif s > 0:
             # ---- advance from (k-1) h to k h: y = W [xt, vt, dk * U^T xt, g]
             for i in range(n):
                 ai = st[i]

@@ -310,10 +310,50 @@ def kernel_compile_seconds() -> float | None:
     return _COMPILE_S["value"]
 
 
+def _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h, max_bits=12,
+                    max_bytes=32e6):
+    """Step matrices of the level patterns of the rectangular meshes, or None.
+
+    Pattern code ``sum_j pw_j [mesh j high]`` over the rectangular meshes; ``ptab[code]``
+    is the index into ``Wp`` (patterns with the same stiffness per rank-1 term share one):
+    ``Wp[q] = S_q^-1 [-K_q, -C, B]``, ``K_q = K + U diag(dk_q) U^T``,
+    ``S_q = M + h/2 C + h^2/4 K_q``. None when a mesh is a periodic table, there is no
+    rectangular mesh, more than ``max_bits`` of them, ``Wp`` would exceed ``max_bytes``
+    or a pattern's ``S_q`` is not positive definite (the Woodbury path pivots instead).
+    """
+    rect = np.nonzero(mode == 2)[0]
+    if rect.size == 0 or rect.size > max_bits or np.any(mode == 1):
+        return None
+    n, m = Uterm.shape
+    codes = np.arange(1 << rect.size)
+    high = ((codes[:, None] >> np.arange(rect.size)) & 1).astype(bool)
+    dkm = np.zeros((codes.size, mode.size))
+    dkm[:, rect] = np.where(high, dhi[rect], dlo[rect])
+    dk = np.zeros((codes.size, m))
+    for j, t in enumerate(grp):
+        dk[:, t] += dkm[:, j]
+    uniq, inv = np.unique(dk, axis=0, return_inverse=True)
+    p = B.shape[1]
+    if uniq.shape[0] * n * (2 * n + p) * 8 > max_bytes:
+        return None
+    Wp = np.empty((uniq.shape[0], n, 2 * n + p))
+    for q, d in enumerate(uniq):
+        Kq = K + (Uterm * d) @ Uterm.T
+        try:     # Cholesky like the mean step matrix (LU lost 1e-9 on a mass range of 2e7)
+            cho = scipy.linalg.cho_factor(M + 0.5 * h * C + 0.25 * h * h * Kq, lower=True)
+        except np.linalg.LinAlgError:
+            return None
+        Wp[q] = scipy.linalg.cho_solve(cho, np.hstack([-Kq, -C, B]))
+    pw = np.zeros(mode.size, np.int64)
+    pw[rect] = 1 << np.arange(rect.size)
+    return np.asarray(inv, np.int64).reshape(-1), pw, np.ascontiguousarray(Wp)
+
+
 def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samples=None,
               load_fs_hz=None, outputs=(), x0=None, v0=None, decimate=1, engine="auto",
               block_steps=32768, attenuation_db=100.0, fuse_first_stage=True,
-              progress=None, angle_load=None, reference_hz=None) -> NewmarkResult:
+              progress=None, angle_load=None, reference_hz=None,
+              level_matrices=True) -> NewmarkResult:
     """Integrate ``M a + C v + K(t) x = B g(t)`` with Newmark average acceleration.
 
     Parameters
@@ -359,6 +399,13 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     reference_hz : float, optional
         Reference shaft rotation frequency at which the meshes' ``frequency_hz`` are given,
         Hz (with ``angle_load``).
+    level_matrices : bool
+        numba engine, meshes all rectangular or constant: at the steps where every
+        rectangular mesh is at one of its two levels (all but the steps next to a switching
+        instant) use the step matrix of that level pattern, ``S^-1 [-K, -C, B]`` with the
+        pattern's full stiffness, precomputed once per pattern (at most ``2^12`` patterns
+        and 32 MB), instead of the mean step matrix and the Woodbury correction: the same
+        step in exact arithmetic, about half the work. False: Woodbury at every step.
 
     Returns
     -------
@@ -497,10 +544,15 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         ring, out1, fstate = np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64)
         buf = np.empty((min(block_steps, n_steps), nout))
     fir = (h1, r1, ring, out1, fstate)
+    lev = _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h) if (
+        level_matrices and engine == "numba") else None
+    if lev is None:
+        lev = (np.zeros(0, np.int64), np.zeros(m, np.int64), np.zeros((1, 1, 1)))
     if engine == "numba" and _COMPILE_S["value"] is None:
         t0 = time.perf_counter()
         step(0, 1, h, x.copy(), v.copy(), a.copy(), *args, np.empty((1, nout)),
-             np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64))
+             np.zeros(1), 0, np.zeros((1, nout)), np.zeros((1, nout)), np.zeros(4, np.int64),
+             *lev)
         _COMPILE_S["value"] = time.perf_counter() - t0
     n_out_samples = -(-n_steps // decimate)
     # column-major: each channel contiguous (a record takes them as rows of data.T
@@ -524,10 +576,10 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         nb = min(block_steps, n_steps - done)
         if fused:
             fstate[0] = 0
-            step(done, nb, h, x, v, a, *args, buf, *fir)
+            step(done, nb, h, x, v, a, *args, buf, *fir, *lev)
             put(dec.process(out1[:fstate[0], :nout], start=1))
         elif engine == "numba":
-            step(done, nb, h, x, v, a, *args, buf[:nb], *fir)
+            step(done, nb, h, x, v, a, *args, buf[:nb], *fir, *lev)
             put(dec.process(buf[:nb]) if dec is not None else buf[:nb])
         else:
             a, v, x = step(done, nb, h, x, v, a, *args, buf[:nb])

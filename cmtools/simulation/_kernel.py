@@ -46,7 +46,7 @@ except Exception:  # pragma: no cover - exercised by forcing engine="numpy"
     _numba = None
 
 __all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba",
-           "mesh_dk_numpy", "rect_fraction_numpy", "load_numpy", "flat_offsets"]
+           "put_rows_numba", "mesh_dk_numpy", "rect_fraction_numpy", "load_numpy", "flat_offsets"]
 
 HAVE_NUMBA = _numba is not None
 
@@ -477,7 +477,23 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
             buf[0, o] = ring[lp, o]
 
 
+def _put_rows(piece, umap, ulam, data, row0):
+    """``data[row0 + r, c] = piece[r, umap[c]] * ulam[c]`` (``data`` column-major), in
+    tiles of 64 rows so the strided reads of ``piece`` stay in cache (the same products
+    as numpy's ``np.multiply(piece[:, umap], ulam)``, bit for bit)."""
+    nr = piece.shape[0]
+    nc = umap.shape[0]
+    for r0 in range(0, nr, 64):
+        r1 = min(r0 + 64, nr)
+        for c in range(nc):
+            u = umap[c]
+            lam = ulam[c]
+            for r in range(r0, r1):
+                data[row0 + r, c] = piece[r, u] * lam
+
+
 if HAVE_NUMBA:
+    put_rows_numba = _numba.njit(cache=True, nogil=True)(_put_rows)
     _hat_cdf = _numba.njit(cache=True, fastmath=True, nogil=True)(_hat_cdf)
     _rect_fraction = _numba.njit(cache=True, fastmath=True, nogil=True)(_rect_fraction)
     _fir_push = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_push)
@@ -486,6 +502,7 @@ if HAVE_NUMBA:
 else:  # pragma: no cover
     step_block_numba = None
     fir_tail_numba = None
+    put_rows_numba = None
 
 
 def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo, phase_fh=None):

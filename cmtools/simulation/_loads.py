@@ -69,7 +69,10 @@ def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model
     fs_l = _exc.load_rate_hz(fs_hz, wind_fs_hz)
     up = int(round(fs_l / wind_fs_hz))
     if excitation.wind_interpolation == "bandlimited":
-        G = np.stack([_exc.bandlimited_resample(G[:, i], up) for i in range(G.shape[1])], axis=1)
+        # an all-zero column (the generator column of T_G = T_R / G) resamples to exact
+        # zeros: skip its FFT (0.14 s of CPU per column for a 20 s record at 25.6 kHz)
+        G = np.stack([_exc.bandlimited_resample(G[:, i], up) if G[:, i].any() else
+                      np.zeros(up * (G.shape[0] - 1) + 1) for i in range(G.shape[1])], axis=1)
     else:
         tw = np.arange(G.shape[0]) / wind_fs_hz
         tl = np.arange(up * (G.shape[0] - 1) + 1) / fs_l

@@ -340,10 +340,11 @@ def _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h, max_bits=12,
     for q, d in enumerate(uniq):
         Kq = K + (Uterm * d) @ Uterm.T
         try:     # Cholesky like the mean step matrix (LU lost 1e-9 on a mass range of 2e7)
-            cho = scipy.linalg.cho_factor(M + 0.5 * h * C + 0.25 * h * h * Kq, lower=True)
+            cho = scipy.linalg.cho_factor(M + 0.5 * h * C + 0.25 * h * h * Kq, lower=True,
+                                          check_finite=False)
         except np.linalg.LinAlgError:
             return None
-        Wp[q] = scipy.linalg.cho_solve(cho, np.hstack([-Kq, -C, B]))
+        Wp[q] = scipy.linalg.cho_solve(cho, np.hstack([-Kq, -C, B]), check_finite=False)
     pw = np.zeros(mode.size, np.int64)
     pw[rect] = 1 << np.arange(rect.size)
     return np.asarray(inv, np.int64).reshape(-1), pw, np.ascontiguousarray(Wp)
@@ -563,11 +564,14 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     def put(piece):
         # outputs that are constant multiples of another one are scaled copies of its
         # decimated samples (decimation is linear; equal to forming them apart to rounding)
-        rows = data[cursor[0]:cursor[0] + piece.shape[0]]
-        if plain:
-            rows[:] = piece
+        if engine == "numba":
+            _kernel.put_rows_numba(piece, umap, ulam, data, cursor[0])
         else:
-            np.multiply(piece[:, umap], ulam, out=rows)
+            rows = data[cursor[0]:cursor[0] + piece.shape[0]]
+            if plain:
+                rows[:] = piece
+            else:
+                np.multiply(piece[:, umap], ulam, out=rows)
         cursor[0] += piece.shape[0]
 
     t0 = time.perf_counter()

@@ -324,3 +324,29 @@ def test_quasi_static_mesh_force_ripple_is_r_squared_of_the_deflection_ripple(f_
     expected = np.hypot(r ** 2, 2 * zeta * r)
     print(f"f = {f_mesh_hz:g} Hz: force ripple / (k0 x1) = {f1 / (k0 * x1):.5f}, closed form {expected:.5f}")
     assert f1 / (k0 * x1) == pytest.approx(expected, rel=0.005)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="the level-pattern step matrices are numba only")
+def test_level_pattern_step_matrices_equal_the_woodbury_path():
+    # at the steps where every rectangular mesh sits at a level the numba kernel uses the
+    # precomputed step matrix of that pattern instead of the mean one + Woodbury: the same
+    # step in exact arithmetic, so both paths agree to the rounding of one solve with
+    # S = M + h/2 C + h^2/4 K per step, eps * cond(S) (1.4e-9 here: masses 0.2 to 4e6)
+    M, C, K, meshes, B, L = _random_problem()
+    n, m, h = M.shape[0], len(meshes), 1 / 80000
+    kw = dict(dt_s=h, n_steps=12000, meshes=meshes, load_vectors=B, load_samples=L,
+              load_fs_hz=100.0, outputs=_all_outputs(n, m), decimate=8, block_steps=5000,
+              engine="numba")
+    fast = integrate(M, C, K, level_matrices=True, **kw).data
+    ref = integrate(M, C, K, level_matrices=False, **kw).data
+    tol = np.finfo(float).eps * np.linalg.cond(M + 0.5 * h * C + 0.25 * h * h * K)
+    err = np.abs(fast - ref).max(axis=0) / np.maximum(np.abs(ref).max(axis=0), 1e-300)
+    assert err.max() < tol, (err.max(), tol)
+    assert not np.array_equal(fast, ref)        # the pattern path ran (it rounds apart)
+    # a periodic-table (Fourier) mesh has no levels: Woodbury at every step, same bits
+    fm = [TimeVaryingMesh(ms.vector, fourier_mesh_stiffness(
+        ms.stiffness.mean_n_m, [0.1 * ms.stiffness.mean_n_m]), ms.frequency_hz,
+        ms.delay_cycles) for ms in meshes[:1]] + list(meshes[1:])
+    kw["meshes"] = fm
+    assert np.array_equal(integrate(M, C, K, level_matrices=True, **kw).data,
+                          integrate(M, C, K, level_matrices=False, **kw).data)

@@ -2,15 +2,17 @@
 
 The model is the representative random SPD system of ``cmtools.simulation._example``
 (natural frequencies 5 Hz - 1.3 kHz, rectangular meshes at 25.2, 25.2, 83.8, 326.5 Hz,
-Rayleigh damping), and the real seed 003 model through ``simulate``. Rows: the numba kernel (Woodbury) with 30 outputs decimated to 1 kHz,
-the same without outputs, the numpy fallback path, and the yardstick: a plain numpy loop
-solving the full system every step (``newmark_dense``), all in this process; then a 600 s
-record at 80 kHz (goal <= 20 s) and the numba compile time measured in a subprocess with
-an empty cache. Goals (issue 4 / ../shared/PERFORMANCE.md): >= 3 M steps/s, >= 65x the
-numpy loop. Last row group: a CMS-like record (25.6 kHz, every channel, field excitation,
-CMS sensors) against the yardstick run just before and just after it, as wall-clock and as
-process-CPU real-time factors (the CPU ratio is the steadier one on a loaded machine; issue
-12 goal >= 50x). Nothing is asserted.
+Rayleigh damping), and the real seed 003 model through ``simulate``. Rows: the numba
+kernel (level-pattern step matrices, Woodbury next to switching instants) with 30 outputs
+decimated to 1 kHz, the same without outputs, the numpy fallback path, and the yardstick:
+a plain numpy loop solving the full system every step (``newmark_dense``), all in this
+process; then a 600 s record at 80 kHz (goal <= 20 s) and the numba compile time measured
+in a subprocess with an empty cache. Goals (issue 4 / ../shared/PERFORMANCE.md): >= 3 M
+steps/s, >= 65x the numpy loop. Last row group: a CMS-like record (25.6 kHz, every
+channel, field excitation, CMS sensors; and the same at 2 kHz) against the yardstick run
+just before and just after it, as wall-clock and as process-CPU real-time factors (the
+CPU ratio is the steadier one on a loaded machine; issue 12 goal >= 50x at 25.6 kHz).
+Nothing is asserted.
 
 Run: ``python benchmarks/bench_simulation.py [--quick]``.
 """
@@ -138,25 +140,27 @@ def run(quick: bool = False) -> list[dict]:
             return np.array([20000 / (time.perf_counter() - t0) / FS,
                              20000 / (time.process_time() - c0) / FS])
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            ref_before = _yardstick_rt()
-            t0, c0 = time.perf_counter(), time.process_time()
-            rec = simulate("srikanth2016", dur, 25600.0, 1, excitation=Excitation.field(),
-                           sensors="cms")
-            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-            ref_rt, ref_cpu = 0.5 * (ref_before + _yardstick_rt())
-        md = rec.metadata["simulator"]
-        rt = dur / wall
-        rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s, 25.6 kHz, field "
-                              f"excitation, CMS sensors): {len(rec.names)} channels, internal "
-                              f"{md['fs_internal_hz'] / 1e3:.0f} kHz",
-                         steps_per_s=md["steps"] / wall, ratio=md["steps"] / wall / ref_sps,
-                         rt_factor_80kHz=rt, wall_s=wall,
-                         rt_ratio_vs_numpy_80kHz=rt / ref_rt,
-                         cpu_ratio_vs_numpy_80kHz=(dur / cpu) / ref_cpu,
-                         goal="issue 12: >= 50x the numpy loop's real-time factor at 80 kHz "
-                              "(yardstick: mean of a run just before and just after)"))
+        for fs_cms in (25600.0, 2000.0):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ref_before = _yardstick_rt()
+                t0, c0 = time.perf_counter(), time.process_time()
+                rec = simulate("srikanth2016", dur, fs_cms, 1, excitation=Excitation.field(),
+                               sensors="cms")
+                wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+                ref_rt, ref_cpu = 0.5 * (ref_before + _yardstick_rt())
+            md = rec.metadata["simulator"]
+            rt = dur / wall
+            rows.append(dict(case=f"simulate('srikanth2016', {dur:.0f} s, {fs_cms / 1e3:g} kHz, "
+                                  f"field excitation, CMS sensors): {len(rec.names)} channels, "
+                                  f"internal {md['fs_internal_hz'] / 1e3:.0f} kHz",
+                             steps_per_s=md["steps"] / wall, ratio=md["steps"] / wall / ref_sps,
+                             rt_factor_80kHz=rt, wall_s=wall,
+                             rt_ratio_vs_numpy_80kHz=rt / ref_rt,
+                             cpu_ratio_vs_numpy_80kHz=(dur / cpu) / ref_cpu,
+                             goal="issue 12: >= 50x the numpy loop's real-time factor at 80 kHz "
+                                  "at 25.6 kHz (yardstick: mean of a run just before and just "
+                                  "after)"))
     except Exception as exc:  # the dynamics/records packages may be absent
         rows.append(dict(case="simulate('srikanth2016') skipped", goal=str(exc)[:80]))
     comp = _compile_seconds()

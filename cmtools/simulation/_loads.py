@@ -118,5 +118,11 @@ def broadband_loads(excitation, B, G, wind_fs_hz, fs_hz, duration_s, seed, model
                 k += 1
     if cols_b:
         B = np.hstack([B, np.array(cols_b).T])
-        G = np.hstack([G, np.array(cols_g).T])
+        # one row-major array filled column by column (np.hstack of the transposed stack
+        # made three copies of the ~1e6 x 11 samples of a 20 s record at 25.6 kHz)
+        full = np.empty((n_l, G.shape[1] + len(cols_g)))
+        full[:, :G.shape[1]] = G
+        for i, col in enumerate(cols_g):
+            full[:, G.shape[1] + i] = col
+        G = full
     return B, np.ascontiguousarray(G), fs_l, te_info, fault_rows

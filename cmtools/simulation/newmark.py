@@ -564,8 +564,8 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     def put(piece):
         # outputs that are constant multiples of another one are scaled copies of its
         # decimated samples (decimation is linear; equal to forming them apart to rounding)
-        if engine == "numba":
-            _kernel.put_rows_numba(piece, umap, ulam, data, cursor[0])
+        if engine == "numba":      # (contiguous: one compiled specialisation)
+            _kernel.put_rows_numba(np.ascontiguousarray(piece), umap, ulam, data, cursor[0])
         else:
             rows = data[cursor[0]:cursor[0] + piece.shape[0]]
             if plain:

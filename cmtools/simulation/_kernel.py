@@ -141,7 +141,8 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, phase, cyc, t_row, t_off, t_coef,
-                need_mesh, uxs, buf, h1, r1, ring, out1, fstate, ptab, pw, Wp):
+                need_mesh, uxs, buf, h1, r1, ring, out1, fstate, ptab, pw, Wp, u_ptr,
+                u_idx, u_val):
     n = x.shape[0]
     m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
     mm = mode.shape[0]       # meshes
@@ -278,11 +279,11 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 st[i] = y[i]
                 st[n2 + i] = sv2[i] + bh * y[i]
                 st[n + i] = sv2[n + i] + gh * y[i]
-            if need_mesh:
+            if need_mesh:                  # U^T x of the new state, sparse rows of U^T
                 for j in range(m):
                     acc = 0.0
-                    for i in range(n):
-                        acc += UT[j, i] * st[n2 + i]
+                    for e in range(u_ptr[j], u_ptr[j + 1]):
+                        acc += u_val[e] * st[n2 + u_idx[e]]
                     uxs[j] = acc
         elif s > 0:
             # ---- advance from (k-1) h to k h: y = W [xt, vt, dk * U^T xt, g]

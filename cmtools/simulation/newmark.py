@@ -549,6 +549,10 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
         level_matrices and engine == "numba") else None
     if lev is None:
         lev = (np.zeros(0, np.int64), np.zeros(m, np.int64), np.zeros((1, 1, 1)))
+    nz = [np.nonzero(row)[0] for row in UT]             # sparse rows of U^T (pattern path)
+    lev = lev + (np.concatenate([[0], np.cumsum([len(z) for z in nz])]).astype(np.int64),
+                 np.concatenate([np.zeros(0, np.int64)] + nz).astype(np.int64),
+                 np.concatenate([np.zeros(0)] + [UT[j, z] for j, z in enumerate(nz)]))
     if engine == "numba" and _COMPILE_S["value"] is None:
         t0 = time.perf_counter()
         step(0, 1, h, x.copy(), v.copy(), a.copy(), *args, np.empty((1, nout)),

@@ -86,8 +86,8 @@ def run(quick: bool = False) -> list[dict]:
                      rt_factor_80kHz=r.steps_per_s / FS, goal="55 k steps/s"))
     n_nb = 1_000_000 if quick else 4_000_000
     integrate(M, C, K, n_steps=1000, outputs=outs, decimate=80, **kw)   # warm-up / compile
-    for label, o, dec in (("numba, Woodbury, no outputs", [], 1),
-                          ("numba, Woodbury, 30 outputs decimated to 1 kHz", outs, 80)):
+    for label, o, dec in (("numba (level-pattern matrices), no outputs", [], 1),
+                          ("numba, 30 outputs decimated to 1 kHz", outs, 80)):
         best = 0.0
         for _ in range(3):
             r = integrate(M, C, K, n_steps=n_nb, outputs=o, decimate=dec, **kw)

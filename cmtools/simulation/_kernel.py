@@ -46,7 +46,8 @@ except Exception:  # pragma: no cover - exercised by forcing engine="numpy"
     _numba = None
 
 __all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba",
-           "put_rows_numba", "mesh_dk_numpy", "rect_fraction_numpy", "load_numpy", "flat_offsets"]
+           "put_rows_numba", "cholesky_solve_stack_numba",
+           "mesh_dk_numpy", "rect_fraction_numpy", "load_numpy", "flat_offsets"]
 
 HAVE_NUMBA = _numba is not None
 
@@ -493,7 +494,43 @@ def _put_rows(piece, umap, ulam, data, row0):
                 data[row0 + r, c] = piece[r, u] * lam
 
 
+def _cholesky_solve_stack(S, R, out):
+    """``out[q] = S[q]^-1 R[q]`` for a stack of SPD matrices (Cholesky ``S = L L^T``, forward
+    and back substitution); returns False if a matrix is not positive definite. Plain loops,
+    single-threaded (a threaded BLAS took 11 ms per 30 x 30 solve on the loaded machine)."""
+    npat, n, _ = S.shape
+    nc = R.shape[2]
+    L = np.empty((n, n))
+    for q in range(npat):
+        for j in range(n):
+            d = S[q, j, j]
+            for k in range(j):
+                d -= L[j, k] * L[j, k]
+            if not d > 0.0:
+                return False
+            d = math.sqrt(d)
+            L[j, j] = d
+            for i in range(j + 1, n):
+                acc = S[q, i, j]
+                for k in range(j):
+                    acc -= L[i, k] * L[j, k]
+                L[i, j] = acc / d
+        for c in range(nc):
+            for i in range(n):                  # L z = r
+                acc = R[q, i, c]
+                for k in range(i):
+                    acc -= L[i, k] * out[q, k, c]
+                out[q, i, c] = acc / L[i, i]
+            for i in range(n - 1, -1, -1):      # L^T w = z
+                acc = out[q, i, c]
+                for k in range(i + 1, n):
+                    acc -= L[k, i] * out[q, k, c]
+                out[q, i, c] = acc / L[i, i]
+    return True
+
+
 if HAVE_NUMBA:
+    cholesky_solve_stack_numba = _numba.njit(cache=True, nogil=True)(_cholesky_solve_stack)
     put_rows_numba = _numba.njit(cache=True, nogil=True)(_put_rows)
     _hat_cdf = _numba.njit(cache=True, fastmath=True, nogil=True)(_hat_cdf)
     _rect_fraction = _numba.njit(cache=True, fastmath=True, nogil=True)(_rect_fraction)
@@ -504,6 +541,7 @@ else:  # pragma: no cover
     step_block_numba = None
     fir_tail_numba = None
     put_rows_numba = None
+    cholesky_solve_stack_numba = None
 
 
 def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo, phase_fh=None):

@@ -336,15 +336,15 @@ def _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h, max_bits=12,
     p = B.shape[1]
     if uniq.shape[0] * n * (2 * n + p) * 8 > max_bytes:
         return None
-    Wp = np.empty((uniq.shape[0], n, 2 * n + p))
-    for q, d in enumerate(uniq):
-        Kq = K + (Uterm * d) @ Uterm.T
-        try:     # Cholesky like the mean step matrix (LU lost 1e-9 on a mass range of 2e7)
-            cho = scipy.linalg.cho_factor(M + 0.5 * h * C + 0.25 * h * h * Kq, lower=True,
-                                          check_finite=False)
-        except np.linalg.LinAlgError:
-            return None
-        Wp[q] = scipy.linalg.cho_solve(cho, np.hstack([-Kq, -C, B]), check_finite=False)
+    # S_q and [-K_q, -C, B] of every pattern, solved by Cholesky like S0 (an LU solve lost
+    # 1e-9 on the 2e7 mass range of the example system), in one single-threaded pass
+    Kq = K[None] + np.einsum("ik,qk,jk->qij", Uterm, uniq, Uterm)
+    Sq = np.ascontiguousarray(M[None] + 0.5 * h * C[None] + 0.25 * h * h * Kq)
+    R = np.ascontiguousarray(np.concatenate(
+        [-Kq, np.broadcast_to(-C, Kq.shape), np.broadcast_to(B, (Kq.shape[0], n, p))], axis=2))
+    Wp = np.empty(R.shape)
+    if not _kernel.cholesky_solve_stack_numba(Sq, R, Wp):
+        return None
     pw = np.zeros(mode.size, np.int64)
     pw[rect] = 1 << np.arange(rect.size)
     return np.asarray(inv, np.int64).reshape(-1), pw, np.ascontiguousarray(Wp)

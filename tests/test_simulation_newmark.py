@@ -350,3 +350,23 @@ def test_level_pattern_step_matrices_equal_the_woodbury_path():
     kw["meshes"] = fm
     assert np.array_equal(integrate(M, C, K, level_matrices=True, **kw).data,
                           integrate(M, C, K, level_matrices=False, **kw).data)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba kernel")
+def test_cholesky_stack_solves_spd_and_refuses_indefinite():
+    # the level matrices' solver: S^-1 R for SPD S to eps * cond(S), False for an
+    # indefinite S (integrate then keeps the Woodbury path at every step)
+    from cmtools.simulation._kernel import cholesky_solve_stack_numba
+
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((2, 7, 7))
+    S = A @ A.transpose(0, 2, 1) + 0.1 * np.eye(7)
+    R = rng.standard_normal((2, 7, 4))
+    out = np.empty_like(R)
+    assert cholesky_solve_stack_numba(S, R, out)
+    ref = np.linalg.solve(S, R)
+    for q in range(2):
+        tol = 10 * np.finfo(float).eps * np.linalg.cond(S[q])
+        assert np.abs(out[q] - ref[q]).max() <= tol * np.abs(ref[q]).max()
+    S[1, 3, 3] = -1.0
+    assert not cholesky_solve_stack_numba(S, R, out)

@@ -142,8 +142,8 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, phase, cyc, t_row, t_off, t_coef,
-                need_mesh, uxs, buf, h1, r1, ring, out1, fstate, ptab, pw, Wp, u_ptr,
-                u_idx, u_val):
+                need_mesh, uxs, buf, h1, r1, ring, out1, fstate, ptab, pw, Wp, fcol,
+                u_ptr, u_idx, u_val):
     n = x.shape[0]
     m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
     mm = mode.shape[0]       # meshes
@@ -269,8 +269,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                 vi = st[n + i]
                 sv2[i] = st[n2 + i] + h * vi + bh * ai
                 sv2[n + i] = vi + gh * ai
-            for i in range(p):
-                sv2[n2 + i] = g[i]
+            for i in range(fcol.shape[0]):      # load columns with a non-zero vector
+                sv2[n2 + i] = g[fcol[i]]
             for r in range(n):
                 acc = 0.0
                 for i in range(nwp):

@@ -317,7 +317,8 @@ def _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h, max_bits=12,
     Pattern code ``sum_j pw_j [mesh j high]`` over the rectangular meshes; ``ptab[code]``
     is the index into ``Wp`` (patterns with the same stiffness per rank-1 term share one):
     ``Wp[q] = S_q^-1 [-K_q, -C, B]``, ``K_q = K + U diag(dk_q) U^T``,
-    ``S_q = M + h/2 C + h^2/4 K_q``. None when a mesh is a periodic table, there is no
+    ``S_q = M + h/2 C + h^2/4 K_q``, ``B`` without its all-zero columns (``fcol``: the load
+    columns kept). None when a mesh is a periodic table, there is no
     rectangular mesh, more than ``max_bits`` of them, ``Wp`` would exceed ``max_bytes``
     or a pattern's ``S_q`` is not positive definite (the Woodbury path pivots instead).
     """
@@ -333,6 +334,8 @@ def _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h, max_bits=12,
     for j, t in enumerate(grp):
         dk[:, t] += dkm[:, j]
     uniq, inv = np.unique(dk, axis=0, return_inverse=True)
+    fcol = np.nonzero(np.any(B != 0.0, axis=0))[0].astype(np.int64)
+    B = B[:, fcol]                  # load columns that load nothing (recorded ones) dropped
     p = B.shape[1]
     if uniq.shape[0] * n * (2 * n + p) * 8 > max_bytes:
         return None
@@ -347,7 +350,7 @@ def _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h, max_bits=12,
         return None
     pw = np.zeros(mode.size, np.int64)
     pw[rect] = 1 << np.arange(rect.size)
-    return np.asarray(inv, np.int64).reshape(-1), pw, np.ascontiguousarray(Wp)
+    return np.asarray(inv, np.int64).reshape(-1), pw, np.ascontiguousarray(Wp), fcol
 
 
 def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samples=None,
@@ -548,7 +551,8 @@ def integrate(M, C, K, *, dt_s, n_steps, meshes=(), load_vectors=None, load_samp
     lev = _level_matrices(M, C, K, B, Uterm, grp, mode, dhi, dlo, h) if (
         level_matrices and engine == "numba") else None
     if lev is None:
-        lev = (np.zeros(0, np.int64), np.zeros(m, np.int64), np.zeros((1, 1, 1)))
+        lev = (np.zeros(0, np.int64), np.zeros(m, np.int64), np.zeros((1, 1, 1)),
+               np.zeros(0, np.int64))
     nz = [np.nonzero(row)[0] for row in UT]             # sparse rows of U^T (pattern path)
     lev = lev + (np.concatenate([[0], np.cumsum([len(z) for z in nz])]).astype(np.int64),
                  np.concatenate([np.zeros(0, np.int64)] + nz).astype(np.int64),

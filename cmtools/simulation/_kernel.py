@@ -46,6 +46,7 @@ except Exception:  # pragma: no cover - exercised by forcing engine="numpy"
     _numba = None
 
 __all__ = ["HAVE_NUMBA", "step_block_numba", "step_block_numpy", "fir_tail_numba",
+           "put_rows_numba", "cholesky_solve_stack_numba",
            "mesh_dk_numpy", "rect_fraction_numpy", "load_numpy", "flat_offsets"]
 
 HAVE_NUMBA = _numba is not None
@@ -141,7 +142,8 @@ def _fir_tail(count, vals, h1, r1, ring, out1, fstate):
 
 def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, grp,
                 mode, fh, delay, tables, duty, dhi, dlo, phase, cyc, t_row, t_off, t_coef,
-                need_mesh, uxs, buf, h1, r1, ring, out1, fstate):
+                need_mesh, uxs, buf, h1, r1, ring, out1, fstate, ptab, pw, Wp, fcol,
+                u_ptr, u_idx, u_val):
     n = x.shape[0]
     m = UT.shape[0]          # rank-1 terms (meshes with identical vectors share one)
     mm = mode.shape[0]       # meshes
@@ -180,6 +182,9 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
     A = np.empty((m, m))
     acol = phase[0]
     rcol = phase[1]
+    npat = ptab.shape[0]     # level matrices (0: Woodbury at every step)
+    nwp = Wp.shape[2]
+    sv2 = np.empty(nwp)
     f_row = fstate[0]
     f_pos = fstate[1]
     f_cnt = fstate[2]
@@ -213,6 +218,8 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
         # mesh stiffness variation at time k h: mesh phase from the step (constant speed)
         # or from the reference angle carried as load column phase[0] (revolutions, its
         # rate in phase[1], rev/s; cyc = mesh cycles per revolution)
+        code = 0
+        at_level = npat > 0
         for j in range(mm):
             md = mode[j]
             if md == 0:
@@ -235,6 +242,7 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     if i1 == ntab:
                         i1 = 0
                     dkm[j] = tables[j, i0] * (1.0 - fr) + tables[j, i1] * fr
+                    at_level = False
                 else:
                     # rectangle weighted by the hat of the neighbouring steps (see
                     # _rect_fraction); the window [ph - fh, ph + fh] is mostly inside
@@ -242,15 +250,43 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
                     d = duty[j]
                     if ph >= fj and ph + fj <= d:
                         dkm[j] = dhi[j]
+                        code += pw[j]
                     elif ph >= d + fj and ph + fj <= 1.0:
                         dkm[j] = dlo[j]
                     else:                          # the window holds a switching instant
                         dkm[j] = dlo[j] + (dhi[j] - dlo[j]) * _rect_fraction(ph, fj, d)
+                        at_level = False
         for j in range(m):
             dk[j] = 0.0
         for j in range(mm):
             dk[grp[j]] += dkm[j]
-        if s > 0:
+        if s > 0 and at_level:
+            # ---- every rectangular mesh at one of its levels: the step matrix of this
+            # level pattern, y = Wp[q] [xt, vt, g] (no Woodbury correction)
+            q = ptab[code]
+            for i in range(n):
+                ai = st[i]
+                vi = st[n + i]
+                sv2[i] = st[n2 + i] + h * vi + bh * ai
+                sv2[n + i] = vi + gh * ai
+            for i in range(fcol.shape[0]):      # load columns with a non-zero vector
+                sv2[n2 + i] = g[fcol[i]]
+            for r in range(n):
+                acc = 0.0
+                for i in range(nwp):
+                    acc += Wp[q, r, i] * sv2[i]
+                y[r] = acc
+            for i in range(n):
+                st[i] = y[i]
+                st[n2 + i] = sv2[i] + bh * y[i]
+                st[n + i] = sv2[n + i] + gh * y[i]
+            if need_mesh:                  # U^T x of the new state, sparse rows of U^T
+                for j in range(m):
+                    acc = 0.0
+                    for e in range(u_ptr[j], u_ptr[j + 1]):
+                        acc += u_val[e] * st[n2 + u_idx[e]]
+                    uxs[j] = acc
+        elif s > 0:
             # ---- advance from (k-1) h to k h: y = W [xt, vt, dk * U^T xt, g]
             for i in range(n):
                 ai = st[i]
@@ -443,7 +479,59 @@ def _step_block(k0, nsteps, h, x, v, a, W, Z, UT, G, gabs, loads, lstep, kmean, 
             buf[0, o] = ring[lp, o]
 
 
+def _put_rows(piece, umap, ulam, data, row0):
+    """``data[row0 + r, c] = piece[r, umap[c]] * ulam[c]`` (``data`` column-major), in
+    tiles of 64 rows so the strided reads of ``piece`` stay in cache (the same products
+    as numpy's ``np.multiply(piece[:, umap], ulam)``, bit for bit)."""
+    nr = piece.shape[0]
+    nc = umap.shape[0]
+    for r0 in range(0, nr, 64):
+        r1 = min(r0 + 64, nr)
+        for c in range(nc):
+            u = umap[c]
+            lam = ulam[c]
+            for r in range(r0, r1):
+                data[row0 + r, c] = piece[r, u] * lam
+
+
+def _cholesky_solve_stack(S, R, out):
+    """``out[q] = S[q]^-1 R[q]`` for a stack of SPD matrices (Cholesky ``S = L L^T``, forward
+    and back substitution); returns False if a matrix is not positive definite. Plain loops,
+    single-threaded (a threaded BLAS took 11 ms per 30 x 30 solve on the loaded machine)."""
+    npat, n, _ = S.shape
+    nc = R.shape[2]
+    L = np.empty((n, n))
+    for q in range(npat):
+        for j in range(n):
+            d = S[q, j, j]
+            for k in range(j):
+                d -= L[j, k] * L[j, k]
+            if not d > 0.0:
+                return False
+            d = math.sqrt(d)
+            L[j, j] = d
+            for i in range(j + 1, n):
+                acc = S[q, i, j]
+                for k in range(j):
+                    acc -= L[i, k] * L[j, k]
+                L[i, j] = acc / d
+        for c in range(nc):
+            for i in range(n):                  # L z = r
+                acc = R[q, i, c]
+                for k in range(i):
+                    acc -= L[i, k] * out[q, k, c]
+                out[q, i, c] = acc / L[i, i]
+            for i in range(n - 1, -1, -1):      # L^T w = z
+                acc = out[q, i, c]
+                for k in range(i + 1, n):
+                    acc -= L[k, i] * out[q, k, c]
+                out[q, i, c] = acc / L[i, i]
+    return True
+
+
 if HAVE_NUMBA:
+    cholesky_solve_stack_numba = _numba.njit(cache=True, nogil=True)(_cholesky_solve_stack)
+    put_rows_numba = _numba.njit(cache=True, nogil=True)(_put_rows)
     _hat_cdf = _numba.njit(cache=True, fastmath=True, nogil=True)(_hat_cdf)
     _rect_fraction = _numba.njit(cache=True, fastmath=True, nogil=True)(_rect_fraction)
     _fir_push = _numba.njit(cache=True, fastmath=True, nogil=True)(_fir_push)
@@ -452,6 +540,8 @@ if HAVE_NUMBA:
 else:  # pragma: no cover
     step_block_numba = None
     fir_tail_numba = None
+    put_rows_numba = None
+    cholesky_solve_stack_numba = None
 
 
 def mesh_dk_numpy(k, mode, fh, delay, tables, duty, dhi, dlo, phase_fh=None):

@@ -405,6 +405,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         notes.append(f"wavelet-packet section skipped: {exc}")
 
     camp = campbell_section(campbell, dt, nat, opts["margin"], notes, record_label=dt_label)
+    from cmtools.report._record_modes import record_modes_section
+
+    say("natural frequencies from the record")
+    record_modes = record_modes_section(rec, dt, vib, speed)
     if camp is None and campbell in (None, False):
         notes.append("resonance not screened (campbell=None)")
 
@@ -452,7 +456,8 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   ground_truth=gt, campbell=camp, settings=settings_out,
                   provenance=clean(provenance), notes=notes, warnings=warnings,
                   overview=overview, speed_spread=clean(spread) if spread else None,
-                  identification_score=clean(score) if score is not None else None)
+                  identification_score=clean(score) if score is not None else None,
+                  record_modes=clean(record_modes))
 
 
 def _unique_warnings(warns: list) -> list:

@@ -262,6 +262,11 @@ class Report:
     speed_spread : dict or None
         Speed over the record from a speed channel (mean, std, min, max in rpm of the
         reference shaft; ``spread`` = std / mean).
+    record_modes : dict or None
+        Natural frequencies identified from the record itself (operational modal analysis,
+        :mod:`cmtools.report._record_modes`): ``computed``, ``rule``, ``note``, ``modes``
+        (frequency_hz, damping_ratio, their standard errors, mpc, mac_to_model, model_mode,
+        model_frequency_hz, label, line), written as ``natural_frequencies_from_record``.
     """
 
     title: str
@@ -283,6 +288,7 @@ class Report:
     identification_score: dict | None = None
     overview: pd.DataFrame | None = None
     speed_spread: dict | None = None
+    record_modes: dict | None = None
 
     @property
     def envelopes(self) -> list:
@@ -365,4 +371,5 @@ class Report:
             "identification_score": self.identification_score,
             "speed_spread": self.speed_spread,
             "overview": (frame_rows(self.overview) if self.overview is not None else []),
+            "natural_frequencies_from_record": self.record_modes,
         })

@@ -117,6 +117,9 @@ def _resonance_lines(report) -> tuple[str, str, list[str]]:
     flags = c.risk_flags
     lines += [f"risk: {f}" for f in flags[:4]] + ([f"... {len(flags) - 4} more"]
                                                   if len(flags) > 4 else [])
+    from cmtools.report._record_modes import card_lines
+
+    lines += card_lines(getattr(report, "record_modes", None))
     return cls, f"Resonance: {c.verdict}", lines
 
 

@@ -1,0 +1,95 @@
+"""The report's "natural frequencies from this record" section (operational modal analysis).
+
+:func:`record_modes_section` runs :func:`cmtools.oma.natural_frequencies` (SSI-cov, harmonics
+labelled, modes paired with the drivetrain's torsional-lateral model) on the report's
+vibration channels when the record is long enough and has enough of them
+(:data:`MIN_DURATION_S`, :data:`MIN_CHANNELS`); otherwise the section says why it was not
+computed. On field-stripped simulated srikanth2016 records (accelerations + a speed
+channel) 120 s is the shortest length measured to find every mode the record's excitation
+reaches (``benchmarks/validate_oma.py``); a shorter record gives damping errors of 100 %
+on the lightly damped modes, so the report does not print them.
+"""
+
+from __future__ import annotations
+
+from cmtools.errors import InputError
+
+__all__ = ["record_modes_section", "MIN_DURATION_S", "MIN_CHANNELS", "FIELDS"]
+
+#: shortest record (s) for which the report identifies natural frequencies
+MIN_DURATION_S = 120.0
+#: fewest vibration channels (shapes, MPC and MAC need two)
+MIN_CHANNELS = 2
+#: keys of each row of ``modes``
+FIELDS = ("frequency_hz", "damping_ratio", "frequency_std_hz", "damping_std", "mpc",
+          "mac_to_model", "model_mode", "model_frequency_hz", "label", "line")
+
+
+def _rule() -> str:
+    return (f"computed when the record lasts at least {MIN_DURATION_S:g} s and has at least "
+            f"{MIN_CHANNELS} analysed vibration channels")
+
+
+def record_modes_section(record, drivetrain, channels, speed_rpm) -> dict:
+    """``natural_frequencies_from_record`` of report.json (see ``SCHEMA.md``).
+
+    Parameters
+    ----------
+    record : Record
+    drivetrain : Drivetrain
+    channels : list of Channel
+        The report's analysed channels; the vibration ones
+        (:data:`cmtools.oma.record.VIBRATION_QUANTITIES`) are used.
+    speed_rpm : float
+        The report's reference-shaft speed. Units: rpm.
+    """
+    from cmtools.oma.record import VIBRATION_QUANTITIES
+
+    names = [c.name for c in channels if c.quantity in VIBRATION_QUANTITIES]
+    out = {"computed": False, "method": "ssi", "rule": _rule(), "channels": names,
+           "band_hz": None, "modes": [], "notes": []}
+    why = []
+    if record.duration_s < MIN_DURATION_S:
+        why.append(f"the record lasts {record.duration_s:.4g} s")
+    if len(names) < MIN_CHANNELS:
+        why.append(f"it has {len(names)} vibration channel(s)")
+    if why:
+        out["note"] = ("natural frequencies not identified from this record: "
+                       + " and ".join(why) + f" ({_rule()})")
+        return out
+    from cmtools.oma import natural_frequencies
+
+    band = (1.0, 0.4 * record.fs_hz)
+    try:
+        res = natural_frequencies(record, drivetrain=drivetrain, channels=names,
+                                  band_hz=band, speed_rpm=speed_rpm)
+    except InputError as exc:
+        out["note"] = f"natural frequencies not identified from this record: {exc}"
+        return out
+    rows = [{k: r.get(k) for k in FIELDS} for r in res.to_records()]
+    n_modes = sum(r["label"] == "mode" for r in rows)
+    n_paired = sum(r["label"] == "mode" and r["model_mode"] is not None for r in rows)
+    out.update(computed=True, band_hz=list(band), modes=rows, notes=list(res.notes),
+               n_modes=n_modes, n_paired=n_paired,
+               note=(f"{n_modes} natural frequencies identified from this record by SSI-cov "
+                     f"({n_paired} paired with a model mode), "
+                     f"{len(rows) - n_modes} poles labelled harmonic"))
+    return out
+
+
+def card_lines(section, model_frequencies_hz=()) -> list[str]:
+    """Lines for the resonance card: identified modes beside the model's."""
+    if not section:
+        return []
+    if not section.get("computed"):
+        return [section.get("note", "")]
+    lines = [section["note"]]
+    for r in section["modes"]:
+        if r["label"] != "mode":
+            continue
+        z = r["damping_ratio"]
+        zs = f" ({100 * z:.2g} % damping)" if z is not None else ""
+        pair = (f" = model mode {r['model_mode']} at {r['model_frequency_hz']:.4g} Hz"
+                if r["model_mode"] is not None else ", no model mode within 3 %")
+        lines.append(f"from the record: {r['frequency_hz']:.4g} Hz{zs}{pair}")
+    return lines

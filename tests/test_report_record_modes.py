@@ -1,0 +1,68 @@
+"""report.json's natural frequencies from the record (operational modal analysis section).
+
+The record is tests/test_oma_labels.py's: 4 channels, 240 s at 500 Hz, srikanth2016 at
+18 rpm, a broadband resonance exactly on the stage-2 mesh line (83.836 Hz, 1 %: no model
+mode within 1 % of that line, so it is a harmonic), one off every line (120 Hz, 1.5 %,
+no model mode within 3 %: unpaired) and a tone at the stage-1 mesh 2x (50.4 Hz, removed
+with the carrier's synchronous average). The section must list the 120 Hz mode within
+0.5 % (test_oma_ssi's tolerance) with damping within 20 %, label the 83.84 Hz pole a
+harmonic, validate against the schema and show on the resonance card; a record under
+120 s gets the note instead. Cost: about 3 s (one SSI run).
+"""
+
+import numpy as np
+import pytest
+
+from _oma_synth import response, structure
+from cmtools.drivetrain import load_drivetrain
+from cmtools.records import Record
+from cmtools.report._record_modes import card_lines, record_modes_section
+
+jsonschema = pytest.importorskip("jsonschema")
+FS = 500.0
+
+
+@pytest.fixture(scope="module")
+def record():
+    f = np.array([83.836364, 120.0]); z = np.array([0.01, 0.015])
+    phi = structure(f, z, 4, 21)
+    y = response(f, z, phi, FS, 240.0, 21, tones_hz=(50.4,), tone_rms=(1.0,))
+    return Record.from_arrays({f"b{k}/acceleration/y": y[k] for k in range(4)}, FS,
+                              metadata={"speed_rpm": 18.0})
+
+
+@pytest.fixture(scope="module")
+def section(record):
+    return record_modes_section(record, load_drivetrain("srikanth2016"), record.channels,
+                                18.0)
+
+
+def test_modes_from_the_record_are_listed_and_labelled(section):
+    assert section["computed"] is True
+    modes = [r for r in section["modes"] if r["label"] == "mode"]
+    m = [r for r in modes if abs(r["frequency_hz"] - 120.0) / 120.0 < 0.005]
+    assert len(m) == 1 and abs(m[0]["damping_ratio"] - 0.015) / 0.015 < 0.2
+    assert m[0]["model_mode"] is None          # nearest model modes 55.4 and 187.8 Hz
+    assert not [r for r in modes if abs(r["frequency_hz"] - 83.836) / 83.836 < 0.005]
+    assert not [r for r in modes if abs(r["frequency_hz"] - 50.4) / 50.4 < 0.005]
+    assert any("removed" in n for n in section["notes"])
+    assert any("120" in line for line in card_lines(section))
+
+
+def test_section_validates_against_the_schema(section):
+    import json
+
+    from cmtools._json import clean
+    from cmtools.report import load_schema
+
+    schema = load_schema()["properties"]["natural_frequencies_from_record"]
+    jsonschema.validate(json.loads(json.dumps(clean(section))), schema,
+                        cls=jsonschema.Draft202012Validator)
+
+
+def test_short_record_gets_a_note_not_an_identification(record):
+    short = Record.from_arrays({c.name: c.data[: int(60 * FS)] for c in record.channels}, FS,
+                               metadata={"speed_rpm": 18.0})
+    s = record_modes_section(short, load_drivetrain("srikanth2016"), short.channels, 18.0)
+    assert s["computed"] is False and s["modes"] == []
+    assert "60 s" in s["note"] and card_lines(s) == [s["note"]]

@@ -2,21 +2,32 @@
 
 Records: ``cmtools.simulation.simulate("srikanth2016", T, 2048 Hz, seed 7,
 excitation=Excitation.field())`` with constant mesh stiffness (the linear mean model) and with
-the default rectangular mesh stiffness; T = 600 s (``OMA_VALIDATE_S`` to change). OMA uses
-the 18 DOF response channels (they map to model DOFs, so MAC pairing applies). The simulator's
-ground truth only scores: the in-band modes are the elastic modes of
-``modes(torsional_lateral_model("srikanth2016"))`` between 1 Hz and 0.4 fs.
+the default rectangular mesh stiffness, each also with bearing process noise
+(``Excitation.field(bearing_noise_rms_n=100)``, an assumed level between the stage-3 and
+stage-2 mesh forces of the 0.3 um non-repeating TE: 3.3 and 606 N); T = 600 s
+(``OMA_VALIDATE_S`` to change; ``OMA_VALIDATE_CACHE`` a folder to keep the records).
+Each record is **field-stripped** before identification: only its 18 body accelerations
+(they map to model DOFs, so MAC pairing applies) and the rotor speed channel; no metadata
+speed, no ground truth. The speed (for the kinematic lines and the synchronous averages)
+comes from the speed channel. The model scores only: the in-band modes are the elastic modes
+of ``modes(torsional_lateral_model("srikanth2016"))`` between 1 Hz and 0.4 fs; for each the
+share of the response at its own frequency that is its own (``excitation_shares``: unit
+white inputs through the meshes' transmission error, and through the bearings) says whether
+the record's sources reach it at all.
 
 Rows (goals from issue 14):
-- linear record, SSI: share of in-band modes found within 0.5 % in frequency and 25 % in damping
-  and paired with that model mode (goal >= 90 %);
+- linear records, SSI: share of in-band modes found within 0.5 % in frequency and 25 % in
+  damping and paired with that model mode (goal >= 90 %), and how many the sources reach;
 - linear record, FDD: share of the modes separated from their neighbours by more than 5
   half-power bandwidths found within 0.5 % (goal 100 %);
-- default record, SSI: share within 1 % (goal >= 70 %), and identified modes within 0.1 % of a
-  mesh 1x-5x, shaft 1x-3x or rotor nP line with no model mode within 1 % of it (goal 0);
-- pyOMA2 SSI-cov with its own clustering (hier_avg) on the linear record's first 120 s, band
-  by band with the same filtering, decimation and block rows: largest frequency difference to
-  cmtools' modes over the modes both find (goal <= 0.5 %).
+- default (rectangular) records, SSI: share within 1 % (goal >= 70 %), and identified modes
+  within 0.1 % of a mesh 1x-5x, shaft 1x-3x or rotor nP line with no model mode within 1 %
+  of it (goal 0);
+- pyOMA2 SSI-cov with its own clustering (hier_avg) on the linear record's first 120 s,
+  band by band on the same data cmtools identifies (synchronous averages removed, same
+  filtering, decimation and block rows): largest frequency difference to cmtools' modes
+  over the modes both find (goal <= 0.5 %). pyOMA2 is the ``peers`` extra; set
+  ``OMA_PEERS_PATH`` to a folder holding it to keep it out of the environment.
 """
 
 from __future__ import annotations
@@ -35,20 +46,71 @@ FS = 2048.0
 DRIVETRAIN = "srikanth2016"
 
 
-def _record(waveform, duration_s, cache=None):
+BEARING_NOISE_N = 100.0
+
+
+def _record(waveform, duration_s, cache=None, bearing_noise_n=0.0):
     from cmtools.records import Record
     from cmtools.simulation import simulate
     from cmtools.simulation.excitation import Excitation
 
+    tag = "_bn" if bearing_noise_n else ""
     if cache is not None:
-        p = Path(cache) / f"oma_{waveform}_{int(duration_s)}.h5"
+        p = Path(cache) / f"oma_{waveform}{tag}_{int(duration_s)}.h5"
         if p.is_file():
             return Record.load(p)
     rec = simulate(DRIVETRAIN, duration_s, FS, 7, mesh_waveform=waveform,
-                   excitation=Excitation.field())
+                   excitation=Excitation.field(bearing_noise_rms_n=bearing_noise_n))
     if cache is not None:
         rec.save(p)
     return rec
+
+
+def field_record(record, speed_channel="rotor/speed"):
+    """What a field system records: the accelerations and one speed channel, no metadata
+    speed, no ground truth."""
+    from cmtools.records import Record
+
+    keep = [c for c in record.channels
+            if c.quantity in ("acceleration", "angular_acceleration")]
+    keep.append(record.channel(speed_channel))
+    return Record(keep, fs_hz=record.fs_hz, metadata={"source": "field"})
+
+
+def excitation_shares():
+    """Per in-band model mode: the share of the response PSD at its own frequency that is
+    its own term, best channel, for unit white inputs (a) through every mesh's TE
+    (``k_j v_j``) and (b) on every bearing (translational) DOF. Scoring only."""
+    from cmtools.drivetrain import load_drivetrain
+    from cmtools.dynamics import torsional_lateral_model
+
+    m = torsional_lateral_model(load_drivetrain(DRIVETRAIN))
+    res, idx = _model()
+    n = m.n_dof
+    lam, V = np.linalg.eig(m.state_matrix())
+    W = np.linalg.inv(V)
+    Minv = np.linalg.inv(m.M)
+    inputs = {"te": np.stack([s.stiffness * s.line_of_action for s in m.meshes], axis=1),
+              "bearing": np.eye(n)[:, [i for i, k in enumerate(m.dof_kinds)
+                                        if k != "rotation"]]}
+    out = {}
+    for name, B in inputs.items():
+        Bs = np.vstack([np.zeros((n, B.shape[1])), Minv @ B])
+        WB = W @ Bs
+        shares = []
+        for j in idx:
+            w = 2 * np.pi * res.frequency_hz[j]
+            z = res.damping_ratio[j]
+            r = int(np.argmin(np.abs(lam - w * (-z + 1j * np.sqrt(1 - z * z)))))
+            rc = int(np.argmin(np.abs(lam - np.conj(lam[r]))))
+            T = V[:n, :, None] * WB[None, :, :] / (1j * w - lam)[None, :, None]
+            own = np.abs(T[:, [r, rc], :].sum(1)) ** 2
+            tot = np.abs(T.sum(1)) ** 2
+            po, pt = own.sum(1), tot.sum(1)
+            ok = pt > 1e-12 * pt.max()
+            shares.append(float(np.max(po[ok] / pt[ok])))
+        out[name] = np.array(shares)
+    return out
 
 
 def _model():
@@ -102,12 +164,75 @@ def on_lines(rows, record, res):
     return bad
 
 
-def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]:
+def _identify(record, res, idx):
     from cmtools.oma import natural_frequencies
 
+    fr = field_record(record)
+    t0 = time.perf_counter()
+    nf = natural_frequencies(fr, drivetrain=DRIVETRAIN, channels=dof_channels(fr))
+    return fr, nf, time.perf_counter() - t0
+
+
+def _pyoma2_rows(lin, nf, T, out):
+    """pyOMA2 on the data cmtools identifies (first 120 s), band by band."""
+    peers = os.environ.get("OMA_PEERS_PATH")
+    if peers:
+        sys.path.append(peers)
+    try:
+        from threadpoolctl import threadpool_limits
+
+        from _oma_peer import pyoma2_ssi_cov
+        from bench_oma import compare
+        import pyoma2  # noqa: F401
+    except ImportError as exc:
+        out.append({"method": "pyOMA2 vs cmtools", "figure": f"skipped ({exc})"})
+        return
+    from cmtools.drivetrain import load_drivetrain
+    from cmtools.oma._lines import record_speed
+    from cmtools.oma._periodic import drivetrain_periods, remove_periodic
+    from cmtools.oma.ssi import _prepare
+
+    fr = field_record(lin)
+    chans = dof_channels(fr)
+    dt = load_drivetrain(DRIVETRAIN)
+    speed, shaft, _ = record_speed(fr, dt)
+    n = int(120 * FS)
+    y = np.stack([fr.channel(c).data[:n] for c in chans])
+    y, _ = remove_periodic(y, FS, drivetrain_periods(dt, speed, shaft))
+    y = (y - y.mean(1, keepdims=True)) / y.std(1, keepdims=True)
+    worst, both, per = 0.0, 0, []
+    for b in nf.result.bands:
+        yb = _prepare(y, FS, b)
+        try:
+            with threadpool_limits(limits=1, user_api="blas"):
+                fp, _ = pyoma2_ssi_cov(yb, b["fs_hz"], br=b["block_rows"], ordmax=100,
+                                       step=2, quick="hier_avg",
+                                       freqlim=(b["low_hz"], b["high_hz"]))
+        except Exception as exc:  # noqa: BLE001 - a peer failure is reported, not fatal
+            print(f"pyOMA2 failed on band {b['low_hz']:.3g}-{b['high_hz']:.3g} Hz: {exc}",
+                  flush=True)
+            continue
+        mine = np.array([r["frequency_hz"] for r in nf.rows if r["label"] == "mode"
+                         and b["low_hz"] <= r["frequency_hz"] < b["high_hz"]])
+        k, w = compare(mine, fp)
+        both += k
+        worst = max(worst, w)
+        per.append(f"{b['low_hz']:.3g}-{b['high_hz']:.3g} Hz: {k} both, pyOMA2 "
+                   f"{np.round(fp, 2).tolist()}")
+    out.append({"record": f"constant mesh, first 120 s of {T:g} s, field-stripped",
+                "method": "pyOMA2 vs cmtools (same cleaned data)",
+                "figure": f"{both} modes both find, largest difference {100 * worst:.3f} %",
+                "goal": "<= 0.5 %", "holds": worst <= 0.005, "bands": per})
+
+
+def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]:
     T = float(duration_s or os.environ.get("OMA_VALIDATE_S", 600))
     cache = cache or os.environ.get("OMA_VALIDATE_CACHE")
     res, idx = _model()
+    shares = excitation_shares()
+    reached = {"te": shares["te"] >= 0.5, "te+bearing": (shares["te"] >= 0.5)
+               | (shares["bearing"] >= 0.5)}
+    f_in = res.frequency_hz[idx]
 
     class _Rows(list):
         def append(self, row):
@@ -115,79 +240,62 @@ def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]
             super().append(row)
 
     out = _Rows()
-    t0 = time.perf_counter()
-    lin = _record("constant", T, cache)
-    t_sim = time.perf_counter() - t0
-    chans = dof_channels(lin)
-    t0 = time.perf_counter()
-    nf = natural_frequencies(lin, drivetrain=DRIVETRAIN, channels=chans)
-    t_oma = time.perf_counter() - t0
-    hit = score(nf.rows, res, idx, 0.005, 0.25)
-    out.append({"record": f"constant mesh {T:g} s", "method": "ssi",
-                "figure": f"{hit.sum()} of {len(idx)} in-band modes within 0.5 % / 25 %, paired",
-                "share": round(hit.mean(), 3), "goal": ">= 0.9", "holds": hit.mean() >= 0.9,
-                "missed_hz": np.round(res.frequency_hz[idx][~hit], 2).tolist(),
-                "simulate_s": round(t_sim, 1), "oma_s": round(t_oma, 1)})
-    # FDD on the same record: modes separated by more than 5 half-power bandwidths
-    fd = natural_frequencies(lin, drivetrain=DRIVETRAIN, channels=chans, method="fdd",
-                             resolution_hz=0.1)
-    f_in, z_in = res.frequency_hz[idx], res.damping_ratio[idx]
-    sep = np.array([np.min(np.abs(np.delete(f_in, k) - f_in[k])) > 5 * 2 * z_in[k] * f_in[k]
-                    for k in range(len(idx))])
-    ffd = np.array([r["frequency_hz"] for r in fd.rows if r["label"] == "mode"])
-    got = np.array([ffd.size > 0 and np.min(np.abs(ffd - f)) / f <= 0.005 for f in f_in[sep]])
-    out.append({"record": f"constant mesh {T:g} s", "method": "fdd",
-                "figure": f"{got.sum()} of {sep.sum()} separated modes within 0.5 %",
-                "share": round(float(got.mean()) if got.size else 1.0, 3), "goal": "1.0",
-                "holds": bool(got.all())})
-    # pyOMA2 on the same channels, its own clustering
-    try:
-        from threadpoolctl import threadpool_limits
-
-        from _oma_peer import pyoma2_ssi_cov
-        from bench_oma import compare
-
-        # the first 120 s (pyOMA2 stacks the data block Hankel matrices in memory)
-        y = np.stack([lin.channel(n).data[: int(120 * FS)] for n in chans])
-        bands = nf.result.bands
-        worst, both = 0.0, 0
-        for b in bands:
-            from cmtools.oma.ssi import _prepare
-
-            yb = _prepare((y - y.mean(1, keepdims=True)) / y.std(1, keepdims=True), FS, b)
-            try:
-                with threadpool_limits(limits=1, user_api="blas"):
-                    fp, _ = pyoma2_ssi_cov(yb, b["fs_hz"], br=b["block_rows"], ordmax=100,
-                                           step=2, quick="hier_avg",
-                                           freqlim=(b["low_hz"], b["high_hz"]))
-            except Exception as exc:  # noqa: BLE001 - a peer failure is reported, not fatal
-                print(f"pyOMA2 failed on band {b['low_hz']:.3g}-{b['high_hz']:.3g} Hz: {exc}",
-                      flush=True)
-                continue
-            mine = [r["frequency_hz"] for r in nf.rows if b["low_hz"] <= r["frequency_hz"]
-                    < b["high_hz"]]
-            n, w = compare(np.array(mine), fp)
-            both += n
-            worst = max(worst, w)
-        out.append({"record": f"constant mesh {T:g} s", "method": "pyOMA2 vs cmtools",
-                    "figure": f"{both} modes both find, largest difference "
-                              f"{100 * worst:.3f} %", "goal": "<= 0.5 %",
-                    "holds": worst <= 0.005})
-    except ImportError as exc:
-        out.append({"method": "pyOMA2 vs cmtools", "figure": f"skipped ({exc})"})
-    rect = _record("rectangular", T, cache)
-    nr = natural_frequencies(rect, drivetrain=DRIVETRAIN, channels=chans)
-    hit = score(nr.rows, res, idx, 0.01)
-    out.append({"record": f"rectangular mesh {T:g} s", "method": "ssi",
-                "figure": f"{hit.sum()} of {len(idx)} in-band modes within 1 %, paired",
-                "share": round(hit.mean(), 3), "goal": ">= 0.7", "holds": hit.mean() >= 0.7,
-                "missed_hz": np.round(res.frequency_hz[idx][~hit], 2).tolist()})
-    bad = on_lines(nr.rows, rect, res)
-    out.append({"record": f"rectangular mesh {T:g} s", "method": "ssi",
-                "figure": f"{len(bad)} modes on a mesh/shaft/nP line without a model mode",
-                "harmonics_labelled": sum(r["label"] == "harmonic" for r in nr.rows),
-                "goal": "0", "holds": not bad, "on_lines": bad})
+    out.append({"method": "excitation (model, scoring only)",
+                "figure": "modes the mesh TE reaches (own share >= 0.5): "
+                          f"{int(reached['te'].sum())} of {len(idx)}; not reached: "
+                          f"{np.round(f_in[~reached['te']], 2).tolist()} Hz (shares "
+                          f"{np.round(shares['te'][~reached['te']], 2).tolist()}); with "
+                          f"bearing noise {int(reached['te+bearing'].sum())} of {len(idx)}"})
+    nf_lin = None
+    for bn in (0.0, BEARING_NOISE_N):
+        src = "te+bearing" if bn else "te"
+        label = f"{T:g} s, field-stripped" + (f", bearing noise {bn:g} N" if bn else "")
+        t0 = time.perf_counter()
+        lin = _record("constant", T, cache, bn)
+        t_sim = time.perf_counter() - t0
+        fr, nf, t_oma = _identify(lin, res, idx)
+        hit = score(nf.rows, res, idx, 0.005, 0.25)
+        out.append({"record": f"constant mesh {label}", "method": "ssi",
+                    "figure": f"{hit.sum()} of {len(idx)} in-band modes within 0.5 % / 25 %, "
+                              f"paired ({hit[reached[src]].sum()} of {reached[src].sum()} "
+                              "the sources reach)",
+                    "share": round(hit.mean(), 3), "goal": ">= 0.9", "holds": hit.mean() >= 0.9,
+                    "missed_hz": np.round(f_in[~hit], 2).tolist(),
+                    "simulate_s": round(t_sim, 1), "oma_s": round(t_oma, 1)})
+        if not bn:
+            nf_lin = (lin, nf)
+            fd = natural_frequencies_fdd(fr)
+            z_in = res.damping_ratio[idx]
+            sep = np.array([np.min(np.abs(np.delete(f_in, k) - f_in[k]))
+                            > 5 * 2 * z_in[k] * f_in[k] for k in range(len(idx))])
+            ffd = np.array([r["frequency_hz"] for r in fd.rows if r["label"] == "mode"])
+            got = np.array([ffd.size > 0 and np.min(np.abs(ffd - f)) / f <= 0.005
+                            for f in f_in[sep]])
+            out.append({"record": f"constant mesh {label}", "method": "fdd",
+                        "figure": f"{got.sum()} of {sep.sum()} separated modes within 0.5 %",
+                        "share": round(float(got.mean()) if got.size else 1.0, 3),
+                        "goal": "1.0", "holds": bool(got.all())})
+        rect = _record("rectangular", T, cache, bn)
+        fr, nr, t_oma = _identify(rect, res, idx)
+        hit = score(nr.rows, res, idx, 0.01)
+        out.append({"record": f"rectangular mesh {label}", "method": "ssi",
+                    "figure": f"{hit.sum()} of {len(idx)} in-band modes within 1 %, paired",
+                    "share": round(hit.mean(), 3), "goal": ">= 0.7", "holds": hit.mean() >= 0.7,
+                    "missed_hz": np.round(f_in[~hit], 2).tolist(), "oma_s": round(t_oma, 1)})
+        bad = on_lines(nr.rows, rect, res)
+        out.append({"record": f"rectangular mesh {label}", "method": "ssi",
+                    "figure": f"{len(bad)} modes on a mesh/shaft/nP line without a model mode",
+                    "harmonics_labelled": sum(r["label"] == "harmonic" for r in nr.rows),
+                    "goal": "0", "holds": not bad, "on_lines": bad})
+    _pyoma2_rows(nf_lin[0], nf_lin[1], T, out)
     return list(out)
+
+
+def natural_frequencies_fdd(fr):
+    from cmtools.oma import natural_frequencies
+
+    return natural_frequencies(fr, drivetrain=DRIVETRAIN, channels=dof_channels(fr),
+                               method="fdd", resolution_hz=0.1)
 
 
 if __name__ == "__main__":

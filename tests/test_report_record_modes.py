@@ -7,7 +7,10 @@ no model mode within 3 %: unpaired) and a tone at the stage-1 mesh 2x (50.4 Hz, 
 with the carrier's synchronous average). The section must list the 120 Hz mode within
 0.5 % (test_oma_ssi's tolerance) with damping within 20 %, label the 83.84 Hz pole a
 harmonic, validate against the schema and show on the resonance card; a record under
-120 s gets the note instead. Cost: about 3 s (one SSI run).
+120 s gets the note instead. A mode paired with model mode 4 (187.81 Hz) identified at
+190 Hz moves that mode's Campbell crossings to the identified frequency (crossing speed
+``n* = f / slope`` exactly, the other modes' unchanged). Cost: about 4 s (one SSI run,
+two Campbell screenings).
 """
 
 import numpy as np
@@ -66,3 +69,29 @@ def test_short_record_gets_a_note_not_an_identification(record):
     s = record_modes_section(short, load_drivetrain("srikanth2016"), short.channels, 18.0)
     assert s["computed"] is False and s["modes"] == []
     assert "60 s" in s["note"] and card_lines(s) == [s["note"]]
+
+
+def test_identified_frequencies_decide_the_verdict_for_their_modes():
+    from cmtools.report._record_modes import measured_mode_set
+    from cmtools.report._resonance import campbell_section
+
+    dt = load_drivetrain("srikanth2016")
+    row = {"frequency_hz": 190.0, "damping_ratio": 0.005, "frequency_std_hz": None,
+           "damping_std": None, "mpc": 1.0, "mac_to_model": None, "model_mode": 4,
+           "model_frequency_hz": 187.80752007, "label": "mode", "line": None}
+    section = {"computed": True, "modes": [row]}
+    ms, used = measured_mode_set(dt, section)
+    assert used == 1
+    notes = []
+    model = campbell_section("auto", dt, None, 0.05, notes)
+    measured = campbell_section("auto", dt, ms, 0.05, notes)
+    a, b = model.crossings, measured.crossings
+    on4 = b["mode"] == 4
+    assert np.allclose(b.loc[on4, "natural_frequency_hz"], 190.0)
+    ratio = (b.loc[on4, "crossing_speed_rpm"].to_numpy()
+             / a.loc[a["mode"] == 4, "crossing_speed_rpm"].to_numpy())
+    assert np.allclose(ratio, 190.0 / 187.80752007, rtol=1e-9)
+    assert np.allclose(a.loc[a["mode"] != 4, "crossing_speed_rpm"],
+                       b.loc[b["mode"] != 4, "crossing_speed_rpm"], rtol=1e-12)
+    # nothing identified or paired: the model's own modes
+    assert measured_mode_set(dt, {"computed": False, "modes": []}) == (None, 0)

@@ -404,11 +404,20 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     except InputError as exc:
         notes.append(f"wavelet-packet section skipped: {exc}")
 
-    camp = campbell_section(campbell, dt, nat, opts["margin"], notes, record_label=dt_label)
-    from cmtools.report._record_modes import record_modes_section
+    from cmtools.report._record_modes import measured_mode_set, record_modes_section
 
     say("natural frequencies from the record")
     record_modes = record_modes_section(rec, dt, vib, speed)
+    # identified natural frequencies decide the verdict for the model modes they pair with
+    # (the record's own drivetrain screened with its model; not when the user gives any)
+    measured, n_measured = (measured_mode_set(dt, record_modes)
+                            if campbell == "auto" and nat is None else (None, 0))
+    camp = campbell_section(campbell, dt, measured if measured is not None else nat,
+                            opts["margin"], notes, record_label=dt_label)
+    if camp is not None and measured is not None:
+        camp.basis = (f"modes of the dynamic model of {dt_label}, {n_measured} of them at "
+                      "the natural frequencies identified from this record (model shapes)")
+        record_modes["n_in_verdict"] = n_measured
     if camp is None and campbell in (None, False):
         notes.append("resonance not screened (campbell=None)")
 

@@ -92,4 +92,48 @@ def card_lines(section, model_frequencies_hz=()) -> list[str]:
         pair = (f" = model mode {r['model_mode']} at {r['model_frequency_hz']:.4g} Hz"
                 if r["model_mode"] is not None else ", no model mode within 3 %")
         lines.append(f"from the record: {r['frequency_hz']:.4g} Hz{zs}{pair}")
+    if section.get("n_in_verdict"):
+        lines.append(f"the verdict uses the {section['n_in_verdict']} paired identified "
+                     "frequencies in place of the model's (with the model's shapes)")
     return lines
+
+
+def measured_mode_set(drivetrain, section):
+    """The screening's model modes with the paired ones at the frequencies identified from
+    the record (their shapes, hence the coupling verdicts, stay the model's).
+
+    Returns ``(ModeSet or None, number of modes replaced)``; None when nothing was
+    identified, nothing paired, or the drivetrain has no dynamic model.
+    """
+    import dataclasses
+
+    import numpy as np
+
+    from cmtools.report._resonance import _model
+    from cmtools.screening import as_mode_set
+
+    if not section or not section.get("computed"):
+        return None, 0
+    modal, _, _ = _model(drivetrain)
+    if modal is None:
+        return None, 0
+    ms = as_mode_set(modal)
+    f = np.array(ms.frequencies_hz, dtype=float)
+    labels = list(ms.labels)
+    orders = list(ms.orders)
+    used = 0
+    for r in section["modes"]:
+        if r["label"] != "mode" or r["model_mode"] is None or r["model_mode"] not in orders:
+            continue
+        j = orders.index(r["model_mode"])
+        # the OMA pairs with the same torsional-lateral model: its frequency must be this one
+        if abs(f[j] - r["model_frequency_hz"]) > 1e-6 * f[j] or labels[j].endswith("record"):
+            continue
+        labels[j] = (f"{labels[j]}; {r['frequency_hz']:.4g} Hz identified from the record "
+                     f"(model {f[j]:.4g} Hz)")
+        f[j] = float(r["frequency_hz"])
+        used += 1
+    if not used:
+        return None, 0
+    return dataclasses.replace(ms, frequencies_hz=f, labels=tuple(labels),
+                               source=f"{ms.source}+record"), used

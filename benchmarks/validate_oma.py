@@ -23,6 +23,10 @@ Rows (goals from issue 14):
 - default (rectangular) records, SSI: share within 1 % (goal >= 70 %), and identified modes
   within 0.1 % of a mesh 1x-5x, shaft 1x-3x or rotor nP line with no model mode within 1 %
   of it (goal 0);
+- the linear record with bearing noise seen by the simulator's CMS layout (5 housing
+  accelerometers with housing modes, sensor noise) + the rotor speed: share within 0.5 % /
+  25 %, paired by frequency (no channel maps to a model DOF), and the unpaired modes (the
+  housing's own resonances are physical modes the drivetrain model does not have);
 - pyOMA2 SSI-cov with its own clustering (hier_avg) on the linear record's first 120 s,
   band by band on the same data cmtools identifies (synchronous averages removed, same
   filtering, decimation and block rows): largest frequency difference to cmtools' modes
@@ -49,17 +53,17 @@ DRIVETRAIN = "srikanth2016"
 BEARING_NOISE_N = 100.0
 
 
-def _record(waveform, duration_s, cache=None, bearing_noise_n=0.0):
+def _record(waveform, duration_s, cache=None, bearing_noise_n=0.0, sensors=None):
     from cmtools.records import Record
     from cmtools.simulation import simulate
     from cmtools.simulation.excitation import Excitation
 
-    tag = "_bn" if bearing_noise_n else ""
+    tag = ("_bn" if bearing_noise_n else "") + (f"_{sensors}" if sensors else "")
     if cache is not None:
         p = Path(cache) / f"oma_{waveform}{tag}_{int(duration_s)}.h5"
         if p.is_file():
             return Record.load(p)
-    rec = simulate(DRIVETRAIN, duration_s, FS, 7, mesh_waveform=waveform,
+    rec = simulate(DRIVETRAIN, duration_s, FS, 7, mesh_waveform=waveform, sensors=sensors,
                    excitation=Excitation.field(bearing_noise_rms_n=bearing_noise_n))
     if cache is not None:
         rec.save(p)
@@ -173,8 +177,10 @@ def _identify(record, res, idx):
     return fr, nf, time.perf_counter() - t0
 
 
-def _pyoma2_rows(lin, nf, T, out):
-    """pyOMA2 on the data cmtools identifies (first 120 s), band by band."""
+def _pyoma2_rows(lin, T, out):
+    """pyOMA2 and cmtools on the same data (the first 120 s: pyOMA2 stacks the data block
+    Hankel matrices in memory), band by band on what cmtools identifies from (synchronous
+    averages removed, channels scaled, high-passed and decimated per band)."""
     peers = os.environ.get("OMA_PEERS_PATH")
     if peers:
         sys.path.append(peers)
@@ -192,12 +198,18 @@ def _pyoma2_rows(lin, nf, T, out):
     from cmtools.oma._periodic import drivetrain_periods, remove_periodic
     from cmtools.oma.ssi import _prepare
 
-    fr = field_record(lin)
+    from cmtools.oma import natural_frequencies
+    from cmtools.records import Channel, Record
+
+    n = int(120 * FS)
+    full = field_record(lin)
+    fr = Record([Channel(c.name, c.data[:n], c.quantity, c.unit) for c in full.channels],
+                fs_hz=FS, metadata={"source": "field"})
     chans = dof_channels(fr)
+    nf = natural_frequencies(fr, drivetrain=DRIVETRAIN, channels=chans)
     dt = load_drivetrain(DRIVETRAIN)
     speed, shaft, _ = record_speed(fr, dt)
-    n = int(120 * FS)
-    y = np.stack([fr.channel(c).data[:n] for c in chans])
+    y = np.stack([fr.channel(c).data for c in chans])
     y, _ = remove_periodic(y, FS, drivetrain_periods(dt, speed, shaft))
     y = (y - y.mean(1, keepdims=True)) / y.std(1, keepdims=True)
     worst, both, per = 0.0, 0, []
@@ -218,7 +230,7 @@ def _pyoma2_rows(lin, nf, T, out):
         both += k
         worst = max(worst, w)
         per.append(f"{b['low_hz']:.3g}-{b['high_hz']:.3g} Hz: {k} both, pyOMA2 "
-                   f"{np.round(fp, 2).tolist()}")
+                   f"{np.round(fp, 2).tolist()}, cmtools {np.round(mine, 2).tolist()}")
     out.append({"record": f"constant mesh, first 120 s of {T:g} s, field-stripped",
                 "method": "pyOMA2 vs cmtools (same cleaned data)",
                 "figure": f"{both} modes both find, largest difference {100 * worst:.3f} %",
@@ -287,7 +299,31 @@ def run(duration_s: float | None = None, cache: str | None = None) -> list[dict]
                     "figure": f"{len(bad)} modes on a mesh/shaft/nP line without a model mode",
                     "harmonics_labelled": sum(r["label"] == "harmonic" for r in nr.rows),
                     "goal": "0", "holds": not bad, "on_lines": bad})
-    _pyoma2_rows(nf_lin[0], nf_lin[1], T, out)
+    # the same linear record seen by a CMS: 5 housing accelerometers (housing modes and
+    # transfer paths, sensor noise: cmtools.simulation.sensors) + the rotor speed channel;
+    # no channel maps to a model DOF, so modes pair by frequency only
+    from cmtools.oma import natural_frequencies
+    from cmtools.records import Record
+
+    cms = _record("constant", T, cache, BEARING_NOISE_N, sensors="cms")
+    housing = [c.name for c in cms.channels
+               if c.name.split("/")[0] in {s["name"] for s in cms.metadata["sensors"]}]
+    fr = Record([cms.channel(c) for c in housing] + [cms.channel("rotor/speed")],
+                fs_hz=cms.fs_hz, metadata={"source": "field"})
+    nh = natural_frequencies(fr, drivetrain=DRIVETRAIN, channels=housing)
+    hit = score(nh.rows, res, idx, 0.005, 0.25)
+    hit1 = score(nh.rows, res, idx, 0.01)
+    extra = [round(r["frequency_hz"], 2) for r in nh.rows
+             if r["label"] == "mode" and r["model_mode"] is None]
+    out.append({"record": f"constant mesh {T:g} s, bearing noise {BEARING_NOISE_N:g} N, "
+                          f"{len(housing)} CMS housing accelerometers + rotor speed",
+                "method": "ssi",
+                "figure": f"{hit.sum()} of {len(idx)} in-band modes within 0.5 % / 25 % "
+                          f"({hit1.sum()} within 1 %), paired by frequency",
+                "share": round(hit.mean(), 3), "goal": ">= 0.9", "holds": hit.mean() >= 0.9,
+                "missed_hz": np.round(f_in[~hit], 2).tolist(),
+                "unpaired_modes_hz": extra})
+    _pyoma2_rows(nf_lin[0], T, out)
     return list(out)
 
 

@@ -69,6 +69,9 @@ def test_short_record_gets_a_note_not_an_identification(record):
     s = record_modes_section(short, load_drivetrain("srikanth2016"), short.channels, 18.0)
     assert s["computed"] is False and s["modes"] == []
     assert "60 s" in s["note"] and card_lines(s) == [s["note"]]
+    off = record_modes_section(record, load_drivetrain("srikanth2016"), record.channels, 18.0,
+                               enabled=False)
+    assert off["computed"] is False and "oma=False" in off["note"]
 
 
 def test_identified_frequencies_decide_the_verdict_for_their_modes():

@@ -38,7 +38,7 @@ DEFAULTS = {"window": "hann", "min_snr": 6.0, "max_peaks": 200, "confidence_thre
             "max_channels": 12, "sidebands": 2, "mesh_harmonics": "auto",
             "speed_tolerance": 0.02, "combinations": True,
             "margin": 0.05, "envelope_band_hz": None, "prewhiten": False,
-            "bearing_envelope": True}
+            "bearing_envelope": True, "oma": True}
 #: quantities the bearing path (envelope spectrum) runs on: structural vibration
 ENVELOPE_QUANTITIES = ("acceleration", "velocity", "displacement")
 
@@ -308,7 +308,10 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
         (False: cepstral pre-whitening before the envelope), ``bearing_envelope`` (True: the
         bearing path, :func:`cmtools.analysis.identify` with ``bearing_envelope=True``, on
         every acceleration, velocity or displacement channel of a drivetrain with bearings;
-        about 0.9 s per 60 s channel at 25.6 kHz and one small figure).
+        about 0.9 s per 60 s channel at 25.6 kHz and one small figure), ``oma`` (True: the
+        natural frequencies identified from the record, ``natural_frequencies_from_record``,
+        on records of at least 120 s with at least 2 vibration channels; about 30-90 s for
+        600 s of 18 channels at 2048 Hz; False: a note instead).
 
     Returns
     -------
@@ -407,7 +410,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     from cmtools.report._record_modes import measured_mode_set, record_modes_section
 
     say("natural frequencies from the record")
-    record_modes = record_modes_section(rec, dt, vib, speed)
+    record_modes = record_modes_section(rec, dt, vib, speed, enabled=bool(opts["oma"]))
     # identified natural frequencies decide the verdict for the model modes they pair with
     # (the record's own drivetrain screened with its model; not when the user gives any)
     measured, n_measured = (measured_mode_set(dt, record_modes)

@@ -30,7 +30,7 @@ def _rule() -> str:
             f"{MIN_CHANNELS} analysed vibration channels")
 
 
-def record_modes_section(record, drivetrain, channels, speed_rpm) -> dict:
+def record_modes_section(record, drivetrain, channels, speed_rpm, *, enabled=True) -> dict:
     """``natural_frequencies_from_record`` of report.json (see ``SCHEMA.md``).
 
     Parameters
@@ -42,13 +42,15 @@ def record_modes_section(record, drivetrain, channels, speed_rpm) -> dict:
         (:data:`cmtools.oma.record.VIBRATION_QUANTITIES`) are used.
     speed_rpm : float
         The report's reference-shaft speed. Units: rpm.
+    enabled : bool
+        False (the report's ``oma=False``): a note, no identification.
     """
     from cmtools.oma.record import VIBRATION_QUANTITIES
 
     names = [c.name for c in channels if c.quantity in VIBRATION_QUANTITIES]
     out = {"computed": False, "method": "ssi", "rule": _rule(), "channels": names,
            "band_hz": None, "modes": [], "notes": []}
-    why = []
+    why = [] if enabled else ["it was turned off (oma=False)"]
     if record.duration_s < MIN_DURATION_S:
         why.append(f"the record lasts {record.duration_s:.4g} s")
     if len(names) < MIN_CHANNELS:

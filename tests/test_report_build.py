@@ -105,10 +105,6 @@ def test_report_json_validates_and_matches_the_report(report, written):
     assert {f["file"] for f in data["figures"]} == {
         "figures/" + p.name for p in (written / "figures").glob("*.png")}
     assert len(data["figures"]) == 5   # 2 spectra, band-energy map, band spectra, Campbell
-    # an 8 s record: no natural frequencies identified from it, and the note says why
-    nf = data["natural_frequencies_from_record"]
-    assert nf["computed"] is False and nf["modes"] == []
-    assert "8 s" in nf["note"] and "120 s" in nf["rule"]
     # a broken document is rejected
     bad = dict(data, speed_rpm=-1.0)
     with pytest.raises(jsonschema.ValidationError):
@@ -269,3 +265,11 @@ def test_identify_and_report_json_share_peak_keys_and_values(record, report):
     text = json.dumps(report.to_dict())
     assert not any(old in text for old in ("match_name", "match_kind", "match_harmonic",
                                            "match_frequency_hz"))
+
+
+def test_short_record_has_a_note_instead_of_natural_frequencies(written):
+    # an 8 s record: no natural frequencies identified from it, and the note says why
+    data = json.loads((written / "report.json").read_text())
+    nf = data["natural_frequencies_from_record"]
+    assert nf["computed"] is False and nf["modes"] == []
+    assert "8 s" in nf["note"] and "120 s" in nf["rule"]

@@ -240,7 +240,9 @@ def _batch_child(argv, sig_after_first, sig):
     out = Path(argv[argv.index("-o") + 1])
 
     def watch():
-        while not list(out.glob(f"*/{MANIFEST}")):
+        # a report's own folder, not its staging folder (".<name>.cmtools-...stage"), which
+        # holds the manifest just before it is renamed into place
+        while not [p for p in out.glob(f"*/{MANIFEST}") if not p.parent.name.startswith(".")]:
             time.sleep(0.02)
         os.kill(os.getpid(), sig)
 

@@ -7,9 +7,17 @@ on gear3's bearing (severity 0 -> 1) and T03 a gear3 tooth crack (severity 0 -> 
 local stiffness loss). Indicators of the HSS bearing sensor (:func:`record_indicators`, the
 preset plus the bearing geometry the simulator assumes for gear3: 16 x 30 mm on 200 mm),
 alarms by :func:`cmtools.indicators.fleet.fleet_alarms` with its defaults (first 8 records
-the baseline). The simulator's fault metadata only scores the alerts.
+the baseline; zones of the RMS over the standard's evaluation period, pooled over the 3 s
+records). The simulator's fault metadata only scores the alerts.
 
-Run: ``python benchmarks/validate_indicators_simfleet.py``.
+The false-alert rate of one fleet rests on 96 testable healthy records (12 per healthy
+turbine); the rule's rate is also measured by resampling: the 8 healthy turbines' 20
+records are exchangeable, so ``RESAMPLINGS`` random orders (each a baseline of 8 and 12
+tested records per turbine) give the probability that a healthy record alerts, for
+``persistence`` 1 and 2.
+
+Run: ``python benchmarks/validate_indicators_simfleet.py`` (``--frame PATH`` scores the
+``frame.pkl`` a previous run left in its temporary folder).
 """
 
 from __future__ import annotations
@@ -23,6 +31,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
 N_TURBINES, HEALTHY, GROWING = 10, 8, 12
+RESAMPLINGS = 50
 SENSOR = "hss_bearing/acceleration/radial"
 BEARING = """
 [[bearings]]
@@ -41,7 +50,7 @@ def run() -> list[dict]:
 
     from cmtools.drivetrain.presets import __file__ as presets_init
     from cmtools.indicators import record_indicators
-    from cmtools.indicators.fleet import fleet_alarms, indicator_columns
+    from cmtools.indicators.fleet import indicator_columns
     from cmtools.records import read_record
     from cmtools.simulation.faults import Fault
     from cmtools.simulation.fleet import simulate_fleet
@@ -65,30 +74,64 @@ def run() -> list[dict]:
         tab = record_indicators(rec, toml, channel=SENSOR)
         sev = max([f["severity"] for f in r["faults"]] or [0.0])
         row = {"turbine": r["turbine_id"], "record": Path(r["path"]).stem + ("h" if r in a.rows else "g"),
-               "start_time": rec.start_time, "speed_rpm": tab.speed_rpm, "severity": sev}
+               "start_time": rec.start_time, "speed_rpm": tab.speed_rpm, "severity": sev,
+               "duration_s": rec.duration_s}
         row.update(indicator_columns(tab))
         rows.append(row)
     f = pd.DataFrame(rows)
-    res = fleet_alarms(f)
-    out = []
-    for turb, pattern, label, final in (("T02", r"envelope\.", "bearing (envelope)", 1.0),
-                                        ("T03", r"@shaft3@", "crack (shaft3 TSA)", 0.4)):
-        first = res.first_alert(turb, pattern)
-        g = res.frame[res.frame["turbine"] == turb].reset_index(drop=True)
-        sev = None if first is None else float(g["severity"].iloc[first])
-        out.append({"check": f"simulated fleet: {label} first alert (record)", "value": first,
-                    "severity_at_alert": sev, "final_severity": final,
-                    "goal": "before the last record (19)",
-                    "holds": first is not None and first < HEALTHY + GROWING - 1})
-    healthy = f[~f["turbine"].isin(["T02", "T03"])]
-    al = res.alarms
-    n_false = al[al["turbine"].isin(healthy["turbine"])]["record"].nunique()
-    out.append({"check": "simulated fleet: healthy records alerted", "value": n_false / len(healthy),
-                "records": len(healthy), "goal": "<= 0.01", "holds": n_false / len(healthy) <= 0.01})
-    by_kind = al.groupby("kind")["record"].nunique().to_dict()
-    out.append({"check": "simulated fleet: alerted records by kind", "value": str(by_kind),
-                "goal": "reported", "holds": None})
     f.to_pickle(tmp / "frame.pkl")
+    return score(f)
+
+
+def resampled_false_alerts(healthy, persistence: int, resamplings: int = RESAMPLINGS) -> float:
+    """Probability that a healthy record raises a baseline alert (random record orders)."""
+    import numpy as np
+    import pandas as pd
+
+    from cmtools.indicators.fleet import fleet_alarms
+
+    rng = np.random.default_rng(0)
+    tested = alerted = 0
+    t0 = pd.Timestamp("2026-01-01", tz="UTC")
+    for _ in range(resamplings):
+        g = healthy.copy()
+        g["start_time"] = g["start_time"].astype(object)
+        for _, idx in g.groupby("turbine").groups.items():
+            days = pd.to_timedelta(rng.permutation(len(idx)), unit="D")
+            g.loc[idx, "start_time"] = list((t0 + days).strftime("%Y-%m-%dT%H:%M:%SZ"))
+        res = fleet_alarms(g, persistence=persistence)
+        tested += int((~res.frame["baseline"]).sum())
+        alerted += res.alarms[res.alarms["kind"] == "baseline"]["record"].nunique()
+    return alerted / tested
+
+
+def score(f) -> list[dict]:
+    from cmtools.indicators.fleet import fleet_alarms
+
+    healthy = f[~f["turbine"].isin(["T02", "T03"])]
+    out = []
+    for persistence in (1, 2):
+        res = fleet_alarms(f, persistence=persistence)
+        for turb, pattern, label, final in (("T02", r"envelope\.", "bearing (envelope)", 1.0),
+                                            ("T03", r"@shaft3@", "crack (shaft3 TSA)", 0.4)):
+            first = res.first_alert(turb, pattern)
+            g = res.frame[res.frame["turbine"] == turb].reset_index(drop=True)
+            sev = None if first is None else float(g["severity"].iloc[first])
+            out.append({"check": f"simulated fleet, persistence {persistence}: {label} first alert (record)",
+                        "value": first, "severity_at_alert": sev, "final_severity": final,
+                        "goal": "before the last record (19)",
+                        "holds": first is not None and first < HEALTHY + GROWING - 1})
+        al = res.alarms
+        hal = al[al["turbine"].isin(healthy["turbine"])]
+        n_false = hal["record"].nunique()
+        out.append({"check": f"simulated fleet, persistence {persistence}: healthy records alerted",
+                    "value": n_false / len(healthy), "records": len(healthy),
+                    "by_kind": str(hal.groupby("kind")["record"].nunique().to_dict()),
+                    "goal": "<= 0.01", "holds": n_false / len(healthy) <= 0.01})
+        rate = resampled_false_alerts(healthy, persistence)
+        out.append({"check": f"simulated fleet, persistence {persistence}: P(healthy record alerts), "
+                             f"{RESAMPLINGS} resampled baselines", "value": rate,
+                    "goal": "<= 0.01 (the rule's nominal rate)", "holds": rate <= 0.01})
     return out
 
 
@@ -96,4 +139,12 @@ if __name__ == "__main__":
     sys.path.insert(0, str(HERE))
     from run import _print_rows
 
-    _print_rows(run())
+    if len(sys.argv) > 2 and sys.argv[1] == "--frame":      # score a saved frame.pkl again
+        import pandas as pd
+
+        frame = pd.read_pickle(sys.argv[2])
+        if "duration_s" not in frame:
+            frame["duration_s"] = 3.0
+        _print_rows(score(frame))
+    else:
+        _print_rows(run())

@@ -34,14 +34,62 @@ def test_threshold_is_the_log_normal_prediction_bound_by_hand():
     later = np.array([3.1, 4.0, 6.0])
     res = fleet_alarms(_frame(np.r_[base, later]), n_baseline=8, min_baseline=5,
                        false_alert_rate=0.01)
-    c = np.median(base)
-    y = np.log(base + c)
+    y = np.log(base)                                  # FM4 > 0: plain log (c = 0)
     bound = y.mean() + scipy.stats.t.ppf(1 - 0.01, 7) * y.std(ddof=1) * np.sqrt(1 + 1 / 8)
     thr = float(res.thresholds["threshold"].iloc[0])
-    assert thr == pytest.approx(np.exp(bound) - c, rel=1e-12)   # one monitored indicator: K = 1
+    assert thr == pytest.approx(np.exp(bound), rel=1e-12)   # one monitored indicator: K = 1
     expect = [f"T1-{8 + k:02d}" for k, v in enumerate(later) if v > thr]
     assert list(res.alarms["record"]) == expect and expect == ["T1-09", "T1-10"]
     assert res.first_alert("T1") == 9
+
+
+def test_envelope_excess_uses_the_shifted_log_by_hand():
+    col = "ind:envelope.bpfo@hss@gearbox/acceleration/y"
+    base = np.array([0.0, 0.02, 0.05, 0.01, 0.03, 0.0, 0.04, 0.02])   # lines at their floor: 0
+    f = _frame(np.r_[base, 0.5]).rename(columns={COL: col})
+    res = fleet_alarms(f, n_baseline=8, min_baseline=5, false_alert_rate=0.01)
+    c = np.median(base[base > 0])
+    y = np.log(base + c)
+    bound = y.mean() + scipy.stats.t.ppf(1 - 0.01, 7) * y.std(ddof=1) * np.sqrt(1 + 1 / 8)
+    assert float(res.thresholds["threshold"].iloc[0]) == pytest.approx(np.exp(bound) - c, rel=1e-12)
+    assert list(res.alarms["record"]) == ["T1-08"]
+
+
+def test_false_alert_rate_of_log_normal_records_is_the_nominal_one():
+    # iid log-normal healthy records: a later record exceeds the t prediction bound with
+    # probability exactly alpha (0.05 here, K = 1), averaged over baselines of n = 8.
+    # 300 turbines x 10 tested records. The exceedance probability p of one turbine's bound
+    # varies with its baseline: sd(p) = 0.062 for n = 8 (its distribution, 2e5 draws), so
+    # var(rate) = (var(p) + E[p (1 - p)] / 10) / 300 = (0.062^2 + 0.0437 / 10) / 300,
+    # sd 0.0052: the tolerance is 4 sd.
+    rng = np.random.default_rng(7)
+    frames = [_frame(np.exp(0.3 * rng.standard_normal(18)), turbine=f"T{k:03d}") for k in range(300)]
+    res = fleet_alarms(pd.concat(frames, ignore_index=True), n_baseline=8, min_baseline=5,
+                       false_alert_rate=0.05)
+    rate = len(res.alarms) / (300 * 10)
+    assert abs(rate - 0.05) < 4 * 0.0052
+
+
+def test_zone_of_the_rms_over_the_evaluation_period_by_hand():
+    # 20 s records of a gearbox 10-2000 Hz value: the 1-min verdict is the energy average of
+    # the latest 3 records; no verdict before 3 records exist
+    acc = np.array([7.0, 7.0, 9.0, 7.0, 7.0, 10.0, 10.0])
+    f = _frame(np.full(7, 3.0), zones=["A/B"] * 7)
+    f["ind:acceleration_rms[10-2000]@gearbox@g/acceleration"] = acc
+    f["duration_s"] = 20.0
+    res = fleet_alarms(f, n_baseline=5, min_baseline=3)
+    z = res.alarms[res.alarms["kind"] == "zone"]
+    pooled = [np.sqrt(np.mean(acc[k - 2:k + 1] ** 2)) for k in range(2, 7)]
+    # 7.70 (C), 8.06 (C), 7.70 (C), 8.12 (C), 9.11 (C): one alert, at the first verdict
+    assert pooled[0] >= 7.5 and all(7.5 <= p < 12 for p in pooled)
+    assert list(z["record"]) == ["T1-02"] and list(z["zone"]) == ["C"]
+    assert float(z["value"].iloc[0]) == pytest.approx(pooled[0], rel=1e-12)
+    assert float(z["threshold"].iloc[0]) == 7.5
+    # every single record below 7.5 except three: per-record verdicts would alert 3 times
+    res2 = fleet_alarms(f.drop(columns="duration_s").assign(
+        **{"zone:acceleration_rms[10-2000]@gearbox@g/acceleration":
+           ["A/B", "A/B", "C", "A/B", "A/B", "C", "C"]}), n_baseline=5, min_baseline=3)
+    assert len(res2.alarms[res2.alarms["kind"] == "zone"]) == 2
 
 
 def test_bins_merge_until_each_has_enough_baseline_records():

@@ -11,18 +11,43 @@ merge first, then speed bins) until every bin has enough, down to a single bin.
 
 **Baseline.** The first ``n_baseline`` records of each turbine (by start time) in each bin.
 
-**Rule** (one-sided Gaussian prediction bound on the shifted log of each indicator). With
-``c`` the median of the baseline values ``x_i`` (``n`` records) and ``y_i = ln(x_i + c)``
-(mean ``m``, standard deviation ``s``; the shift keeps values at or near 0, such as an
-envelope line at its floor, from spreading the logs over decades), a later record of the
-same turbine and bin alerts when
+**Rule** (one-sided Gaussian prediction bound on the log of each indicator). With ``y_i =
+ln(x_i + c)`` of the ``n`` baseline values ``x_i`` (mean ``m``, standard deviation ``s``), a
+later record of the same turbine and bin alerts when
 
     ln(x + c) > m + t_{1 - alpha, n - 1} s sqrt(1 + 1/n),    alpha = false_alert_rate / K
 
-with ``K`` the number of monitored indicators (Bonferroni): under the model a healthy record
-raises any alert with probability at most ``false_alert_rate``. The threshold in the
-indicator's unit is ``exp(bound) - c``. Only increases alert (every monitored indicator
-grows with damage).
+with ``K`` the number of monitored indicators (Bonferroni): if the logs of a healthy turbine's
+records in a bin are independent draws of one Gaussian, a later healthy record exceeds one
+indicator's bound with probability exactly ``alpha`` (the Student-t prediction interval,
+averaged over baselines of size ``n``), so it raises any alert with probability at most
+``false_alert_rate``. The threshold in the indicator's unit is ``exp(bound) - c``. Only
+increases alert (every monitored indicator grows with damage).
+
+The shift ``c`` is 0 (plain log: RMS values, ratios and moments scatter multiplicatively,
+so their logs are close to Gaussian) except for the envelope line excesses
+(``envelope.<defect>``, ``.sidebands``), which are clipped at 0 by definition (a line at its
+floor): there ``c`` is the median of the positive baseline values, and likewise for any
+indicator with a baseline value <= 0. Measured on the simulator's healthy fleet
+(``benchmarks/validate_indicators_simfleet.py``: 8 turbines x 20 records, baselines of 8
+drawn at random, the other 12 records tested, 17 indicators): the plain log puts 1.09 % of
+single-indicator prediction statistics above the t quantile of 1 % (0.11 % above that of
+0.1 %); the shifted log ``ln(x + median)`` used before put 2.0 % (0.41 %): near ``x = c`` it
+is almost linear and keeps the indicators' right skew.
+
+**Persistence** (``persistence=r``, default 1). An alert needs ``r`` consecutive later records
+of the turbine above the indicator's bound; the bound is then ``m + k s`` with ``k`` such that
+``E[p^r] = alpha`` (:func:`bound_factor`; ``p`` the exceedance probability of a bound from a
+Gaussian baseline of ``n``; given the baseline, healthy records exceed independently). For
+``n = 8``, ``K = 17``: ``k = 5.58`` for ``r = 1`` (a single-record quantile of 1 - 5.9e-4,
+far in the tail that 8 records support) and ``k = 3.34`` for ``r = 2`` (each record's
+exceedance about 0.8 %, where the logs were measured to be close to Gaussian), one record of
+delay. Measured on the simulator's healthy fleet by resampling: a healthy record alerts with
+probability 1.5 % (``r = 1``) and 1.2 % (``r = 2``) against the nominal 1 %: the bins merge
+into one per turbine there (8 baseline records) while the indicators depend on speed (the
+mean log energy ratio of shaft 3 spans 1.2 over 1-rpm bins between 15 and 20 rpm, the
+stage-3 sideband level factor's 2.2) and their logs stay right-skewed (skewness 0.6-0.8
+within a turbine).
 
 **NA4 / NB4.** When the frame has the moment columns of :func:`gear_indicators`
 (``residual.moment4`` / ``residual.variance``, ``mesh_envelope.moment4`` / ``.variance``),
@@ -31,28 +56,120 @@ order (:func:`cmtools.indicators.ensemble_from_moments`: the run ensemble is the
 history). They are trended, not monitored by default (their reference moves with the
 history by design).
 
-**Zones.** A zoned overall value alerts when its zone is worse than in the turbine's
-previous record (``A/B`` -> ``C`` -> ``D``) or is ``C``/``D`` at its first record.
+**Zones.** The zone of an overall value is that of its RMS over the standard's evaluation
+period (:data:`cmtools.indicators.zones.EVALUATION_PERIOD_S`: 10 min for the 0.1-10 Hz
+bands, 1 min for the others). With a ``duration_s`` column, each record's zoned value is the
+energy average ``sqrt(sum d_i x_i^2 / sum d_i)`` over the turbine's latest records (itself
+included) whose durations ``d_i`` add up to the period, and records before the history
+covers it get no verdict; without it each record is taken to cover the period. A zoned
+value alerts when its zone is worse than the turbine's previous verdict (``A/B`` -> ``C`` ->
+``D``) or is ``C``/``D`` at its first verdict. Boundaries are
+:func:`cmtools.indicators.zones.zone_table`'s (``boundaries=`` overrides).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+import scipy.optimize
 import scipy.stats
 
 from cmtools.errors import field_error
 
-__all__ = ["MONITORED", "indicator_columns", "FleetAlarms", "fleet_alarms"]
+__all__ = ["MONITORED", "indicator_columns", "log_shift", "bound_factor", "FleetAlarms", "fleet_alarms"]
 
 #: indicators a fleet watches by default (the gear-damage, bearing and overall values)
 MONITORED = re.compile(r"^ind:(fm4|m6a|energy_ratio|residual\.rms|sideband_level_factor|"
                        r"envelope\.(bpfo|bpfi|bsf|ftf)|kurtosis|acceleration_rms|velocity_rms)@")
 _ZONES = {"A/B": 0, "C": 1, "D": 2}
+#: indicators clipped at 0 by definition (line excess over its floor): shifted log
+_SHIFTED = re.compile(r"^ind:envelope\.(bpfo|bpfi|bsf|ftf)(\.sidebands)?@")
+#: zone columns: zone:<acceleration|velocity>_rms[<lo>-<hi>]@<component>@<channel>
+_ZONE_KEY = re.compile(r"^zone:(acceleration|velocity)_rms\[([0-9.eE+-]+)-([0-9.eE+-]+)\]@([^@]+)@")
+
+
+def log_shift(indicator: str, baseline) -> float:
+    """The shift ``c`` of the rule's ``ln(x + c)`` (module docstring): 0, or the median of the
+    positive baseline values for the envelope line excesses and for any indicator with a
+    baseline value <= 0."""
+    b = np.asarray(baseline, dtype=np.float64)
+    b = b[np.isfinite(b)]
+    if _SHIFTED.match(indicator) or np.any(b <= 0):
+        pos = b[b > 0]
+        return float(np.median(pos)) if len(pos) else 0.0
+    return 0.0
+
+
+@functools.lru_cache(maxsize=256)
+def bound_factor(n: int, alpha: float, persistence: int = 1) -> float:
+    """``k`` of the bound ``m + k s`` (logs of ``n`` baseline records, module docstring).
+
+    ``persistence = 1``: ``t_{1 - alpha, n - 1} sqrt(1 + 1/n)``, the prediction bound that a
+    later record exceeds with probability ``alpha``. ``persistence = r > 1``: the ``k`` with
+    ``E[p^r] = alpha``, ``p = 1 - Phi(m + k s)`` the exceedance probability of a bound
+    from ``n`` standard Gaussian baseline values (``m ~ N(0, 1/n)``, ``(n - 1) s^2 ~
+    chi2(n - 1)``): given the baseline, later records exceed independently, so ``r``
+    consecutive ones all exceed with probability ``alpha`` averaged over baselines. The
+    expectation is a 60 x 60 Gauss-Hermite x generalised Gauss-Laguerre product rule (within
+    1 % of 4e5 Monte-Carlo baselines at n = 8).
+    """
+    n, r = int(n), int(persistence)
+    if r == 1:
+        return float(scipy.stats.t.ppf(1 - alpha, n - 1) * math.sqrt(1 + 1 / n))
+    from scipy.special import roots_genlaguerre
+
+    x, w = np.polynomial.hermite_e.hermegauss(60)
+    w = w / w.sum()
+    z = x / math.sqrt(n)
+    q, v = roots_genlaguerre(60, (n - 1) / 2 - 1)
+    v = v / v.sum()
+    s = np.sqrt(2 * q / (n - 1))
+    ww = w[:, None] * v[None, :]
+
+    def excess(k):
+        return float(np.sum(ww * scipy.stats.norm.sf(z[:, None] + k * s[None, :]) ** r)) - alpha
+
+    return float(scipy.optimize.brentq(excess, 0.0, 100.0, xtol=1e-10))
+
+
+def _zone_verdicts(g: pd.DataFrame, c: str, boundaries) -> list:
+    """``[(row index, zone, pooled value, boundary)]`` of one turbine's zone column, in time
+    order (module docstring: the RMS over the evaluation period)."""
+    from .zones import evaluation_period_s, zone_of, zone_table
+
+    m = _ZONE_KEY.match(c)
+    ind = "ind:" + c[5:]
+    if m is None or ind not in g:
+        return [(i, z, float(g.at[i, ind]) if ind in g else np.nan, np.nan)
+                for i, z in g[c].items() if isinstance(z, str) and z in _ZONES]
+    qty, lo, hi, comp = m.group(1), float(m.group(2)), float(m.group(3)), m.group(4)
+    rows = [r for r in zone_table(comp, (boundaries or {}).get(comp)) if r["quantity"] == qty
+            and abs(r["band_hz"][0] - lo) < 1e-9 and abs(r["band_hz"][1] - hi) < 1e-9]
+    if not rows or "duration_s" not in g:
+        return [(i, z, float(g.at[i, ind]), np.nan)
+                for i, z in g[c].items() if isinstance(z, str) and z in _ZONES]
+    bc, cd = rows[0]["bc"], rows[0]["cd"]
+    period = evaluation_period_s((lo, hi))
+    x = g[ind].to_numpy(float)
+    d = g["duration_s"].to_numpy(float)
+    out = []
+    for k, i in enumerate(g.index):
+        if not (np.isfinite(x[k]) and np.isfinite(d[k]) and d[k] > 0):
+            continue
+        ok = np.flatnonzero(np.isfinite(x[:k + 1]) & np.isfinite(d[:k + 1]) & (d[:k + 1] > 0))
+        cum = np.cumsum(d[ok][::-1])
+        if cum[-1] < period * (1 - 1e-9):
+            continue                                  # the history does not cover the period yet
+        j = ok[::-1][: int(np.searchsorted(cum, period * (1 - 1e-9)) + 1)]
+        v = float(np.sqrt(np.sum(d[j] * x[j] ** 2) / np.sum(d[j])))
+        z = zone_of(v, bc, cd)
+        out.append((i, z, v, {"A/B": np.nan, "C": bc, "D": cd}[z]))
+    return out
 
 
 def _band(b):
@@ -194,7 +311,8 @@ def _ensemble_columns(f: pd.DataFrame) -> pd.DataFrame:
 
 def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int = 5,
                  n_speed_bins: int = 3, n_load_bins: int = 2, false_alert_rate: float = 0.01,
-                 monitored=None) -> FleetAlarms:
+                 monitored=None, boundaries: dict | None = None,
+                 persistence: int = 1) -> FleetAlarms:
     """Bins, per-turbine baselines and alerts of a fleet (see the module docstring).
 
     Parameters
@@ -212,6 +330,13 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
         Probability that a healthy record raises any baseline alert, under the rule's model.
     monitored : sequence of str, optional
         Indicator columns to watch (default: those matching :data:`MONITORED`).
+    persistence : int
+        Consecutive later records of a turbine that must all exceed an indicator's bound
+        for an alert (1: every exceedance alerts); the bound is :func:`bound_factor`'s for
+        that many.
+    boundaries : dict, optional
+        ``{component: {...}}`` zone boundary overrides
+        (:func:`cmtools.indicators.zones.zone_table`) for the pooled zone verdicts.
 
     Returns
     -------
@@ -224,6 +349,9 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
         raise field_error("min_baseline", "must be >= 3 and <= n_baseline", (min_baseline, n_baseline))
     if not 0 < float(false_alert_rate) < 0.5:
         raise field_error("false_alert_rate", "must be in (0, 0.5)", false_alert_rate)
+    if isinstance(persistence, bool) or not isinstance(persistence, (int, np.integer)) \
+            or not 1 <= int(persistence) <= 10:
+        raise field_error("persistence", "must be an integer 1..10", persistence)
     f = frame.copy().reset_index(drop=True)
     f["_t"] = pd.to_datetime(f["start_time"], utc=True, errors="coerce")
     f = f.sort_values(["turbine", "_t", "record"], kind="mergesort").reset_index(drop=True)
@@ -242,44 +370,51 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
         # load bins merge within a speed bin first (labels adjacent), then speed bins
         f.loc[idx, "bin"] = _merge(lab, base, int(min_baseline))
     alpha = float(false_alert_rate) / max(len(cols), 1)
+    r_need = int(persistence)
     th_rows, alarms = [], []
+    thr_of = {}                                   # (turbine, bin, indicator) -> (threshold, n)
     for (turb, b), g in f.groupby(["turbine", "bin"], sort=True):
         base = g[g["baseline"]]
-        n = len(base)
         for c in cols:
             raw = base[c].to_numpy(float)
             pos = raw[np.isfinite(raw) & (raw > 0)]
             if len(pos) < 3:
                 continue
-            shift = float(np.median(pos))          # ln(x + median): values at or near 0 (a
-            y = np.log(np.maximum(raw[np.isfinite(raw)], 0.0) + shift)   # line at its floor)
+            shift = log_shift(c, raw)
+            vals = raw[np.isfinite(raw)]
+            if shift == 0.0:
+                vals = vals[vals > 0]
+            y = np.log(np.maximum(vals, 0.0) + shift)
             m, s = float(np.mean(y)), float(np.std(y, ddof=1))
-            bound = m + scipy.stats.t.ppf(1 - alpha, len(y) - 1) * s * math.sqrt(1 + 1 / len(y))
+            bound = m + bound_factor(len(y), alpha, r_need) * s
             thr = float(np.exp(bound) - shift)
             th_rows.append({"turbine": turb, "bin": int(b), "indicator": c, "baseline_n": len(y),
                             "log_mean": m, "log_std": s, "threshold": thr})
-            later = g[~g["baseline"]]
-            hit = later[later[c].to_numpy(float) > thr]
-            for _, r in hit.iterrows():
-                alarms.append({"turbine": turb, "record": r["record"], "start_time": r["start_time"],
-                               "indicator": c, "kind": "baseline", "value": float(r[c]),
-                               "threshold": thr, "baseline_n": len(y), "bin": int(b), "zone": None})
-        del n
+            thr_of[(turb, int(b), c)] = (thr, len(y))
+    for turb, g in f.groupby("turbine", sort=True):
+        later = g[~g["baseline"]]
+        bins = later["bin"].to_numpy(int)
+        for c in cols:
+            x = later[c].to_numpy(float)
+            run = 0
+            for k, (i, b) in enumerate(zip(later.index, bins)):
+                t = thr_of.get((turb, int(b), c))
+                run = run + 1 if (t is not None and np.isfinite(x[k]) and x[k] > t[0]) else 0
+                if run >= r_need:
+                    alarms.append({"turbine": turb, "record": later.at[i, "record"],
+                                   "start_time": later.at[i, "start_time"], "indicator": c,
+                                   "kind": "baseline", "value": float(x[k]), "threshold": t[0],
+                                   "baseline_n": t[1], "bin": int(b), "zone": None})
     zcols = [c for c in f.columns if c.startswith("zone:")]
     for turb, g in f.groupby("turbine", sort=True):
         for c in zcols:
             prev = 0
-            for _, r in g.iterrows():
-                z = r[c]
-                if not isinstance(z, str) or z not in _ZONES:
-                    continue
+            for i, z, v, bound in _zone_verdicts(g, c, boundaries):
                 if _ZONES[z] > prev:
-                    ind = "ind:" + c[5:]
-                    alarms.append({"turbine": turb, "record": r["record"],
-                                   "start_time": r["start_time"], "indicator": ind, "kind": "zone",
-                                   "value": float(r[ind]) if ind in r else np.nan,
-                                   "threshold": np.nan, "baseline_n": None, "bin": int(r["bin"]),
-                                   "zone": z})
+                    alarms.append({"turbine": turb, "record": g.at[i, "record"],
+                                   "start_time": g.at[i, "start_time"], "indicator": "ind:" + c[5:],
+                                   "kind": "zone", "value": v, "threshold": bound,
+                                   "baseline_n": None, "bin": int(g.at[i, "bin"]), "zone": z})
                 prev = _ZONES[z]
     acols = ["turbine", "record", "start_time", "indicator", "kind", "value", "threshold",
              "baseline_n", "bin", "zone"]
@@ -289,8 +424,10 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
     settings = {"n_baseline": int(n_baseline), "min_baseline": int(min_baseline),
                 "n_speed_bins": int(n_speed_bins), "n_load_bins": int(n_load_bins),
                 "load_column": load_col, "false_alert_rate": float(false_alert_rate),
-                "alpha_per_indicator": alpha,
+                "alpha_per_indicator": alpha, "persistence": r_need,
                 "rule": "ln(x + c) > mean + t(1-alpha, n-1) std sqrt(1 + 1/n) of ln(x_i + c) over the "
-                        "turbine's baseline x_i in its operating bin, c = median(x_i); "
-                        "in its operating bin; zone worse than the previous record"}
+                        "turbine's baseline x_i in its operating bin, alpha = false_alert_rate / K, "
+                        "c = 0 (envelope line excesses: c = median(x_i)); zone of the RMS over the "
+                        "evaluation period worse than the previous verdict",
+                "zone_pooling": "duration_s" in f}
     return FleetAlarms(al, th, f.drop(columns="_t"), cols, settings)

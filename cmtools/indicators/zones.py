@@ -22,12 +22,27 @@ import math
 
 from cmtools.errors import field_error
 
-__all__ = ["COMPONENTS", "ZONE_SOURCE", "ZONE_NOTE", "zone_table", "zone_of"]
+__all__ = ["COMPONENTS", "ZONE_SOURCE", "ZONE_NOTE", "EVALUATION_PERIOD_S",
+           "evaluation_period_s", "zone_table", "zone_of"]
 
 ZONE_SOURCE = ("VDI 3834 Part 1 (2009) zone boundaries as reproduced by public implementations; "
                "ISO 10816-21:2015 Annex A has the same form")
 ZONE_NOTE = ("zones assume housing-mounted sensors and the standard's evaluation periods "
              "(10 min nacelle/tower and rotor-bearing low band, 1 min gearbox/generator)")
+
+#: evaluation period of a zoned RMS, s: 10 min for the low (0.1-10 Hz) bands, 1 min for the
+#: others (``../shared/reference/vdi3834_zones.json``: "10 min for nacelle/tower and
+#: rotor-bearing low band, 1 min is enough for gearbox/generator bands"; the gearbox's own
+#: 0.1-10 Hz band is taken as a low band)
+EVALUATION_PERIOD_S = {"low": 600.0, "other": 60.0}
+
+
+def evaluation_period_s(band_hz) -> float:
+    """Evaluation period (s) of a zoned band ``(lo, hi)`` Hz: 600 s when it starts below
+    10 Hz, else 60 s (:data:`EVALUATION_PERIOD_S`)."""
+    lo = float(band_hz[0])
+    return EVALUATION_PERIOD_S["low"] if lo < 10.0 else EVALUATION_PERIOD_S["other"]
+
 
 #: component -> list of {quantity, band_hz, bc, cd, unit}; generator = rolling-bearing generators
 _ZONES = {

@@ -89,11 +89,11 @@ def test_ses_is_the_analysis_squared_envelope_over_its_mean(healthy):
 
 # -- planetary vibration separation ---------------------------------------------------------
 
-def _planetary(faulty, rng):
+def _planetary(faulty, rng, zp=37):
     """Ring sensor at angle 0; each planet's ring mesh heard through a Gaussian transfer
     window of its distance to the sensor (0.07 rev); the faulty planet's tooth 5 adds a
     bump each time it meets the ring."""
-    fs, fc, zr, zp, p = 10_000.0, 0.5, 96, 37, 3
+    fs, fc, zr, p = 10_000.0, 0.5, 96, 3
     t = np.arange(int(30 * fs)) / fs
     th = fc * t
     x = np.zeros(len(t))
@@ -121,6 +121,32 @@ def test_vibration_separation_locates_the_faulty_planet(faulty):
     h, _, _ = _planetary(None, rng)
     hs = vibration_separation(h, fs, ring_teeth=96, planet_teeth=37, planets=3, speed_rpm=60 * fc)
     assert np.all(np.abs(hs.values("fm4") - 3.0) < 1.0)
+
+
+def test_cli_indicators_planets_locates_the_faulty_planet(tmp_path, capsys):
+    # the same ring signal through record_indicators / the CLI, with a one-stage drivetrain
+    # (ring 96, planet 36, sun 24: three equally spaced planets) and the carrier as reference
+    from cmtools.cli import main
+    from cmtools.records import Channel, Record
+
+    toml = tmp_path / "planetary.toml"
+    toml.write_text('name = "one planetary stage"\nreference = "rotor"\n\n[[stages]]\n'
+                    'type = "planetary"\nsun = 24\nplanet = 36\nring = 96\nplanets = 3\n')
+    x, fs, fc = _planetary(1, np.random.default_rng(3), zp=36)
+    path = tmp_path / "ring.h5"
+    Record([Channel("ring/acceleration/radial", x, "acceleration", "m/s^2")], fs,
+           metadata={"speed_rpm": 60 * fc}).save(path)
+    assert main(["indicators", str(path), "-d", str(toml), "--planets", "--format", "json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    loc = [r for r in rows if r["indicator"] == "planet_separation.located"]
+    assert len(loc) == 1 and loc[0]["source"] == "stage1" and loc[0]["value"] == 2.0
+    fm4 = {r["source"]: r["value"] for r in rows if r["indicator"] == "fm4"
+           and r["source"].startswith("stage1.planet")}
+    assert set(fm4) == {"stage1.planet1", "stage1.planet2", "stage1.planet3"}
+    # the healthy planets' difference signals are Gaussian noise: FM4 near 3 (as above)
+    assert abs(fm4["stage1.planet1"] - 3) < 1 and abs(fm4["stage1.planet3"] - 3) < 1
+    assert main(["indicators", str(path), "--planets"]) == 2          # no drivetrain
+    assert "planets: needs a drivetrain" in capsys.readouterr().err
 
 
 # -- real records ---------------------------------------------------------------------------

@@ -24,6 +24,10 @@ def register(sub) -> None:
     p.add_argument("--component", choices=("gearbox", "generator", "rotor_bearing", "nacelle_tower"),
                    help="zone component of the channel(s) (default: the record's metadata or the "
                         "channel's component name)")
+    p.add_argument("--planets", action="store_true",
+                   help="also separate the planets of every ring-fixed planetary stage (gear "
+                        "indicators per planet, planet_separation.located: the planet with the "
+                        "largest FM4); use a ring sensor")
     p.add_argument("--fs", type=float, metavar="HZ", help="sample rate for files that do not store it")
     p.add_argument("--format", choices=("table", "json"), default="table")
     p.set_defaults(func=run)
@@ -53,7 +57,7 @@ def run(args) -> int:
     check_args(args)
     rec = read_record(args.record, **({} if args.fs is None else {"fs_hz": args.fs}))
     tab = record_indicators(rec, args.drivetrain, speed_rpm=args.speed, channel=args.channel,
-                            shaft=args.shaft, component=args.component)
+                            shaft=args.shaft, component=args.component, planets=args.planets)
     if args.format == "json":
         json.dump(tab.to_rows(), sys.stdout, indent=1)
         sys.stdout.write("\n")

@@ -8,7 +8,13 @@ For each analysed channel (``channel=`` or every acceleration channel):
   gear indicators (:func:`gear_indicators`), and the squared-envelope indicators of every
   bearing (:func:`bearing_indicators`);
 - with a component (``component=``, the record's ``metadata["components"][channel]`` or the
-  channel's own component name): the zoned overall values (:func:`overall_values`).
+  channel's own component name): the zoned overall values (:func:`overall_values`);
+- with ``planets=True``: for every ring-fixed planetary stage the vibration separation of its
+  planets (:func:`cmtools.indicators.vibration_separation`: gear indicators per planet,
+  ``source`` ``stage<k>.planet<p>``) and ``planet_separation.located`` (``source``
+  ``stage<k>``: the planet with the largest FM4, 1-based). The sensor's angle from planet 1 at
+  the record's start is the channel's ``angle_deg`` in ``metadata["sensors"]`` (the
+  simulator's ring sensor), else 0 (noted).
 
 The speed is, in this order: ``speed_rpm=``, the record's tacho channel (quantity ``pulse``,
 ``metadata["pulses_per_rev"]`` per reference revolution), its speed channel (quantity
@@ -218,10 +224,59 @@ def _channels(record, channel):
     return chans
 
 
+def _sensor_angle_rev(record, channel):
+    for sensor in (record.metadata or {}).get("sensors") or []:
+        if isinstance(sensor, dict) and sensor.get("channel") == channel \
+                and isinstance(sensor.get("angle_deg"), (int, float)):
+            return float(sensor["angle_deg"]) / 360.0
+    return None
+
+
+def _planet_rows(record, x, name, unit, dt, speed_kw, rpm, per, min_revolutions, notes):
+    """Vibration-separation rows of every ring-fixed planetary stage (``record_indicators``)."""
+    from .separation import vibration_separation
+
+    rows = []
+    stages = [(i, st) for i, st in enumerate(dt.stages, start=1) if st.type == "planetary"]
+    if not stages:
+        notes.append(f"{name}: planets=True but the drivetrain has no planetary stage")
+    keys = dt.shaft_keys
+    for i, st in stages:
+        if st.fixed != "ring":
+            notes.append(f"{name}: stage{i} has the {st.fixed} fixed: no vibration separation "
+                         "(it needs a fixed ring)")
+            continue
+        carrier = keys[i - 1] if st.input == "carrier" else keys[i]
+        ratio = per[carrier]
+        revs = record.duration_s * rpm * ratio / 60.0
+        if revs < min_revolutions:
+            notes.append(f"{name}: stage{i} carrier turns {revs:.1f} revolutions "
+                         f"(< {min_revolutions}): no vibration separation")
+            continue
+        angle = _sensor_angle_rev(record, name)
+        if angle is None:
+            notes.append(f"{name}: sensor angle from planet 1 not in the metadata: taken as 0 "
+                         "(the planet numbering of stage" + f"{i} may be rotated)")
+            angle = 0.0
+        psi = (np.asarray(st.planet_angles_deg, dtype=np.float64) / 360.0
+               if st.planet_angles_deg else None)
+        sep = vibration_separation(x, record.fs_hz, ring_teeth=int(st.ring),
+                                   planet_teeth=int(st.planet), planets=int(st.planets),
+                                   carrier_ratio=ratio, planet_angles_rev=psi,
+                                   sensor_angle_rev=angle, stage=f"stage{i}", unit=unit,
+                                   **speed_kw)
+        for r in sep.rows:
+            rows.append({**r, "channel": name, "band_hz": None})
+        rows.append({"indicator": "planet_separation.located", "source": f"stage{i}",
+                     "channel": name, "value": float(sep.located_planet("fm4")), "unit": "1",
+                     "band_hz": None})
+    return rows
+
+
 def record_indicators(record, drivetrain=None, *, speed_rpm: float | None = None,
                       channel=None, shaft: str | None = None, component: str | None = None,
                       boundaries: dict | None = None, bearing_band_hz="kurtogram",
-                      min_revolutions: int = 5) -> IndicatorTable:
+                      min_revolutions: int = 5, planets: bool = False) -> IndicatorTable:
     """Every indicator of a record.
 
     Parameters
@@ -247,6 +302,9 @@ def record_indicators(record, drivetrain=None, *, speed_rpm: float | None = None
         Demodulation band of the bearing indicators, Hz.
     min_revolutions : int
         Shafts turning fewer whole revolutions in the record get no TSA (noted).
+    planets : bool
+        Also separate the planets of every ring-fixed planetary stage (module docstring); a
+        stage whose carrier turns fewer than ``min_revolutions`` times is noted instead.
 
     Returns
     -------
@@ -261,6 +319,8 @@ def record_indicators(record, drivetrain=None, *, speed_rpm: float | None = None
         raise field_error("component", f"must be one of {', '.join(COMPONENTS)}", component)
     chans = _channels(record, channel)
     meshes = shaft_meshes(dt) if dt is not None else {}
+    if planets and dt is None:
+        raise field_error("planets", "needs a drivetrain with a planetary stage", planets)
     if shaft is not None:
         if dt is None:
             raise field_error("shaft", "needs a drivetrain", shaft)
@@ -314,6 +374,9 @@ def record_indicators(record, drivetrain=None, *, speed_rpm: float | None = None
                 rows.append({**r, "channel": name, "band_hz": None,
                              "n_averages": tsa.n_averages})
             moments[(name, key)] = g.moments
+        if planets:
+            rows += _planet_rows(record, x, name, unit, dt, speed_kw, rpm, per,
+                                 min_revolutions, notes)
         if dt.bearings and not shaft:
             mean_rpm = rpm
             freqs = bearing_frequencies(dt, mean_rpm)

@@ -46,6 +46,12 @@ def register(sub) -> None:
     fig.add_argument("--no-figures", action="store_true",
                      help="draw no figures (most of a small record's report time): "
                           "summary, tables and report.json only")
+    p.add_argument("--baseline", metavar="ALARMS_JSON_OR_DIR",
+                   help="a cmtools batch's alarms.json (or its output folder): list the record's "
+                        "indicators against its turbine's baseline and alert thresholds")
+    p.add_argument("--turbine", metavar="ID",
+                   help="the record's turbine for --baseline (default: its metadata, else its "
+                        "folder's name)")
     p.add_argument("--jobs", type=int, default=None, metavar="N",
                    help="processes analysing the channels and drawing the figures (default: "
                         "one per core, at most 4)")
@@ -85,8 +91,8 @@ def run(args) -> int:
     report = build_report(args.record, args.drivetrain, speed_rpm=args.speed, channels=channels,
                           campbell=campbell, natural_frequencies_hz=nat_for_report,
                           read_options={"fs_hz": args.fs} if args.fs else None,
-                          progress=progress, jobs=jobs,
-                          **settings)
+                          progress=progress, jobs=jobs, baseline=args.baseline,
+                          turbine=args.turbine, **settings)
     out = write_report(report, args.output, embed_figures=not args.link_figures,
                        figures=not args.no_figures,
                        jobs=jobs, progress=progress)

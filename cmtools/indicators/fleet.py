@@ -81,7 +81,7 @@ import scipy.stats
 
 from cmtools.errors import field_error
 
-__all__ = ["MONITORED", "indicator_columns", "log_shift", "bound_factor", "FleetAlarms", "fleet_alarms"]
+__all__ = ["MONITORED", "indicator_columns", "log_shift", "bound_factor", "baseline_comparison", "FleetAlarms", "fleet_alarms"]
 
 #: indicators a fleet watches by default (the gear-damage, bearing and overall values)
 MONITORED = re.compile(r"^ind:(fm4|m6a|energy_ratio|residual\.rms|sideband_level_factor|"
@@ -388,8 +388,10 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
             m, s = float(np.mean(y)), float(np.std(y, ddof=1))
             bound = m + bound_factor(len(y), alpha, r_need) * s
             thr = float(np.exp(bound) - shift)
+            sp = base["speed_rpm"].to_numpy(float)
             th_rows.append({"turbine": turb, "bin": int(b), "indicator": c, "baseline_n": len(y),
-                            "log_mean": m, "log_std": s, "threshold": thr})
+                            "log_mean": m, "log_std": s, "log_shift": shift, "threshold": thr,
+                            "speed_min_rpm": float(np.nanmin(sp)), "speed_max_rpm": float(np.nanmax(sp))})
             thr_of[(turb, int(b), c)] = (thr, len(y))
     for turb, g in f.groupby("turbine", sort=True):
         later = g[~g["baseline"]]
@@ -420,7 +422,8 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
              "baseline_n", "bin", "zone"]
     al = pd.DataFrame(alarms, columns=acols)
     th = pd.DataFrame(th_rows, columns=["turbine", "bin", "indicator", "baseline_n", "log_mean",
-                                        "log_std", "threshold"])
+                                        "log_std", "log_shift", "threshold", "speed_min_rpm",
+                                        "speed_max_rpm"])
     settings = {"n_baseline": int(n_baseline), "min_baseline": int(min_baseline),
                 "n_speed_bins": int(n_speed_bins), "n_load_bins": int(n_load_bins),
                 "load_column": load_col, "false_alert_rate": float(false_alert_rate),
@@ -431,3 +434,56 @@ def fleet_alarms(frame: pd.DataFrame, *, n_baseline: int = 8, min_baseline: int 
                         "evaluation period worse than the previous verdict",
                 "zone_pooling": "duration_s" in f}
     return FleetAlarms(al, th, f.drop(columns="_t"), cols, settings)
+
+
+def baseline_comparison(table, thresholds, turbine, speed_rpm: float | None = None) -> list[dict]:
+    """One record's indicators against its turbine's baseline (the report's baseline table).
+
+    Parameters
+    ----------
+    table : IndicatorTable or dict
+        The record's indicators (:func:`cmtools.indicators.record_indicators`), or the flat
+        ``{"ind:...": value}`` of :func:`indicator_columns`.
+    thresholds : pandas.DataFrame or list of dict
+        :attr:`FleetAlarms.thresholds` (or the ``thresholds`` of a batch's ``alarms.json``).
+    turbine : str
+        The record's turbine.
+    speed_rpm : float, optional
+        The record's reference speed: picks the operating bin whose baseline speed range
+        holds it (else the nearest); without it, or without ranges, the turbine's first bin.
+
+    Returns
+    -------
+    list of dict
+        Per indicator of the turbine's baseline that the record has: ``indicator`` (column
+        name), ``value``, ``baseline`` (``exp(log_mean) - log_shift``: the centre of the
+        baseline in the indicator's unit), ``threshold``, ``ratio`` (value / threshold),
+        ``above`` (value > threshold), ``bin``, ``baseline_n``. Empty when the turbine has
+        no baseline.
+    """
+    values = indicator_columns(table) if not isinstance(table, dict) else dict(table)
+    th = pd.DataFrame(thresholds) if not isinstance(thresholds, pd.DataFrame) else thresholds
+    if th.empty or "turbine" not in th:
+        return []
+    th = th[th["turbine"].astype(str) == str(turbine)]
+    if th.empty:
+        return []
+    bins = sorted(th["bin"].unique())
+    chosen = bins[0]
+    if speed_rpm is not None and np.isfinite(speed_rpm) and "speed_min_rpm" in th:
+        rng = th.groupby("bin")[["speed_min_rpm", "speed_max_rpm"]].first()
+        dist = {b: max(0.0, float(r["speed_min_rpm"]) - speed_rpm, speed_rpm - float(r["speed_max_rpm"]))
+                for b, r in rng.iterrows()}
+        chosen = min(dist, key=lambda b: (dist[b], b))
+    out = []
+    for _, r in th[th["bin"] == chosen].iterrows():
+        v = values.get(r["indicator"])
+        if v is None or not np.isfinite(v):
+            continue
+        shift = float(r["log_shift"]) if "log_shift" in r and np.isfinite(r["log_shift"]) else 0.0
+        thr = float(r["threshold"])
+        out.append({"indicator": r["indicator"], "value": float(v),
+                    "baseline": float(np.exp(r["log_mean"]) - shift), "threshold": thr,
+                    "ratio": float(v) / thr if thr > 0 else float("nan"), "above": bool(v > thr),
+                    "bin": int(chosen), "baseline_n": int(r["baseline_n"])})
+    return out

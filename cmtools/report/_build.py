@@ -239,7 +239,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                  campbell="auto", natural_frequencies_hz=None, title: str | None = None,
                  source_path=None, source_sha256: str | None = None,
                  read_options: dict | None = None, progress=None, jobs: int | str = 1,
-                 **settings) -> Report:
+                 baseline=None, turbine: str | None = None, **settings) -> Report:
     """Analyse a record into an automated frequency report (data only; see write_report).
 
     Parameters
@@ -281,6 +281,15 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     progress : callable, optional
         Called with one line of text per step (each channel, then the sections), e.g.
         ``lambda line: print(line, file=sys.stderr)``.
+    baseline : path-like, dict or pandas.DataFrame, optional
+        A fleet baseline: a batch's ``alarms.json`` (or its output folder), its parsed dict,
+        or :attr:`cmtools.indicators.fleet.FleetAlarms.thresholds`. The report then lists the
+        record's indicators (:func:`cmtools.indicators.record_indicators` of the analysed
+        acceleration channels) against its turbine's baseline and alert thresholds in the
+        operating bin of its speed (:func:`cmtools.indicators.fleet.baseline_comparison`).
+    turbine : str, optional
+        The record's turbine (default: ``metadata["turbine"]`` / ``["turbine_id"]``, else the
+        record file's folder name, as ``cmtools batch`` does).
     jobs : int or "auto"
         Processes that analyse the channels (``"auto"``: one per core, at most 4), forked
         from this one where that is safe (no other Python thread running; else one
@@ -327,6 +336,7 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
     opts = {**DEFAULTS, **settings}
     _envelope_band(opts["envelope_band_hz"])           # checked before any work
     worker_count(jobs)
+    base_th = _load_baseline(baseline) if baseline is not None else None
     rec, path = _load_record(record, read_options)
     path = path or (Path(source_path) if source_path is not None else None)
     dt, dt_label = _load_drivetrain(drivetrain)
@@ -446,13 +456,63 @@ def build_report(record, drivetrain, speed_rpm: float | None = None, channels=No
                   "identification": "cmtools.analysis.identify",
                   "identification_details": details,
                   "campbell": camp.method if camp is not None else None}
+    base = (_baseline_section(rec, dt, path, speed, chans, base_th, turbine, notes)
+            if base_th is not None else None)
     return Report(title=title, record=clean(record_info), channels=summary_rows,
                   drivetrain=clean(dt_info), speed_rpm=speed, speed_source=speed_source,
                   kinematics=table, spectra=spectra, identified=identified, wavelet=wavelet,
                   ground_truth=gt, campbell=camp, settings=settings_out,
                   provenance=clean(provenance), notes=notes, warnings=warnings,
                   overview=overview, speed_spread=clean(spread) if spread else None,
-                  identification_score=clean(score) if score is not None else None)
+                  identification_score=clean(score) if score is not None else None,
+                  baseline=clean(base) if base is not None else None)
+
+
+def _load_baseline(baseline):
+    """``(thresholds, file)`` of a baseline argument (see :func:`build_report`)."""
+    import json
+
+    import pandas as pd
+
+    if isinstance(baseline, pd.DataFrame):
+        return baseline, None
+    if isinstance(baseline, dict):
+        return pd.DataFrame(baseline.get("thresholds") or []), None
+    p = Path(baseline)
+    if p.is_dir():
+        p = p / "alarms.json"
+    if not p.is_file():
+        raise field_error("baseline", "must be a batch's alarms.json or its output folder", str(baseline))
+    try:
+        doc = json.loads(p.read_text())
+    except (OSError, ValueError) as exc:
+        raise field_error("baseline", "must be a readable alarms.json", f"{p} ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("schema") != "cmtools-fleet-alarms":
+        raise field_error("baseline", "must be a cmtools-fleet-alarms file (alarms.json)", str(p))
+    return pd.DataFrame(doc.get("thresholds") or []), str(p)
+
+
+def _baseline_section(rec, dt, path, speed, chans, loaded, turbine, notes):
+    """The record's indicators against its turbine's baseline (``report.baseline``)."""
+    from cmtools.indicators import record_indicators
+    from cmtools.indicators.fleet import baseline_comparison
+
+    th, file = loaded
+    meta = rec.metadata or {}
+    turb = turbine or meta.get("turbine") or meta.get("turbine_id") or (
+        Path(path).resolve().parent.name if path is not None else None)
+    if not turb:
+        notes.append("baseline given but the record's turbine is unknown (give turbine=)")
+        return None
+    acc = [c.name for c in chans if c.quantity == "acceleration"]
+    if not acc:
+        notes.append("baseline given but no analysed acceleration channel")
+        return None
+    tab = record_indicators(rec, dt, speed_rpm=speed, channel=acc)
+    rows = baseline_comparison(tab, th, str(turb), speed)
+    if not rows:
+        notes.append(f"turbine {turb!r} has no baseline for these channels in the baseline given")
+    return {"file": file, "turbine": str(turb), "rows": rows}
 
 
 def _unique_warnings(warns: list) -> list:

@@ -12,7 +12,7 @@ from cmtools.report._jsonutil import clean, frame_rows
 __all__ = ["Report", "ChannelSpectrum", "WaveletSection", "CampbellSection", "SCHEMA_VERSION"]
 
 #: version of the report.json layout (``cmtools/schemas/report.schema.json``)
-SCHEMA_VERSION = "2.0"
+SCHEMA_VERSION = "2.1"
 
 
 @dataclass(eq=False)
@@ -283,6 +283,7 @@ class Report:
     identification_score: dict | None = None
     overview: pd.DataFrame | None = None
     speed_spread: dict | None = None
+    baseline: dict | None = None
 
     @property
     def envelopes(self) -> list:
@@ -365,4 +366,5 @@ class Report:
             "identification_score": self.identification_score,
             "speed_spread": self.speed_spread,
             "overview": (frame_rows(self.overview) if self.overview is not None else []),
+            "baseline": self.baseline,
         })

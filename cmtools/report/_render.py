@@ -307,6 +307,8 @@ def render_html(report, figures: list[dict], folder: Path, tables: list[dict] = 
              f"<title>{e(report.title)}</title><style>{_CSS}</style></head><body><main>"]
     parts += _first_screen(report, summary)
 
+    if report.baseline is not None:
+        parts += _baseline_html(report)
     parts.append('<h2 id="spectra">Channels: spectra and peaks (click to open)</h2>')
     if not figures_drawn:
         parts.append(f'<p class="note">{e(_NO_FIGURES)}</p>')
@@ -403,6 +405,29 @@ def render_html(report, figures: list[dict], folder: Path, tables: list[dict] = 
     return "\n".join(parts)
 
 
+def _baseline_frame(report) -> pd.DataFrame:
+    rows = report.baseline["rows"]
+    f = pd.DataFrame(rows, columns=["indicator", "value", "baseline", "threshold", "ratio",
+                                    "above", "bin", "baseline_n"])
+    f["indicator"] = [i[4:] if i.startswith("ind:") else i for i in f["indicator"]]
+    f["above"] = ["ALERT" if a else "" for a in f["above"]]
+    f = f.rename(columns={"ratio": "value/threshold", "above": "above threshold",
+                          "baseline": "baseline centre"})
+    return f.sort_values("value/threshold", ascending=False, kind="mergesort")
+
+
+def _baseline_html(report) -> list[str]:
+    b = report.baseline
+    e = html.escape
+    n_above = sum(r["above"] for r in b["rows"])
+    src = f" ({e(b['file'])})" if b.get("file") else ""
+    head = (f'<h2 id="baseline">Indicators against the baseline of turbine {e(b["turbine"])}</h2>'
+            f'<p class="note">{len(b["rows"])} indicators of this record against the '
+            f"turbine's baseline{src} in the operating bin of its speed; {n_above} above their "
+            "alert threshold (the fleet rule: cmtools.indicators.fleet).</p>")
+    return [head, _html_table(_baseline_frame(report), "baseline", max_rows=200)]
+
+
 def _kin_page(report) -> pd.DataFrame:
     kin = report.kinematics
     nyq = report.record["nyquist_hz"]
@@ -480,6 +505,11 @@ def render_markdown(report, figures: list[dict], tables: list[dict] = (), *,
                f"{s['n_unexplained']} unexplained"
                + (f"; ground truth {gt['found']} of {gt['lines_below_nyquist']} lines found"
                   if gt else "") + ".\n")
+    if report.baseline is not None:
+        b = report.baseline
+        out += [f"\n## Indicators against the baseline of turbine {_md(b['turbine'])}\n\n",
+                f"{sum(r['above'] for r in b['rows'])} of {len(b['rows'])} above their alert "
+                "threshold.\n\n", _md_table(_baseline_frame(report), max_rows=40)]
     if report.envelopes:
         out.append("\n## Bearing path (envelope)\n\n" + "".join(
             f"- {_md(e.channel)}: {_md(e.summary())}\n" for e in report.envelopes))

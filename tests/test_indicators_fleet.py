@@ -148,3 +148,30 @@ def test_na4_columns_follow_each_turbines_history():
     np.testing.assert_allclose(res.frame["ind:na4@shaft3@g"],
                                ensemble_from_moments([3.0, 48.0, 3.0, 12.0], [1.0, 4.0, 1.0, 2.0]))
     assert res.frame["ind:na4@shaft3@g"].iloc[0] == pytest.approx(3.0)
+
+
+def test_bound_factor_closed_form_and_persistence_by_monte_carlo():
+    from cmtools.indicators.fleet import bound_factor
+
+    # one record: the Student-t prediction bound
+    assert bound_factor(8, 0.01, 1) == pytest.approx(scipy.stats.t.ppf(0.99, 7) * np.sqrt(9 / 8),
+                                                     rel=1e-12)
+    # two consecutive records: E[p^2] = alpha over Gaussian baselines of 8, by 4e5 baselines
+    # (relative sd of the estimate 1.2 %; tolerance 5 sd)
+    alpha = 0.01 / 17
+    k = bound_factor(8, alpha, 2)
+    y = np.random.default_rng(11).standard_normal((400_000, 8))
+    p = scipy.stats.norm.sf(y.mean(axis=1) + k * y.std(axis=1, ddof=1))
+    assert np.mean(p ** 2) == pytest.approx(alpha, rel=0.06)
+    assert k < bound_factor(8, alpha, 1)            # a lower bound, one record of delay
+
+
+def test_persistence_needs_consecutive_exceedances():
+    base = np.array([3.0, 3.1, 2.9, 3.2, 2.95, 3.05, 3.15, 2.85])
+    later = np.array([6.0, 3.0, 6.0, 6.0, 3.0])
+    res = fleet_alarms(_frame(np.r_[base, later]), n_baseline=8, min_baseline=5, persistence=2)
+    thr = float(res.thresholds["threshold"].iloc[0])
+    assert 3.2 < thr < 6.0
+    assert list(res.alarms["record"]) == ["T1-11"]   # the second of two in a row
+    with pytest.raises(InputError, match="persistence"):
+        fleet_alarms(_frame(np.r_[base, later]), persistence=0)

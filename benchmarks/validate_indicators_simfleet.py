@@ -5,7 +5,8 @@ excitation, varying wind and speed) written by :func:`cmtools.simulation.fleet.s
 in two calls: 8 healthy records per turbine, then 12 in which T02 grows an outer-race defect
 on gear3's bearing (severity 0 -> 1) and T03 a gear3 tooth crack (severity 0 -> 0.4, a 20 %
 local stiffness loss). Indicators of the HSS bearing sensor (:func:`record_indicators`, the
-preset plus the bearing geometry the simulator assumes for gear3: 16 x 30 mm on 200 mm),
+preset, plus the bearing geometry the simulator assumes for gear3 (16 x 30 mm on 200 mm)
+when the preset has no bearing on shaft3),
 alarms by :func:`cmtools.indicators.fleet.fleet_alarms` with its defaults (first 8 records
 the baseline; zones of the RMS over the standard's evaluation period, pooled over the 3 s
 records). The simulator's fault metadata only scores the alerts.
@@ -48,6 +49,7 @@ contact_angle_deg = 0
 def run() -> list[dict]:
     import pandas as pd
 
+    from cmtools.drivetrain import load_drivetrain
     from cmtools.drivetrain.presets import __file__ as presets_init
     from cmtools.indicators import record_indicators
     from cmtools.indicators.fleet import indicator_columns
@@ -57,7 +59,10 @@ def run() -> list[dict]:
 
     tmp = Path(tempfile.mkdtemp(prefix="cmtools-simfleet-"))
     toml = tmp / "srikanth2016-bearing.toml"
-    toml.write_text((Path(presets_init).parent / "srikanth2016.toml").read_text() + BEARING)
+    text = (Path(presets_init).parent / "srikanth2016.toml").read_text()
+    if not any(b.shaft == "shaft3" for b in load_drivetrain("srikanth2016").bearings):
+        text += BEARING          # the geometry the simulator assumes for gear3's bearing
+    toml.write_text(text)
     common = dict(turbines=N_TURBINES, duration_s=3.0, fs_hz=5120.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -12,7 +12,7 @@ from cmtools.report._jsonutil import clean, frame_rows
 __all__ = ["Report", "ChannelSpectrum", "WaveletSection", "CampbellSection", "SCHEMA_VERSION"]
 
 #: version of the report.json layout (``cmtools/schemas/report.schema.json``)
-SCHEMA_VERSION = "2.0"
+SCHEMA_VERSION = "2.1"
 
 
 @dataclass(eq=False)
@@ -289,6 +289,7 @@ class Report:
     overview: pd.DataFrame | None = None
     speed_spread: dict | None = None
     record_modes: dict | None = None
+    baseline: dict | None = None
 
     @property
     def envelopes(self) -> list:
@@ -372,4 +373,5 @@ class Report:
             "speed_spread": self.speed_spread,
             "overview": (frame_rows(self.overview) if self.overview is not None else []),
             "natural_frequencies_from_record": self.record_modes,
+            "baseline": self.baseline,
         })

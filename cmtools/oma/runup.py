@@ -24,10 +24,10 @@ import scipy.signal
 
 from cmtools.errors import field_error
 
-__all__ = ["RunupResult", "runup", "order_tracks"]
+__all__ = ["RunupResult", "runup", "order_tracks", "tacho_speed"]
 
 COLUMNS = ["frequency_hz", "damping_ratio", "speed_rpm", "order", "excitation", "amplitude",
-           "model_mode", "model_frequency_hz", "predicted_speed_rpm", "label"]
+           "model_mode", "model_frequency_hz", "predicted_speed_rpm", "label", "channel"]
 
 
 @dataclass(eq=False)
@@ -111,17 +111,57 @@ class RunupResult:
         return ax
 
 
-def _speed(record, drivetrain, pulses_per_rev):
+def tacho_speed(pulses, fs, *, pulses_per_rev: int = 1, resolution: float = 1e-3):
+    """Speed from a tacho channel, exact on a linear ramp, for slow and fast shafts alike.
+
+    The mean speed over ``m`` pulse intervals, ``60 m / (ppr (t[k+m] - t[k]))``, is the speed
+    at the interval's mid-time when the acceleration is constant (the angle is quadratic in
+    time). ``m`` is the least number of intervals over which the pulse-time quantisation (one
+    sample, ``1 / fs``) stays under ``resolution`` of the interval: ~15 for a 1800 rpm shaft at
+    2 kHz; for a rotor tacho (seconds between pulses) ``m = 1`` and the speed is the derivative
+    of a not-a-knot cubic spline through the pulses' angles, which reproduces a constant
+    acceleration exactly and spans the first to the last pulse.
+
+    Parameters
+    ----------
+    pulses : array_like
+        Tacho samples.
+    fs : float
+        Sample rate. Units: Hz.
+    pulses_per_rev : int
+    resolution : float
+        Largest relative speed error from the pulse-time quantisation.
+
+    Returns
+    -------
+    time_s, speed_rpm : ndarray
+        Mid-times of the ``m``-interval spans and their mean speeds, or (``m = 1``) the pulse
+        times and mid-times with the spline's speed. Units: s, rpm. The speed is known only
+        between the first and the last of these times.
+    """
     from cmtools.analysis.orders import speed_from_tacho
 
-    ratio = 1.0
+    prof = speed_from_tacho(pulses, fs, pulses_per_rev=pulses_per_rev)
+    tp = np.asarray(prof.pulse_times_s)
+    dt = float(np.median(np.diff(tp)))
+    m = int(np.clip(np.ceil(1.0 / (fs * dt * resolution)), 1, max(1, (len(tp) - 1) // 3)))
+    if m == 1 and len(tp) >= 4:
+        # pulses far apart: the angle (revolutions at the pulses) through a not-a-knot cubic
+        # spline, exact for a quadratic angle; its derivative covers first to last pulse
+        import scipy.interpolate
+
+        spl = scipy.interpolate.CubicSpline(tp, np.arange(len(tp)) / pulses_per_rev)
+        t = np.sort(np.concatenate([tp, 0.5 * (tp[1:] + tp[:-1])]))
+        return t, 60.0 * spl(t, 1)
+    span = tp[m:] - tp[:-m]
+    return 0.5 * (tp[m:] + tp[:-m]), 60.0 * m / (pulses_per_rev * span)
+
+
+def _speed(record, drivetrain, pulses_per_rev):
     for ch in record.channels:
         if ch.quantity == "pulse":
-            prof = speed_from_tacho(ch.data, record.fs_hz, pulses_per_rev=pulses_per_rev)
-            v = prof.speed_rpm
-            if len(v) >= 9:       # 9-pulse moving average: sample quantisation of the pulses
-                v = np.convolve(np.pad(v, 4, mode="edge"), np.ones(9) / 9, mode="valid")
-            return prof.time_s, v * _ratio(drivetrain, ch.component), ch.name
+            t, v = tacho_speed(ch.data, record.fs_hz, pulses_per_rev=pulses_per_rev)
+            return t, v * _ratio(drivetrain, ch.component), ch.name
     for ch in record.channels:
         if ch.quantity == "speed":
             ratio = _ratio(drivetrain, ch.component)
@@ -200,7 +240,7 @@ def _peaks(f, a, n, prominence_db, f_lo, f_hi, floor=None, snr=3.16):
             f2 = np.interp(half, [r[hi], r[hi - 1]], [f[hi], f[hi - 1]])
             zeta = (f2 - f1) / (2 * fk)
         out.append((float(fk), float(zeta), float(np.interp(k + d, np.arange(len(f)), n)),
-                    float(a[k])))
+                    float(a[k]), float(fl[k])))
     return out
 
 
@@ -263,57 +303,104 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
     lines = [(str(n), float(s)) for n, s in lines]
     if not lines:
         raise field_error("lines", "must hold at least one excitation line", lines)
-    if channel is None:
-        cands = [c.name for c in record.channels
-                 if c.quantity in ("acceleration", "angular_acceleration", "velocity")]
-        if not cands:
+    vib = [c.name for c in record.channels
+           if c.quantity in ("acceleration", "angular_acceleration", "velocity")]
+    if channel is None or (isinstance(channel, str) and channel == "all"):
+        if not vib:
             raise field_error("channel", "must be given (no acceleration channel)",
                               list(record.names))
-        channel = cands[0]
-    x = record.channel(channel).data
+        chans = vib if channel == "all" else vib[:1]
+    else:
+        chans = [channel] if isinstance(channel, str) else [str(c) for c in channel]
+        if not chans:
+            raise field_error("channel", "must name at least one vibration channel", channel)
+        for c in chans:
+            if c not in record.names:
+                raise field_error("channel", f"must be a channel of the record ({vib})", c)
+    channel = chans[0]
     fs = record.fs_hz
     lo, hi = band_hz if band_hz is not None else (1.0, 0.4 * fs)
     t_sp, n_sp, speed_source = _speed(record, dt, pulses_per_rev)
     T = record.duration_s
+    span = float(t_sp[-1] - t_sp[0]) if len(t_sp) > 1 else 0.0
+    rate = float(np.ptp(n_sp)) / span if span > 0 else 0.0       # mean sweep, rpm/s
+    w_max = min(8.0, T / 16)
+
+    def _window(slope):
+        # the line moves at most two bins (2 / w) during one window w
+        sweep = rate * slope
+        return float(np.clip(np.sqrt(2.0 / sweep) if sweep > 0 else T / 16, 0.25, w_max))
+
     if window_s is None:
-        # the fastest in-band line moves at most two bins (2 / w) during one window w
-        span = float(t_sp[-1] - t_sp[0]) if len(t_sp) > 1 else 0.0
-        rate = float(np.ptp(n_sp)) / span if span > 0 else 0.0       # mean sweep, rpm/s
         slopes = [s for _, s in lines if s * np.max(n_sp) <= hi] or [min(s for _, s in lines)]
-        sweep = rate * max(slopes)
-        w = float(np.clip(np.sqrt(2.0 / sweep) if sweep > 0 else T / 16, 0.25, min(8.0, T / 16)))
+        w = _window(max(slopes))
     else:
         w = float(window_s)
-    nper = int(round(w * fs))
-    if nper < 16:
+    if int(round(w * fs)) < 16:
         raise field_error("window_s", "must hold at least 16 samples", w)
-    f, t, Z = scipy.signal.stft(x, fs, window="hann", nperseg=nper, noverlap=3 * nper // 4,
-                                boundary=None, padded=False, scaling="spectrum")
-    A = 2 * np.abs(Z)
-    n = np.interp(t, t_sp, n_sp)
-    tracks = order_tracks(A, f, n, lines)
-    # broadband floor: running median over +-20 bins at every time
+
+    # each line through the window its own sweep rate asks for (a slow shaft order needs a long
+    # window for its resolution, a fast mesh line a short one), in octave steps of w
+    groups_w = {}
+    for name, s in lines:
+        wl = w if window_s is not None else w * 2.0 ** np.round(np.log2(_window(s) / w))
+        groups_w.setdefault(min(float(wl), max(w, w_max)), []).append((name, s))
     snr = float(snr)
-    floor = scipy.ndimage.median_filter(A, size=(41, 1), mode="nearest")
+
+    def _map(x, win):
+        nper = int(round(win * fs))
+        f, t, Z = scipy.signal.stft(x, fs, window="hann", nperseg=nper, noverlap=3 * nper // 4,
+                                    boundary=None, padded=False, scaling="spectrum")
+        # only where the speed is known (a rotor tacho: from the first pulse to the last),
+        # never extrapolated
+        keep = (t >= t_sp[0]) & (t <= t_sp[-1])
+        return f, t[keep], 2 * np.abs(Z[:, keep])
+
+    x0 = record.channel(chans[0]).data
+    f, t, A = _map(x0, w)
+    n = np.interp(t, t_sp, n_sp)
+    tracks = {}
     cand = []
-    cols = np.arange(A.shape[1])
-    for name, (s, a) in tracks.items():
-        kk = np.clip(np.rint(s * n / (f[1] - f[0])).astype(int), 0, len(f) - 1)
-        for fk, zk, nk, ak in _peaks(s * n, a, n, prominence_db, lo, hi, floor[kk, cols], snr):
-            cand.append({"frequency_hz": fk, "damping_ratio": zk, "speed_rpm": nk,
-                         "excitation": name, "slope": s, "amplitude": ak})
-    # merge peaks of different lines at one frequency (strongest first)
-    cand.sort(key=lambda c: -c["amplitude"])
+    for ch_name in chans:
+        x = record.channel(ch_name).data
+        for wl, group in sorted(groups_w.items()):
+            fg, tg, Ag = (f, t, A) if ch_name == chans[0] and abs(wl - w) < 1e-9 * w \
+                else _map(x, wl)
+            if Ag.shape[1] < 9:
+                continue
+            ng = np.interp(tg, t_sp, n_sp)
+            tr = order_tracks(Ag, fg, ng, group)
+            # broadband floor: running median over +-20 bins at every time
+            floor = scipy.ndimage.median_filter(Ag, size=(41, 1), mode="nearest")
+            cols = np.arange(Ag.shape[1])
+            for name, (s, a) in tr.items():
+                if ch_name == chans[0]:
+                    tracks[name] = (s, np.interp(t, tg, a, left=np.nan, right=np.nan))
+                kk = np.clip(np.rint(s * ng / (fg[1] - fg[0])).astype(int), 0, len(fg) - 1)
+                for fk, zk, nk, ak, flk in _peaks(s * ng, a, ng, prominence_db, lo, hi,
+                                                  floor[kk, cols], snr):
+                    cand.append({"frequency_hz": fk, "damping_ratio": zk, "speed_rpm": nk,
+                                 "excitation": name, "slope": s, "amplitude": ak,
+                                 "ratio": ak / flk if flk > 0 else np.inf,
+                                 "channel": ch_name})
+    tracks = {name: tracks[name] for name, _ in lines if name in tracks}
+    # merge peaks of different lines (and channels) at one frequency, strongest over its
+    # channel's floor first; one line's peak seen on several channels counts once
+    cand.sort(key=lambda c: -c["ratio"])
     groups = []
     for c in cand:
         for g in groups:
             if abs(c["frequency_hz"] - g[0]["frequency_hz"]) <= merge_tol * g[0]["frequency_hz"]:
-                g.append(c)
+                if not any(o["excitation"] == c["excitation"] and abs(
+                        o["speed_rpm"] - c["speed_rpm"]) <= speed_tol * o["speed_rpm"]
+                        for o in g):
+                    g.append(c)
                 break
         else:
             groups.append([c])
     model_res = None
-    notes = [f"speed from {speed_source}", f"window {w:.3g} s"]
+    notes = [f"speed from {speed_source}, known over {t_sp[0]:.3g}-{t_sp[-1]:.3g} s",
+             "windows " + ", ".join(f"{v:.3g}" for v in sorted(groups_w)) + " s"]
     if dt is not None or model is not None:
         try:
             model_res = _model(dt, model)
@@ -324,7 +411,8 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
     mnum = np.flatnonzero(~np.asarray(model_res.rigid)) + 1 if model_res is not None else []
     rows = []
     for g in groups:
-        fn = float(np.average([c["frequency_hz"] for c in g], weights=[c["amplitude"] for c in g]))
+        fn = float(np.average([c["frequency_hz"] for c in g],
+                              weights=[min(c["ratio"], 1e6) for c in g]))
         zs = [c["damping_ratio"] for c in g if np.isfinite(c["damping_ratio"])]
         j = int(np.argmin(np.abs(mf - fn))) if mf.size else None
         paired = j is not None and abs(mf[j] - fn) / mf[j] <= 0.03
@@ -335,7 +423,7 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
                          "model_mode": int(mnum[j]) if paired else None,
                          "model_frequency_hz": float(mf[j]) if paired else None,
                          "predicted_speed_rpm": float(mf[j] / c["slope"]) if paired else None,
-                         "label": "resonance"})
+                         "label": "resonance", "channel": c["channel"]})
     nmin, nmax = float(np.min(n)), float(np.max(n))
     for name, s in lines:
         for j, fm in enumerate(mf):
@@ -349,7 +437,8 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
                 rows.append({"frequency_hz": None, "damping_ratio": None, "speed_rpm": None,
                              "order": s * 60.0, "excitation": name, "amplitude": None,
                              "model_mode": int(mnum[j]), "model_frequency_hz": float(fm),
-                             "predicted_speed_rpm": float(ns), "label": "not observed"})
+                             "predicted_speed_rpm": float(ns), "label": "not observed",
+                             "channel": None})
     rows.sort(key=lambda r: (r["label"] != "resonance",
                              r["frequency_hz"] if r["frequency_hz"] is not None
                              else r["model_frequency_hz"]))

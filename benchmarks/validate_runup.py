@@ -1,0 +1,154 @@
+"""Validation of ``cmtools runup`` on a simulated run-up (``make validate``; issue 14).
+
+Record: ``cmtools.simulation.simulate("srikanth2016", 160 s, 2048 Hz, seed 3,
+excitation=Excitation.field(), sensors="cms", speed_profile=ramp_profile(12, 20, 160))`` --
+the rotor ramps 12 -> 20 rpm at 0.05 rpm/s. It is stripped to what a field system records
+before the analysis: the five CMS housing accelerometers and the rotor tacho (``rotor/pulse``,
+once per turn); no speed channel, no DOF channels, no internal channels, no metadata and no
+ground truth. ``runup(record, "srikanth2016", channel="all")`` analyses it.
+
+Predicted crossings: ``cmtools.screening.campbell("srikanth2016")`` (the model's modes against
+its default excitation lines: rotor nP, shaft 1-3x, mesh 1-3x, planet pass), kept when their
+speed lies in the record's analysed speed range (from the tacho, as the tool reports it) and
+their frequency in the tool's band (1 Hz .. 0.4 fs). The simulator excites all of these
+lines: mesh harmonics through the rectangular mesh stiffness and the field tooth errors,
+rotor nP and shaft orders through the wind torque and the per-tooth deviations. Each is
+scored:
+
+- ``found``: a resonance row of that excitation within 2 % of the predicted speed and 1 % of
+  the mode's frequency (issue 14's tolerances);
+- ``not observed``: no such row, and the tool lists the crossing as ``not observed``;
+- ``unaccounted``: neither (goal: none).
+
+Rows: the per-crossing table (printed), the share found, the unaccounted count, resonances no
+model mode explains (within 3 %; sensor-path modes such as the bedplate's 150 Hz are expected
+there), and a wrong-model control: the same record against the model's frequencies x 1.05,
+whose crossings must not be found as often (goal: at most half of the true model's share).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+import types
+
+import numpy as np
+
+DRIVETRAIN = "srikanth2016"
+FS = 2048.0
+RAMP = (12.0, 20.0, 160.0)
+SEED = 3
+CMS = ("main_bearing", "planetary_ring", "ims_bearing", "hss_bearing", "generator_de")
+
+
+def field_record(duration_s: float = RAMP[2]):
+    """The simulated run-up with only the CMS accelerometers and the rotor tacho."""
+    from cmtools.records import Record
+    from cmtools.simulation import Excitation, ramp_profile, simulate
+
+    rate = (RAMP[1] - RAMP[0]) / RAMP[2]
+    sim = simulate(DRIVETRAIN, duration_s, FS, SEED, excitation=Excitation.field(),
+                   sensors="cms",
+                   speed_profile=ramp_profile(RAMP[0], RAMP[0] + rate * duration_s, duration_s))
+    keep = [c.name for c in sim.channels
+            if c.name.split("/")[0] in CMS and c.quantity == "acceleration"] + ["rotor/pulse"]
+    return Record.from_arrays({n: sim.channel(n).data for n in keep}, sim.fs_hz)
+
+
+def score(res, crossings, speed_tol=0.02, frequency_tol=0.01):
+    """One row per predicted crossing ``(excitation, mode, f_n, n*)``."""
+    df = res.to_frame()
+    reso = df[df.label == "resonance"]
+    nob = df[df.label == "not observed"]
+    out = []
+    for name, mode, fn, ns in crossings:
+        r = reso[(reso.excitation == name)
+                 & (abs(reso.speed_rpm - ns) <= speed_tol * ns)
+                 & (abs(reso.frequency_hz - fn) <= frequency_tol * fn)]
+        row = {"excitation": name, "mode": mode, "predicted_hz": round(fn, 3),
+               "predicted_rpm": round(ns, 4)}
+        if len(r):
+            best = r.iloc[int(np.argmin(abs(r.frequency_hz - fn) / fn
+                                        + abs(r.speed_rpm - ns) / ns))]
+            row.update(status="found", found_hz=round(float(best.frequency_hz), 3),
+                       found_rpm=round(float(best.speed_rpm), 4),
+                       frequency_err_pct=round(100 * (best.frequency_hz - fn) / fn, 3),
+                       speed_err_pct=round(100 * (best.speed_rpm - ns) / ns, 3),
+                       damping_ratio=round(float(best.damping_ratio), 4),
+                       channel=best.channel)
+        else:
+            listed = nob[(nob.excitation == name)
+                         & (abs(nob.predicted_speed_rpm - ns) <= 1e-6 * ns)
+                         & (abs(nob.model_frequency_hz - fn) <= 1e-6 * fn)]
+            row["status"] = "not observed" if len(listed) else "unaccounted"
+        out.append(row)
+    return out
+
+
+def run(duration_s: float | None = None) -> list[dict]:
+    from cmtools.oma import runup
+    from cmtools.screening import campbell
+
+    T = float(duration_s or os.environ.get("RUNUP_VALIDATE_S", RAMP[2]))
+    t0 = time.perf_counter()
+    rec = field_record(T)
+    t_sim = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    res = runup(rec, DRIVETRAIN, channel="all")
+    t_run = time.perf_counter() - t0
+    lo_n, hi_n = float(np.min(res.speed_rpm)), float(np.max(res.speed_rpm))
+    camp = campbell(DRIVETRAIN, speed_range_rpm=(RAMP[0], RAMP[1]))
+    crossings = [(c.excitation, c.mode, c.natural_frequency_hz, c.crossing_speed_rpm)
+                 for c in camp.crossings
+                 if lo_n < c.crossing_speed_rpm < hi_n and 1.0 <= c.natural_frequency_hz
+                 <= 0.4 * FS]
+    rows = score(res, crossings)
+    for r in rows:
+        print(r, flush=True)
+    found = [r for r in rows if r["status"] == "found"]
+    lost = [r for r in rows if r["status"] == "unaccounted"]
+    out = [{"record": f"srikanth2016 run-up {RAMP[0]:g}->{RAMP[0] + T * 0.05:g} rpm, {T:g} s, "
+                      f"CMS accelerometers + rotor tacho",
+            "figure": f"{len(found)} of {len(rows)} predicted crossings in "
+                      f"{lo_n:.2f}-{hi_n:.2f} rpm found within 2 % speed / 1 % frequency",
+            "share": round(len(found) / max(1, len(rows)), 3),
+            "worst_speed_err_pct": max((abs(r["speed_err_pct"]) for r in found), default=None),
+            "worst_frequency_err_pct": max((abs(r["frequency_err_pct"]) for r in found),
+                                           default=None),
+            "not_observed": [f"{r['excitation']} x mode {r['mode']} ({r['predicted_hz']:g} Hz "
+                             f"@ {r['predicted_rpm']:g} rpm)" for r in rows
+                             if r["status"] == "not observed"],
+            "simulate_s": round(t_sim, 1), "runup_s": round(t_run, 1)},
+           {"figure": f"{len(lost)} predicted crossings neither found nor reported "
+                      "'not observed'", "goal": "0", "holds": not lost,
+            "unaccounted": [(r["excitation"], r["mode"]) for r in lost]}]
+    df = res.resonances()
+    free = df[df.model_mode.isna()]
+    out.append({"figure": f"{free.frequency_hz.round(1).nunique()} resonance frequencies with "
+                          "no model mode within 3 %",
+                "frequencies_hz": sorted(free.frequency_hz.round(1).unique().tolist())})
+    # wrong-model control: the model's frequencies x 1.05
+    from cmtools.oma.record import _model
+    from cmtools.drivetrain import load_drivetrain
+
+    m = _model(load_drivetrain(DRIVETRAIN), None)
+    wrong = types.SimpleNamespace(frequency_hz=np.asarray(m.frequency_hz) * 1.05,
+                                  rigid=np.asarray(m.rigid))
+    res_w = runup(rec, DRIVETRAIN, channel="all", model=wrong)
+    cross_w = [(n, j + 1, f, f / s) for n, (s, _) in res_w.tracks.items()
+               for j, f in enumerate(wrong.frequency_hz)
+               if not wrong.rigid[j] and lo_n < f / s < hi_n and 1.0 <= f <= 0.4 * FS]
+    rows_w = score(res_w, cross_w)
+    fw = sum(r["status"] == "found" for r in rows_w)
+    share_w = fw / max(1, len(rows_w))
+    out.append({"control": "model frequencies x 1.05",
+                "figure": f"{fw} of {len(rows_w)} crossings of the wrong model found",
+                "share": round(share_w, 3), "goal": "<= half the true model's share",
+                "holds": share_w <= 0.5 * out[0]["share"]})
+    return out
+
+
+if __name__ == "__main__":
+    for row in run(float(sys.argv[1]) if len(sys.argv) > 1 else None):
+        print(row)

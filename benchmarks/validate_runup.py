@@ -42,22 +42,33 @@ SEED = 3
 CMS = ("main_bearing", "planetary_ring", "ims_bearing", "hss_bearing", "generator_de")
 
 
-def field_record(duration_s: float = RAMP[2]):
-    """The simulated run-up with only the CMS accelerometers and the rotor tacho."""
+def field_record(duration_s: float = RAMP[2], fs_hz: float = FS):
+    """The simulated run-up with only the CMS accelerometers and the rotor tacho, and (apart,
+    for scoring only) the simulator's ground-truth table."""
     from cmtools.records import Record
     from cmtools.simulation import Excitation, ramp_profile, simulate
 
     rate = (RAMP[1] - RAMP[0]) / RAMP[2]
-    sim = simulate(DRIVETRAIN, duration_s, FS, SEED, excitation=Excitation.field(),
+    sim = simulate(DRIVETRAIN, duration_s, fs_hz, SEED, excitation=Excitation.field(),
                    sensors="cms",
                    speed_profile=ramp_profile(RAMP[0], RAMP[0] + rate * duration_s, duration_s))
     keep = [c.name for c in sim.channels
             if c.name.split("/")[0] in CMS and c.quantity == "acceleration"] + ["rotor/pulse"]
-    return Record.from_arrays({n: sim.channel(n).data for n in keep}, sim.fs_hz)
+    return Record.from_arrays({n: sim.channel(n).data for n in keep}, sim.fs_hz), \
+        sim.ground_truth
 
 
-def score(res, crossings, speed_tol=0.02, frequency_tol=0.01):
-    """One row per predicted crossing ``(excitation, mode, f_n, n*)``."""
+def excited_lines(truth):
+    """Line names the simulator put in (ground truth, scoring only): ``stage1.mesh.2x``..."""
+    if truth is None:
+        return None
+    t = truth[truth.excited.astype(bool)]
+    return set(t.name[t.kind.isin(["mesh", "shaft", "rotor", "planet"])])
+
+
+def score(res, crossings, speed_tol=0.02, frequency_tol=0.01, excited=None):
+    """One row per predicted crossing ``(excitation, mode, f_n, n*)``; ``excited`` (the
+    simulator's excited line names) only annotates the rows."""
     df = res.to_frame()
     reso = df[df.label == "resonance"]
     nob = df[df.label == "not observed"]
@@ -68,6 +79,8 @@ def score(res, crossings, speed_tol=0.02, frequency_tol=0.01):
                  & (abs(reso.frequency_hz - fn) <= frequency_tol * fn)]
         row = {"excitation": name, "mode": mode, "predicted_hz": round(fn, 3),
                "predicted_rpm": round(ns, 4)}
+        if excited is not None:
+            row["line_excited_by_simulator"] = name in excited
         if len(r):
             best = r.iloc[int(np.argmin(abs(r.frequency_hz - fn) / fn
                                         + abs(r.speed_rpm - ns) / ns))]
@@ -76,7 +89,7 @@ def score(res, crossings, speed_tol=0.02, frequency_tol=0.01):
                        frequency_err_pct=round(100 * (best.frequency_hz - fn) / fn, 3),
                        speed_err_pct=round(100 * (best.speed_rpm - ns) / ns, 3),
                        damping_ratio=round(float(best.damping_ratio), 4),
-                       channel=best.channel)
+                       channel=best.get("channel"))
         else:
             listed = nob[(nob.excitation == name)
                          & (abs(nob.predicted_speed_rpm - ns) <= 1e-6 * ns)
@@ -87,12 +100,20 @@ def score(res, crossings, speed_tol=0.02, frequency_tol=0.01):
 
 
 def run(duration_s: float | None = None) -> list[dict]:
+    T = float(duration_s or os.environ.get("RUNUP_VALIDATE_S", RAMP[2]))
+    out = _run_one(T, FS, control=True)
+    # 2560 Hz: the band (0.4 fs = 1024 Hz) then holds the five crossings of the 864-980 Hz
+    # modes with stage3.mesh.3x as well
+    out += _run_one(T, 2560.0, control=False)
+    return out
+
+
+def _run_one(T, fs_hz, control):
     from cmtools.oma import runup
     from cmtools.screening import campbell
 
-    T = float(duration_s or os.environ.get("RUNUP_VALIDATE_S", RAMP[2]))
     t0 = time.perf_counter()
-    rec = field_record(T)
+    rec, truth = field_record(T, fs_hz)
     t_sim = time.perf_counter() - t0
     t0 = time.perf_counter()
     res = runup(rec, DRIVETRAIN, channel="all")
@@ -102,23 +123,27 @@ def run(duration_s: float | None = None) -> list[dict]:
     crossings = [(c.excitation, c.mode, c.natural_frequency_hz, c.crossing_speed_rpm)
                  for c in camp.crossings
                  if lo_n < c.crossing_speed_rpm < hi_n and 1.0 <= c.natural_frequency_hz
-                 <= 0.4 * FS]
-    rows = score(res, crossings)
+                 <= 0.4 * fs_hz]
+    rows = score(res, crossings, excited=excited_lines(truth))
+    print(f"-- {fs_hz:g} Hz --", flush=True)
     for r in rows:
         print(r, flush=True)
     found = [r for r in rows if r["status"] == "found"]
     lost = [r for r in rows if r["status"] == "unaccounted"]
     out = [{"record": f"srikanth2016 run-up {RAMP[0]:g}->{RAMP[0] + T * 0.05:g} rpm, {T:g} s, "
-                      f"CMS accelerometers + rotor tacho",
+                      f"{fs_hz:g} Hz, CMS accelerometers + rotor tacho",
             "figure": f"{len(found)} of {len(rows)} predicted crossings in "
-                      f"{lo_n:.2f}-{hi_n:.2f} rpm found within 2 % speed / 1 % frequency",
+                      f"{lo_n:.2f}-{hi_n:.2f} rpm, 1-{0.4 * fs_hz:g} Hz found within 2 % "
+                      "speed / 1 % frequency",
             "share": round(len(found) / max(1, len(rows)), 3),
             "worst_speed_err_pct": max((abs(r["speed_err_pct"]) for r in found), default=None),
             "worst_frequency_err_pct": max((abs(r["frequency_err_pct"]) for r in found),
                                            default=None),
             "not_observed": [f"{r['excitation']} x mode {r['mode']} ({r['predicted_hz']:g} Hz "
-                             f"@ {r['predicted_rpm']:g} rpm)" for r in rows
-                             if r["status"] == "not observed"],
+                             f"@ {r['predicted_rpm']:g} rpm"
+                             + ("" if r.get("line_excited_by_simulator", True)
+                                else ", line not excited by the simulator") + ")"
+                             for r in rows if r["status"] == "not observed"],
             "simulate_s": round(t_sim, 1), "runup_s": round(t_run, 1)},
            {"figure": f"{len(lost)} predicted crossings neither found nor reported "
                       "'not observed'", "goal": "0", "holds": not lost,
@@ -128,6 +153,8 @@ def run(duration_s: float | None = None) -> list[dict]:
     out.append({"figure": f"{free.frequency_hz.round(1).nunique()} resonance frequencies with "
                           "no model mode within 3 %",
                 "frequencies_hz": sorted(free.frequency_hz.round(1).unique().tolist())})
+    if not control:
+        return out
     # wrong-model control: the model's frequencies x 1.05
     from cmtools.oma.record import _model
     from cmtools.drivetrain import load_drivetrain
@@ -138,7 +165,7 @@ def run(duration_s: float | None = None) -> list[dict]:
     res_w = runup(rec, DRIVETRAIN, channel="all", model=wrong)
     cross_w = [(n, j + 1, f, f / s) for n, (s, _) in res_w.tracks.items()
                for j, f in enumerate(wrong.frequency_hz)
-               if not wrong.rigid[j] and lo_n < f / s < hi_n and 1.0 <= f <= 0.4 * FS]
+               if not wrong.rigid[j] and lo_n < f / s < hi_n and 1.0 <= f <= 0.4 * fs_hz]
     rows_w = score(res_w, cross_w)
     fw = sum(r["status"] == "found" for r in rows_w)
     share_w = fw / max(1, len(rows_w))

@@ -74,8 +74,18 @@ class RunupResult:
         df = self.to_frame()
         return df[df.label == "resonance"].reset_index(drop=True)
 
-    def plot(self, ax=None, *, max_lines: int = 12):
-        """Measured Campbell diagram: speed x frequency map (dB), order lines, resonances."""
+    def plot(self, ax=None, *, max_lines: int = 12, lines=None):
+        """Measured Campbell diagram: speed x frequency map (dB), order lines, resonances.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+        max_lines : int
+            Most order lines drawn (default: the lines reaching at least 5 % of the
+            frequency axis, steepest first).
+        lines : iterable of str, optional
+            Names of the order lines to draw instead.
+        """
         if ax is None:
             import matplotlib.pyplot as plt
 
@@ -87,24 +97,39 @@ class RunupResult:
                              shading="nearest", cmap="viridis", vmin=top - 60, vmax=top)
         ax.figure.colorbar(mesh, ax=ax, label="amplitude [dB re 1 channel unit]")
         n = np.array([self.speed_rpm.min(), self.speed_rpm.max()])
-        for k, (name, (s, _)) in enumerate(list(self.tracks.items())[:max_lines]):
-            if s * n[0] > self.frequency_hz[-1]:
-                continue
+        f_top = self.frequency_hz[-1]
+        if lines is None:
+            drawn = sorted(((name, s) for name, (s, _) in self.tracks.items()
+                            if s * n[1] >= 0.05 * f_top), key=lambda v: -v[1])
+            drawn = [v for v in drawn if v[1] * n[0] <= f_top][:max_lines]
+        else:
+            want = set(lines)
+            drawn = [(name, s) for name, (s, _) in self.tracks.items() if name in want]
+        for name, s in drawn:
             ax.plot(n, s * n, color="w", lw=0.6, alpha=0.7)
-            ax.text(n[1], min(s * n[1], self.frequency_hz[-1]), f" {name}", color="k",
-                    fontsize=7, va="center", ha="left", clip_on=False)
+            # label inside the axes, at the line's right end (or where it leaves the top)
+            x_end = min(n[1], f_top / s)
+            ax.text(x_end - 0.01 * (n[1] - n[0]), s * x_end, name, color="w", fontsize=7,
+                    va="bottom" if x_end == n[1] else "top", ha="right", clip_on=True)
+        df = self.to_frame()
+        for fm in sorted(set(df.model_frequency_hz.dropna())):
+            ax.axhline(fm, color="0.85", lw=0.5, ls=":")
         res = self.resonances()
-        if len(res):
-            ax.plot(res.speed_rpm, res.frequency_hz, "o", mfc="none", mec="r", ms=9,
-                    label="resonance (order-track peak)")
-        nob = self.to_frame()
-        nob = nob[nob.label == "not observed"]
+        paired = res[res.model_mode.notna()]
+        other = res[res.model_mode.isna()]
+        if len(paired):
+            ax.plot(paired.speed_rpm, paired.frequency_hz, "o", mfc="none", mec="r", ms=9,
+                    mew=1.5, label="resonance paired with a model mode")
+        if len(other):
+            ax.plot(other.speed_rpm, other.frequency_hz, "o", mfc="none", mec="0.7", ms=7,
+                    label="resonance, no model mode within 3 %")
+        nob = df[df.label == "not observed"]
         if len(nob):
             ax.plot(nob.predicted_speed_rpm, nob.model_frequency_hz, "x", color="orange",
-                    ms=8, label="predicted crossing, not observed")
+                    ms=9, mew=2, label="predicted crossing, not observed")
         ax.set_xlabel("reference-shaft speed [rpm]")
         ax.set_ylabel("frequency [Hz]")
-        ax.set_ylim(0, self.frequency_hz[-1])
+        ax.set_ylim(0, f_top)
         ax.set_title(f"measured Campbell diagram: {self.channel}")
         if len(res) or len(nob):
             ax.legend(loc="upper left", fontsize=8)

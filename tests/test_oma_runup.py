@@ -7,8 +7,10 @@ exact digital resonators (poles at exp(s/fs)). In-range crossings: 40 Hz with or
 Order 9 is tracked but not excited: its 110 Hz crossing at 733.3 rpm must be reported
 "not observed". The sweep is slow against the modes (df/dt <= 0.35 Hz/s, under
 (zeta f)^2 = 0.64 and 2.7 Hz^2), so the order track is the steady-state |H| x force and the
-peak sits within 1 % of f_n; half-power damping from the track is held to 30 %: the window
-(default 2.4 s) and the residual sweep distortion widen the peak by up to ~15 %.
+peak sits within 1 % of f_n. The damping comes from a single-mode fit of the unsmoothed track
+around its peak and is held to 5 %: the window (default 2.4 s Hann, ~1.2 s effective) against
+the >= 9 s the line spends in a half-power band widens the peak by ~(1.2 / 9)^2 ~ 2 %
+(the half-power width of the smoothed track, without the fit, was up to ~15 % wide).
 """
 
 import types
@@ -63,7 +65,7 @@ def test_resonance_at_each_crossing(result, order, f_n, zeta):
     assert len(hit) == 1, df
     r = hit.iloc[0]
     assert abs(r.frequency_hz - f_n) / f_n <= 0.01
-    assert abs(r.damping_ratio - zeta) / zeta <= 0.30
+    assert abs(r.damping_ratio - zeta) / zeta <= 0.05
     assert r.model_mode == (1 if f_n == 40 else 2)
 
 

@@ -18,7 +18,8 @@ into the ramp: the half-power band spans 2 zeta n = 0.54 rpm, 11 s, and the spee
 only from the first pulse, 5 s in) and 45 x 60 / 150 = 18 rpm. The sweep through the mode,
 <= 0.17 Hz/s, is slow against (zeta f_n)^2 = 0.81 Hz^2/s,
 so the order track is the steady-state response and its peak lies within 1 % of f_n and 2 %
-of the crossing speed (issue 14's tolerances). Costs about 2 s.
+of the crossing speed (issue 14's tolerances); the damping from the single-mode fit within 5 %
+(the window's widening, ~(1.4 s / 10.6 s)^2 ~ 2 %). Costs about 2 s.
 """
 
 import types
@@ -86,6 +87,9 @@ def test_slow_tacho_runup_finds_both_crossings(slow_runup, name, speed):
     hit = df[(df.excitation == name) & (abs(df.speed_rpm - speed) <= 0.02 * speed)
              & (abs(df.frequency_hz - 45.0) <= 0.01 * 45.0)]
     assert len(hit) == 1, df
+    # single-mode fit of the unsmoothed track: the window (2.8 s Hann, ~1.4 s effective)
+    # against the 10.6 s the line spends in the half-power band widens it by ~(1.4/10.6)^2
+    assert hit.damping_ratio.iloc[0] == pytest.approx(0.02, rel=0.05)
 
 
 def test_slow_tacho_runup_reports_the_unexcited_mode_not_observed(slow_runup):

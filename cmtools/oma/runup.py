@@ -1,17 +1,22 @@
 """Run-ups and coast-downs: measured Campbell diagram, order tracks and resonances.
 
-The record's speed comes from a tacho channel (quantity ``pulse``,
-:func:`cmtools.analysis.orders.speed_from_tacho`), else a speed channel, and is referred to
-the drivetrain's reference shaft. A short-time spectrum (Hann, ``window_s``, 75 % overlap) of
-the vibration channel against speed is the measured Campbell diagram. Each excitation line
-``f = s n`` is tracked through it (the largest bin within ``track_bins`` of ``s n(t)``), and
-its amplitude plotted against its own frequency is the order track. A resonance is a peak of
-an order track (``prominence_db`` over the track's running floor): its frequency is the
-track's peak (parabolic interpolation on the log amplitude), its damping the half-power width
-``(f2 - f1) / (2 f_n)`` of the track after dividing out the track's power-law trend in speed
-(the excitation's growth). Peaks of different lines within ``merge_tol`` in frequency are one
-resonance. Every crossing of a model mode with an excitation line inside the swept speed
-range that no track shows is reported ``not observed``.
+The record's speed comes from a tacho channel (quantity ``pulse``, :func:`tacho_speed`: exact
+on a constant acceleration, a slow rotor tacho included), else a speed channel, and is
+referred to the drivetrain's reference shaft; the analysis covers only the span where the
+speed is known (first to last pulse), never an extrapolation. A short-time spectrum (Hann,
+75 % overlap) of a vibration channel against speed is the measured Campbell diagram. Each
+excitation line ``f = s n`` is tracked through a short-time spectrum whose window suits its
+own sweep rate (the line moves two bins per window, in octave steps; a slow shaft order gets
+a long window, a fast mesh line a short one), and its amplitude against its own frequency is
+the order track. A resonance is a peak of an order track (``prominence_db`` over the track's
+power-law trend in speed, the excitation's growth, and ``snr`` over the map's broadband
+floor): its frequency and damping come from a single-mode fit of the detrended, unsmoothed
+track over the samples above half the peak (started from the parabolic peak and the
+half-power width ``(f2 - f1) / (2 f_n)``, which stand when the fit does not converge). Peaks
+of different lines (and, with ``channel="all"`` or a list, of different channels) within
+``merge_tol`` in frequency are one resonance. Every crossing of a model mode with an
+excitation line inside the analysed speed range and band that no resonance row of that line
+shows (within ``speed_tol`` and ``frequency_tol``) is reported ``not observed``.
 """
 
 from __future__ import annotations
@@ -226,6 +231,47 @@ def order_tracks(amplitude, frequency_hz, speed_rpm, lines, track_bins=1):
     return out
 
 
+def _fit_sdof(f, r, k, peak, f0, z0):
+    """Least-squares single-mode fit of a detrended order track around its peak ``k``.
+
+    ``log r = c + b log x - log sqrt((1 - x^2)^2 + (2 zeta x)^2)``, ``x = f / f_n``, over the
+    contiguous samples above half the (smoothed) peak amplitude (-6 dB, about 1.7 half-power
+    bandwidths), on the unsmoothed track (smoothing widens the peak); ``b`` absorbs what the
+    power-law detrending left. Starts from the parabolic peak and the half-power width; kept
+    only when it converges inside the fitted span. Returns ``(f_n, zeta)`` or None.
+    """
+    import scipy.optimize
+
+    lo, hi = k, k
+    while lo > 0 and r[lo - 1] > 0.5 * peak:
+        lo -= 1
+    while hi < len(f) - 1 and r[hi + 1] > 0.5 * peak:
+        hi += 1
+    sl = slice(lo, hi + 1)
+    ff, rr = f[sl], r[sl]
+    good = np.isfinite(rr) & (rr > 0)
+    if good.sum() < 7 or not (np.isfinite(z0) and z0 > 0):
+        return None
+    ff, lr = ff[good], np.log(rr[good])
+
+    def resid(q):
+        fn, z, c, b = q
+        x = ff / fn
+        return c + b * np.log(x) - 0.5 * np.log((1 - x * x) ** 2 + (2 * z * x) ** 2) - lr
+
+    q0 = [f0, z0, float(np.max(lr)) + np.log(2 * z0), 0.0]
+    try:
+        sol = scipy.optimize.least_squares(
+            resid, q0, bounds=([ff[0], 1e-4, -np.inf, -20], [ff[-1], 0.5, np.inf, 20]),
+            x_scale=[z0 * f0, z0, 1.0, 1.0])
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    fn, z = float(sol.x[0]), float(sol.x[1])
+    if not sol.success or not (ff[0] < fn < ff[-1]) or not (1e-4 < z < 0.5):
+        return None
+    return fn, z
+
+
 def _peaks(f, a, n, prominence_db, f_lo, f_hi, floor=None, snr=3.16):
     """Peaks of one order track: (f_n, zeta, n at peak, amplitude)."""
     ok = np.isfinite(a) & (a > 0) & (f >= f_lo) & (f <= f_hi)
@@ -234,6 +280,7 @@ def _peaks(f, a, n, prominence_db, f_lo, f_hi, floor=None, snr=3.16):
     o = np.argsort(f[ok])
     f, a, n = f[ok][o], a[ok][o], n[ok][o]
     fl = floor[ok][o] if floor is not None else np.zeros(len(f))
+    a_raw = a
     # smooth over 5 windows, divide out the power-law trend (excitation growth)
     a = np.convolve(np.pad(a, 2, mode="edge"), np.ones(5) / 5, mode="valid")
     lf, la = np.log(f), np.log(a)
@@ -242,6 +289,7 @@ def _peaks(f, a, n, prominence_db, f_lo, f_hi, floor=None, snr=3.16):
     if low.sum() > 5:
         p = np.polyfit(lf[low], la[low], 1)
     r = a / np.exp(np.polyval(p, lf))
+    r_raw = a_raw / np.exp(np.polyval(p, lf))
     db = 20 * np.log10(r)
     pk, _ = scipy.signal.find_peaks(db, prominence=prominence_db)
     out = []
@@ -264,6 +312,10 @@ def _peaks(f, a, n, prominence_db, f_lo, f_hi, floor=None, snr=3.16):
             f1 = np.interp(half, [r[lo], r[lo + 1]], [f[lo], f[lo + 1]])
             f2 = np.interp(half, [r[hi], r[hi - 1]], [f[hi], f[hi - 1]])
             zeta = (f2 - f1) / (2 * fk)
+            fit = _fit_sdof(f, r_raw, k, r[k], fk, zeta)
+            if fit is not None:
+                fk, zeta = fit
+                d = np.interp(fk, f, np.arange(len(f))) - k
         out.append((float(fk), float(zeta), float(np.interp(k + d, np.arange(len(f)), n)),
                     float(a[k]), float(fl[k])))
     return out
@@ -283,13 +335,17 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
     drivetrain : Drivetrain or str, optional
         Its excitation lines (rotor nP, shaft, mesh, planet) and model modes; without it
         ``lines`` must be given.
-    channel : str, optional
-        Vibration channel (default: the first acceleration channel).
+    channel : str or sequence of str, optional
+        Vibration channel, a list of them, or ``"all"`` (every acceleration, angular
+        acceleration and velocity channel); peaks of several channels are merged, strongest
+        over its channel's floor first, and each resonance row names its ``channel``. The
+        map (``amplitude``) is the first channel's. Default: the first acceleration channel.
     lines : sequence of (name, slope_hz_per_rpm), optional
         Excitation lines to track instead of the drivetrain's. Units: Hz per rpm.
     window_s : float, optional
-        Short-time window. Default: the window ``w`` during which the fastest in-band line
-        moves two bins (``w = sqrt(2 / sweep rate)``), within 0.25 s .. min(8 s, T/16). Units: s.
+        Short-time window for every line. Default: per line, the window ``w`` during which
+        the line moves two bins (``w = sqrt(2 / sweep rate)``), within 0.25 s .. min(8 s,
+        T/16), in octave steps from the fastest in-band line's (the map's window). Units: s.
     prominence_db : float
         Peak prominence on an order track, dB.
     snr : float

@@ -32,7 +32,8 @@ from cmtools.errors import field_error
 __all__ = ["RunupResult", "runup", "order_tracks", "tacho_speed"]
 
 COLUMNS = ["frequency_hz", "damping_ratio", "speed_rpm", "order", "excitation", "amplitude",
-           "model_mode", "model_frequency_hz", "predicted_speed_rpm", "label", "channel"]
+           "model_mode", "model_frequency_hz", "predicted_speed_rpm", "label", "channel",
+           "sweep_ratio"]
 
 
 @dataclass(eq=False)
@@ -51,7 +52,10 @@ class RunupResult:
         Excitation name -> ``(slope_hz_per_rpm, amplitude per time)``.
     rows : list of dict
         Resonances (``label="resonance"``) and unobserved predicted crossings
-        (``label="not observed"``), keys :data:`COLUMNS`.
+        (``label="not observed"``), keys :data:`COLUMNS`. ``damping_ratio`` is the group's,
+        from its slowest-sweeping line; ``sweep_ratio`` is the row's line sweep rate over
+        ``(zeta f_n)^2`` (Hz/s over Hz^2): well under 1 the track is the steady-state
+        response, near or over 1 the sweep widens the peak and the damping reads high.
     channel : str
     """
 
@@ -494,17 +498,24 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
     for g in groups:
         fn = float(np.average([c["frequency_hz"] for c in g],
                               weights=[min(c["ratio"], 1e6) for c in g]))
-        zs = [c["damping_ratio"] for c in g if np.isfinite(c["damping_ratio"])]
+        # damping from the line sweeping slowest through the mode (the most nearly steady
+        # order track; a sweep rate near (zeta f_n)^2 per second widens and shifts the peak)
+        zc = [c for c in g if np.isfinite(c["damping_ratio"])]
+        s_min = min((c["slope"] for c in zc), default=None)
+        zs = [c["damping_ratio"] for c in zc if c["slope"] <= s_min * (1 + 1e-9)]
+        zeta_g = float(np.median(zs)) if zs else np.nan
         j = int(np.argmin(np.abs(mf - fn))) if mf.size else None
         paired = j is not None and abs(mf[j] - fn) / mf[j] <= 0.03
         for c in g:
-            rows.append({"frequency_hz": fn, "damping_ratio": float(np.median(zs)) if zs else np.nan,
+            sweep = rate * c["slope"] / (zeta_g * fn) ** 2 if zeta_g > 0 else np.nan
+            rows.append({"frequency_hz": fn, "damping_ratio": zeta_g,
                          "speed_rpm": c["speed_rpm"], "order": c["slope"] * 60.0,
                          "excitation": c["excitation"], "amplitude": c["amplitude"],
                          "model_mode": int(mnum[j]) if paired else None,
                          "model_frequency_hz": float(mf[j]) if paired else None,
                          "predicted_speed_rpm": float(mf[j] / c["slope"]) if paired else None,
-                         "label": "resonance", "channel": c["channel"]})
+                         "label": "resonance", "channel": c["channel"],
+                         "sweep_ratio": float(sweep)})
     nmin, nmax = float(np.min(n)), float(np.max(n))
     for name, s in lines:
         for j, fm in enumerate(mf):
@@ -519,7 +530,7 @@ def runup(record, drivetrain=None, *, channel: str | None = None, lines=None,
                              "order": s * 60.0, "excitation": name, "amplitude": None,
                              "model_mode": int(mnum[j]), "model_frequency_hz": float(fm),
                              "predicted_speed_rpm": float(ns), "label": "not observed",
-                             "channel": None})
+                             "channel": None, "sweep_ratio": None})
     rows.sort(key=lambda r: (r["label"] != "resonance",
                              r["frequency_hz"] if r["frequency_hz"] is not None
                              else r["model_frequency_hz"]))

@@ -89,6 +89,7 @@ def score(res, crossings, speed_tol=0.02, frequency_tol=0.01, excited=None):
                        frequency_err_pct=round(100 * (best.frequency_hz - fn) / fn, 3),
                        speed_err_pct=round(100 * (best.speed_rpm - ns) / ns, 3),
                        damping_ratio=round(float(best.damping_ratio), 4),
+                       sweep_ratio=round(float(best.get("sweep_ratio", np.nan)), 3),
                        channel=best.get("channel"))
         else:
             listed = nob[(nob.excitation == name)

@@ -72,7 +72,9 @@ def run(args) -> int:
     finally:
         plt.close(ax.figure)
     df = res.to_frame()
-    print(f"# {args.record}: channel {res.channel}, {int((df.label == 'resonance').sum())} "
+    chans = sorted(set(df.channel.dropna())) if args.channel == "all" else [res.channel]
+    print(f"# {args.record}: channel {', '.join(chans) or res.channel}, "
+          f"{int((df.label == 'resonance').sum())} "
           f"resonance rows, {int((df.label == 'not observed').sum())} predicted crossings not "
           f"observed; " + "; ".join(res.notes))
     print_frame(df[["frequency_hz", "damping_ratio", "speed_rpm", "order", "excitation",

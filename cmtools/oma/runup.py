@@ -271,7 +271,8 @@ def _fit_sdof(f, r, k, peak, f0, z0):
     except (ValueError, np.linalg.LinAlgError):
         return None
     fn, z = float(sol.x[0]), float(sol.x[1])
-    if not sol.success or not (ff[0] < fn < ff[-1]) or not (1e-4 < z < 0.5):
+    # a fit pinned at a bound (the span's ends, zeta 0.5) is no estimate
+    if not sol.success or not (ff[0] < fn < ff[-1]) or not (1e-4 < z < 0.4):
         return None
     return fn, z
 

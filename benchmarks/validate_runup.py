@@ -20,7 +20,8 @@ scored:
 - ``not observed``: no such row, and the tool lists the crossing as ``not observed``;
 - ``unaccounted``: neither (goal: none).
 
-Rows: the per-crossing table (printed), the share found, the unaccounted count, resonances no
+Rows (seed 3 at 2048 Hz and at 2560 Hz, where the band holds the 864-980 Hz modes too; then
+seeds 4-6 at 2048 Hz as counts): the per-crossing table (printed), the share found, the unaccounted count, resonances no
 model mode explains (within 3 %; sensor-path modes such as the bedplate's 150 Hz are expected
 there), and a wrong-model control: the same record against the model's frequencies x 1.05,
 whose crossings must not be found as often (goal: at most half of the true model's share).
@@ -106,7 +107,41 @@ def run(duration_s: float | None = None) -> list[dict]:
     # 2560 Hz: the band (0.4 fs = 1024 Hz) then holds the five crossings of the 864-980 Hz
     # modes with stage3.mesh.3x as well
     out += _run_one(T, 2560.0, control=False)
+    out.append(_seeds(T, (4, 5, 6)))
     return out
+
+
+def _seeds(T, seeds):
+    """The 2048 Hz record with other turbulence / tooth-error seeds: counts only."""
+    global SEED
+    from cmtools.oma import runup
+    from cmtools.screening import campbell
+
+    camp = campbell(DRIVETRAIN, speed_range_rpm=(RAMP[0], RAMP[1]))
+    keep, per = SEED, []
+    try:
+        for seed in seeds:
+            SEED = seed
+            rec, _ = field_record(T, FS)
+            res = runup(rec, DRIVETRAIN, channel="all")
+            lo_n, hi_n = float(np.min(res.speed_rpm)), float(np.max(res.speed_rpm))
+            rows = score(res, [(c.excitation, c.mode, c.natural_frequency_hz,
+                                c.crossing_speed_rpm) for c in camp.crossings
+                               if lo_n < c.crossing_speed_rpm < hi_n
+                               and 1.0 <= c.natural_frequency_hz <= 0.4 * FS])
+            found = [r for r in rows if r["status"] == "found"]
+            per.append((seed, len(found), len(rows),
+                        sum(r["status"] == "unaccounted" for r in rows),
+                        max((abs(r["speed_err_pct"]) for r in found), default=0.0),
+                        max((abs(r["frequency_err_pct"]) for r in found), default=0.0)))
+    finally:
+        SEED = keep
+    return {"record": f"2048 Hz, seeds {', '.join(str(s) for s in seeds)}",
+            "figure": "found / predicted per seed: "
+                      + ", ".join(f"{f}/{n}" for _, f, n, _, _, _ in per),
+            "worst_speed_err_pct": round(max(p[4] for p in per), 3),
+            "worst_frequency_err_pct": round(max(p[5] for p in per), 3),
+            "goal": "0 unaccounted", "holds": all(p[3] == 0 for p in per)}
 
 
 def _run_one(T, fs_hz, control):

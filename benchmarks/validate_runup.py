@@ -1,30 +1,31 @@
 """Validation of ``cmtools runup`` on a simulated run-up (``make validate``; issue 14).
 
 Record: ``cmtools.simulation.simulate("srikanth2016", 160 s, 2048 Hz, seed 3,
-excitation=Excitation.field(), sensors="cms", speed_profile=ramp_profile(12, 20, 160))`` --
-the rotor ramps 12 -> 20 rpm at 0.05 rpm/s. It is stripped to what a field system records
-before the analysis: the five CMS housing accelerometers and the rotor tacho (``rotor/pulse``,
-once per turn); no speed channel, no DOF channels, no internal channels, no metadata and no
-ground truth. ``runup(record, "srikanth2016", channel="all")`` analyses it.
+excitation=Excitation.field(), sensors="cms", speed_profile=ramp_profile(12, 20, 160))`` -- the
+rotor ramps 12 -> 20 rpm at 0.05 rpm/s. It is stripped to what a field system records before the
+analysis: the five CMS housing accelerometers and the rotor tacho (``rotor/pulse``, once per
+turn); no speed channel, no DOF channels, no internal channels, no metadata and no ground truth.
+``runup(record, "srikanth2016", channel="all")`` analyses it.
 
 Predicted crossings: ``cmtools.screening.campbell("srikanth2016")`` (the model's modes against
 its default excitation lines: rotor nP, shaft 1-3x, mesh 1-3x, planet pass), kept when their
 speed lies in the record's analysed speed range (from the tacho, as the tool reports it) and
-their frequency in the tool's band (1 Hz .. 0.4 fs). The simulator excites all of these
-lines: mesh harmonics through the rectangular mesh stiffness and the field tooth errors,
-rotor nP and shaft orders through the wind torque and the per-tooth deviations. Each is
-scored:
+their frequency in the tool's band (1 Hz .. 0.4 fs). The simulator (its ground truth, read for annotation only) excites the
+mesh harmonics (rectangular mesh stiffness, field tooth errors), shaft 1x (pitch transmission
+error) and rotor 3P (rotational sampling), not rotor 6P: each row says whether its line is one
+the simulator put in. Each is scored:
 
-- ``found``: a resonance row of that excitation within 2 % of the predicted speed and 1 % of
-  the mode's frequency (issue 14's tolerances);
+- ``found``: a resonance row of that excitation within 2 % of the predicted speed and 1 % of the
+  mode's frequency (issue 14's tolerances);
 - ``not observed``: no such row, and the tool lists the crossing as ``not observed``;
 - ``unaccounted``: neither (goal: none).
 
 Rows (seed 3 at 2048 Hz and at 2560 Hz, where the band holds the 864-980 Hz modes too; then
-seeds 4-6 at 2048 Hz as counts): the per-crossing table (printed), the share found, the unaccounted count, resonances no
-model mode explains (within 3 %; sensor-path modes such as the bedplate's 150 Hz are expected
-there), and a wrong-model control: the same record against the model's frequencies x 1.05,
-whose crossings must not be found as often (goal: at most half of the true model's share).
+seeds 4-6 at 2048 Hz as counts): the per-crossing table (printed), the share found, the
+unaccounted count, resonances no model mode explains (within 3 %; sensor-path modes such as the
+bedplate's 150 Hz are expected there), and a wrong-model control: the same record against the
+model's frequencies x 1.05, whose crossings must not be found as often (goal: at most half of
+the true model's share).
 """
 
 from __future__ import annotations

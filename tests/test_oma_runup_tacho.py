@@ -1,25 +1,25 @@
 """Run-up speed from a slow (rotor) tacho, and a run-up analysed through it.
 
 Closed forms: a constant-acceleration ramp ``n(t) = n0 + a t`` (rpm) puts the k-th once-per-rev
-pulse at the root of ``(n0 t + a t^2 / 2) / 60 = k``. A rotor at 12 -> 20 rpm turns once in
-5-3 s: the pulses are sparse, and any average over several of them (or a speed held flat
-before the first one) is off by up to ``a x (averaging span)``, 0.05 rpm/s x 45 s ~ 19 % of the
-0.25 rpm between 12 and the first pulse -- here several percent of speed over the first 20 s.
-The speed from the pulses must follow the closed form from the first pulse to the last,
-within the pulse-time quantisation: one sample (1 / fs) in an interval of >= 3 s, 1.6e-4 at
-2048 Hz, amplified at most ~3x by the spline's derivative; tolerance 1e-3. A fast shaft
-(600 -> 1500 rpm, 25-40 ms between pulses at 1 kHz) needs averaging over m pulses so that 1/fs
-over m intervals stays under 1e-3; tolerance 2e-3.
+pulse at the root of ``(n0 t + a t^2 / 2) / 60 = k``. A rotor at 12 -> 20 rpm turns once in 5-3
+s: the pulses are sparse, and any average over several of them (or a speed held flat before the
+first one) is off by up to ``a x (averaging span)``, 0.05 rpm/s x 45 s ~ 19 % of the 0.25 rpm
+between 12 and the first pulse -- here several percent of speed over the first 20 s. The speed
+from the pulses must follow the closed form from the first pulse to the last, within the pulse-
+time quantisation: one sample (1 / fs) in an interval of >= 3 s, 1.6e-4 at 2048 Hz, amplified at
+most ~3x by the spline's derivative; tolerance 1e-3. A fast shaft (600 -> 1500 rpm, 25-40 ms
+between pulses at 1 kHz) needs averaging over m pulses so that 1/fs over m intervals stays under
+1e-3; tolerance 2e-3.
 
 Run-up through the slow tacho: forces at orders 200 and 150 (amplitude ~ speed^2) drive one
 mode, 45 Hz, 2 %, through an exact digital resonator; order 300 is tracked but not excited, so
-its crossing of the model's (unexcited) 80 Hz mode at 16 rpm must be reported not observed. Crossings: 45 x 60 / 200 = 13.5 rpm (30 s
-into the ramp: the half-power band spans 2 zeta n = 0.54 rpm, 11 s, and the speed is known
-only from the first pulse, 5 s in) and 45 x 60 / 150 = 18 rpm. The sweep through the mode,
-<= 0.17 Hz/s, is slow against (zeta f_n)^2 = 0.81 Hz^2/s,
-so the order track is the steady-state response and its peak lies within 1 % of f_n and 2 %
-of the crossing speed (issue 14's tolerances); the damping from the single-mode fit within 5 %
-(the window's widening, ~(1.4 s / 10.6 s)^2 ~ 2 %). Costs about 2 s.
+its crossing of the model's (unexcited) 80 Hz mode at 16 rpm must be reported not observed.
+Crossings: 45 x 60 / 200 = 13.5 rpm (30 s into the ramp: the half-power band spans 2 zeta n =
+0.54 rpm, 11 s, and the speed is known only from the first pulse, 5 s in) and 45 x 60 / 150 = 18
+rpm. The sweep through the mode, <= 0.17 Hz/s, is slow against (zeta f_n)^2 = 0.81 Hz^2/s, so
+the order track is the steady-state response and its peak lies within 1 % of f_n and 2 % of the
+crossing speed (issue 14's tolerances); the damping from the single-mode fit within 5 % (the
+window's widening, ~(1.4 s / 10.6 s)^2 ~ 2 %). Costs about 2 s.
 """
 
 import types

@@ -10,8 +10,8 @@ turn); no speed channel, no DOF channels, no internal channels, no metadata and 
 Predicted crossings: ``cmtools.screening.campbell("srikanth2016")`` (the model's modes against
 its default excitation lines: rotor nP, shaft 1-3x, mesh 1-3x, planet pass), kept when their
 speed lies in the record's analysed speed range (from the tacho, as the tool reports it) and
-their frequency in the tool's band (1 Hz .. 0.4 fs). The simulator (its ground truth, read for annotation only) excites the
-mesh harmonics (rectangular mesh stiffness, field tooth errors), shaft 1x (pitch transmission
+their frequency in the tool's band (1 Hz .. 0.4 fs). The simulator (its ground truth, read for
+annotation only) excites the mesh harmonics (rectangular mesh stiffness, field tooth errors), shaft 1x (pitch transmission
 error) and rotor 3P (rotational sampling), not rotor 6P: each row says whether its line is one
 the simulator put in. Each is scored:
 

@@ -11,9 +11,9 @@ Predicted crossings: ``cmtools.screening.campbell("srikanth2016")`` (the model's
 its default excitation lines: rotor nP, shaft 1-3x, mesh 1-3x, planet pass), kept when their
 speed lies in the record's analysed speed range (from the tacho, as the tool reports it) and
 their frequency in the tool's band (1 Hz .. 0.4 fs). The simulator (its ground truth, read for
-annotation only) excites the mesh harmonics (rectangular mesh stiffness, field tooth errors), shaft 1x (pitch transmission
-error) and rotor 3P (rotational sampling), not rotor 6P: each row says whether its line is one
-the simulator put in. Each is scored:
+annotation only) excites the mesh harmonics (rectangular mesh stiffness, field tooth errors),
+shaft 1x (pitch transmission error) and rotor 3P (rotational sampling), not rotor 6P: each row
+says whether its line is one the simulator put in. Each is scored:
 
 - ``found``: a resonance row of that excitation within 2 % of the predicted speed and 1 % of the
   mode's frequency (issue 14's tolerances);

@@ -37,7 +37,7 @@ def main():
                  "IMS bearing map; resonances from 5 CMS accelerometers)", fontsize=9)
     fig.tight_layout()
     out = DOCS / "runup_simulated_campbell.png"
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=90)
     print(f"wrote {out}")
 
 

@@ -14,7 +14,14 @@ from __future__ import annotations
 
 from cmtools.errors import InputError
 
-__all__ = ["record_modes_section", "MIN_DURATION_S", "MIN_CHANNELS", "FIELDS"]
+__all__ = ["record_modes_section", "MIN_DURATION_S", "MIN_CHANNELS", "FIELDS", "BAND_MAX_HZ"]
+
+#: upper edge of the report's identification band (Hz; and 0.4 fs at most): the drivetrain
+#: modes the low mesh harmonics and shaft orders cross. The record is decimated to about 2.5x
+#: this edge first, so the cost no longer grows with the sample rate: on 8 channels x 10 min
+#: at 25.6 kHz the full 1 Hz - 0.4 fs band cost 91 s (19x one rfft of every channel) and made
+#: the report miss its 20x budget. ``cmtools oma --band`` identifies any other band.
+BAND_MAX_HZ = 1000.0
 
 #: shortest record (s) for which the report identifies natural frequencies
 MIN_DURATION_S = 120.0
@@ -61,10 +68,10 @@ def record_modes_section(record, drivetrain, channels, speed_rpm, *, enabled=Tru
         return out
     from cmtools.oma import natural_frequencies
 
-    band = (1.0, 0.4 * record.fs_hz)
+    band = (1.0, min(0.4 * record.fs_hz, BAND_MAX_HZ))
     try:
-        res = natural_frequencies(record, drivetrain=drivetrain, channels=names,
-                                  band_hz=band, speed_rpm=speed_rpm)
+        res = natural_frequencies(_decimated(record, names, band[1]), drivetrain=drivetrain,
+                                  channels=names, band_hz=band, speed_rpm=speed_rpm)
     except InputError as exc:
         out["note"] = f"natural frequencies not identified from this record: {exc}"
         return out
@@ -77,6 +84,30 @@ def record_modes_section(record, drivetrain, channels, speed_rpm, *, enabled=Tru
                      f"({n_paired} paired with a model mode), "
                      f"{len(rows) - n_modes} poles labelled harmonic"))
     return out
+
+
+def _decimated(record, names, f_top_hz):
+    """The vibration channels ``names`` of ``record`` decimated by the largest integer
+    factor that keeps 2.5x ``f_top_hz`` (``scipy.signal.decimate``, zero-phase FIR of 20q + 1
+    Hamming taps: within 0.03 dB up to 0.8 of the new Nyquist, so to ``f_top_hz``, and what
+    folds below ``f_top_hz`` comes from above 1.2 new Nyquists, attenuated by 52 dB or
+    more); the record itself when that factor is 1."""
+    import math
+
+    from scipy.signal import decimate
+
+    from cmtools.records import Channel, Record
+
+    q = int(math.floor(record.fs_hz / (2.5 * f_top_hz)))
+    if q < 2:
+        return record
+    chans = []
+    for n in names:
+        c = record.channel(n)
+        chans.append(Channel(c.name, decimate(c.data, q, ftype="fir", zero_phase=True),
+                             c.quantity, c.unit))
+    return Record(chans, record.fs_hz / q, start_time=record.start_time,
+                  metadata=dict(record.metadata or {}))
 
 
 def card_lines(section, model_frequencies_hz=()) -> list[str]:

@@ -15,9 +15,10 @@ def register(sub) -> None:
                     "campbell_measured.png, resonances.csv and resonances.json into DIR.")
     p.add_argument("record", metavar="RECORD", help="record file (HDF5, CSV, WAV, MAT, TDMS, UFF)")
     add_drivetrain_argument(p)
-    p.add_argument("--channel", help="vibration channel, or 'all': every acceleration/velocity "
-                   "channel, resonances merged across channels (default: the first acceleration "
-                   "channel)")
+    p.add_argument("--channel", default="all",
+                   help="vibration channel, or 'all' (default): every acceleration/velocity "
+                   "channel, resonances merged across channels, each row naming the channel "
+                   "where it stands highest over its floor")
     p.add_argument("--band", metavar="LOW:HIGH", help="band in Hz (default 1 : 0.4 fs)")
     p.add_argument("--window", type=float, metavar="S",
                    help="short-time window in s (default: from the sweep rate)")

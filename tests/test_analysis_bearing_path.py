@@ -123,3 +123,30 @@ def test_healthy_gearbox_with_am_pm_and_intermodulation_claims_no_bearing_line()
         claimed = res.matched[res.matched["kind"] == "bearing"]
         assert claimed.empty, (method, claimed[["frequency_hz", "match", "confidence"]])
     assert {"stage2.mesh.1x", "stage3.mesh.1x"} <= set(identify(rec, dt).matched["match"])
+
+
+@pytest.mark.parametrize("drivetrain, speed_rpm", [("srikanth2016", None), ("zhang2017-2mw", 1790.0)])
+def test_simulated_gearbox_bearing_claims_weighed_by_chance(drivetrain, speed_rpm):
+    """Simulated CMS records (field excitation, housing sensors) of a gearbox whose preset
+    declares rolling bearings: at the HSS bearing sensor the healthy record's envelope is
+    full of mesh-harmonic differences, some of which fall on a bearing family at a fitted
+    slip (before the chance weighing, srikanth2016's healthy record claimed hss.bpfo with
+    p = 0.8); with an outer-race defect on that bearing the family is claimed, with a chance
+    probability orders of magnitude under BEARING_CHANCE_MAX (measured 1e-6 and 3e-6 on 5 s
+    records)."""
+    from cmtools.analysis._bearing import BEARING_CHANCE_MAX
+    from cmtools.simulation import Excitation, Fault, simulate
+
+    kw = {"speed_rpm": speed_rpm} if speed_rpm else {}
+    out = {}
+    for faults in ([], [Fault("outer_race", "gear3", 1.0)]):
+        rec = simulate(drivetrain, 3.0, 25600.0, 1, excitation=Excitation.field(), sensors="cms",
+                       faults=faults, **kw)
+        ch = next(n for n in rec.names if n.startswith("hss_bearing/"))
+        res = identify(rec, drivetrain, channel=ch, method="envelope")
+        out[bool(faults)] = res
+    healthy, fault = out[False], out[True]
+    assert healthy.bearing_families.empty, healthy.details["bearing_chance"]
+    fam = next(iter(k for k in fault.bearing_families["family"] if k.endswith(".bpfo")))
+    assert fam.startswith("hss") and len(fault.bearing_families) == 1
+    assert fault.details["bearing_chance"][fam] < BEARING_CHANCE_MAX / 100

@@ -7,6 +7,7 @@ import re
 
 import numpy as np
 import pandas as pd
+from scipy.stats import binom
 
 _HARM = re.compile(r"\.(\d+)[xp]$")
 
@@ -78,6 +79,56 @@ def _fit_slips(fpk, lines, lf, tol, resolution_hz, bins, speed_tolerance, weight
             lf_m[j] = c * lf[jc] + float(orders[j]) * lf[jm]
             tol_m[j] = np.hypot(tight(lf_m[j]), tol[jm] * abs(float(orders[j])))
     return lf_m, tol_m
+
+
+#: a bearing defect family is claimed only when chance explains it with at most this
+#: probability, over every defect family of the drivetrain tested (see
+#: :func:`family_chance`)
+BEARING_CHANCE_MAX = 0.01
+
+
+def family_chance(table: pd.DataFrame, lines: pd.DataFrame, peak_snr, band_hz, resolution_hz,
+                  bins: float) -> dict:
+    """Chance probability of each bearing defect family the matcher explained (family-wise:
+    over all the drivetrain's defect families).
+
+    A family is its 1x-3x harmonics at one fitted slip factor. Under chance the envelope
+    spectrum's peaks lie anywhere in the searched band: with ``n`` peaks at least as strong
+    (SNR) as the family's weakest matched harmonic, ``k`` of its harmonics matched, and
+    windows covering the fraction ``q`` of the band (``2 hypot(bins res, 0.2 % f)`` per
+    harmonic), the chance of ``k`` or more of those peaks in the windows at one slip factor
+    is ``binom.sf(k - 1, n, q)``; the slip search (2.5 % of the fundamental, in steps of one
+    window) multiplies it, and so does the number of defect families tested. A real defect
+    puts its harmonics among the strongest peaks (``n`` small); coincidences with a dense
+    gearbox envelope spectrum (mesh-harmonic differences) sit among weak ones. Returns
+    ``{family: probability}``.
+    """
+    ex = table[table["explained"].astype(bool) & (table["kind"] == "bearing")]
+    if not len(ex):
+        return {}
+    snr = np.asarray(peak_snr, float)
+    lo, hi = float(band_hz[0]), float(band_hz[1])
+    width = max(hi - lo, 1e-12)
+    bl = lines[lines["kind"] == "bearing"]
+    fams = pd.unique(pd.Series([_HARM.sub("", str(n)) for n in bl["name"]], dtype=object))
+    n_families = max(len(fams), 1)
+    out = {}
+    for fam, g in ex.groupby("family"):
+        k = int(g["harmonic"].nunique())
+        n = int(np.count_nonzero(snr >= float(g["snr"].min())))
+        ratio = float(np.median(g["frequency_hz"].to_numpy(float)
+                                / g["line_frequency_hz"].to_numpy(float)))
+        mine = bl[[_HARM.sub("", str(nm)) == str(fam) for nm in bl["name"]]]
+        f = ratio * mine["frequency_hz"].to_numpy(float)
+        f = f[(f >= lo) & (f <= hi)]
+        win = 2.0 * np.hypot(bins * resolution_hz, FAMILY_SLIP_TOLERANCE * f)
+        q = min(1.0, float(win.sum()) / width)
+        f1 = float(f.min()) if f.size else float(g["line_frequency_hz"].min())
+        w1 = 2.0 * float(np.hypot(bins * resolution_hz, FAMILY_SLIP_TOLERANCE * f1))
+        trials = max(1.0, (MAX_ROLLING_SLIP + 2 * SLIP_SPEED_UNCERTAINTY) * f1 / w1)
+        p = float(binom.sf(k - 1, max(n, k), q))
+        out[str(fam)] = min(1.0, p * trials * n_families)
+    return out
 
 
 #: the envelope band must carry a defect family up to this harmonic (plus a shaft sideband)

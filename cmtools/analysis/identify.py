@@ -111,8 +111,9 @@ from ._plot import axes, unit_label
 from ._combinations import (COMBINATION_PRIOR, combination_lines, combination_products,
                             family_evidence, family_keys)
 from ._natural import natural_frequency_candidates
-from ._bearing import (KURTOGRAM_MAX_SAMPLES, SQUARED_ENVELOPE, _defect_band_hz,
-                       _envelope_lines, _fit_slips, bearing_families)
+from ._bearing import (BEARING_CHANCE_MAX, KURTOGRAM_MAX_SAMPLES, SQUARED_ENVELOPE,
+                       _defect_band_hz, _envelope_lines, _fit_slips, bearing_families,
+                       family_chance)
 from ._consistency import MISMATCH_RATIO, _stage_check
 from ._images import _name_packet_images, _packet_images, _subset_peaks
 from ._skirt import ModulationSpectrum, explain_skirts
@@ -750,6 +751,9 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
         msg = _stage_check(table, lines)
         if msg and not any(w["code"] == "drivetrain_mismatch" for w in warns):
             warns.append(warning("drivetrain_mismatch", msg))
+    if method == "envelope" and len(table):
+        _bearing_chance(table, lines, pk, search, spec.resolution_hz, resolution_tolerance_bins,
+                        reporting_threshold, details)
     hf, sf = _families(table, lines)
     bearings = bearing_families(table, lines)
     envelope = None
@@ -771,6 +775,24 @@ def identify(record, drivetrain, *, channel: str | None = None, speed_rpm: float
     return Identification(table, spec, lines, speed_rpm, method, ch.name, reporting_threshold, hf, sf,
                           details, nat, combos, warnings=warns, family_evidence=fams,
                           bearing_families=bearings, envelope=envelope)
+
+
+def _bearing_chance(table, lines, pk, band, resolution_hz, bins, threshold, details):
+    """Weigh each bearing defect family by its chance probability (in place): its rows'
+    confidence times ``1 - p``, explained only when ``p <= BEARING_CHANCE_MAX``
+    (:func:`cmtools.analysis._bearing.family_chance`); ``details["bearing_chance"]`` lists
+    every family's ``p``. On the demo's healthy gearbox record the matcher's families were
+    differences of mesh harmonics in the demodulated band (75.01 Hz = stage-3 mesh - 3x
+    stage-2 mesh named hss.bpfo, its 2x and 3x beside them), weak peaks among a hundred."""
+    chance = family_chance(table, lines, pk.snr, band, resolution_hz, bins)
+    details["bearing_chance"] = {k: float(v) for k, v in chance.items()}
+    for fam, p in chance.items():
+        rows = table["family"].astype(str) == fam
+        conf = table.loc[rows, "confidence"].to_numpy(float) * (1.0 - p)
+        table.loc[rows, "confidence"] = conf
+        table.loc[rows, "p_coincidence"] = np.fmax(
+            table.loc[rows, "p_coincidence"].to_numpy(float), p)
+        table.loc[rows, "explained"] = (conf >= threshold) & (p <= BEARING_CHANCE_MAX)
 
 
 def _explained_at(pk, dt, speed_rpm, table_options, f_hi, combinations, resolution_hz,

@@ -87,7 +87,9 @@ def test_report_renders_in_chromium(tmp_path):
     out = write_report(rep, tmp_path / "report")
     page = out / "report.html"
     p = _probe(tmp_path, page)
-    assert p["images"] == 5                 # 2 spectra, energy map, band spectra, Campbell
+    # 2 spectra, the acceleration channel's envelope (srikanth2016 declares bearings), energy
+    # map, band spectra, Campbell
+    assert p["images"] == 6
     assert p["decoded"] == p["images"]
     for t in ("channel_summary", "risks", "lines", "unexplained", "ground_truth",
               "kinematics", "record", "channels"):

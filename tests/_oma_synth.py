@@ -45,3 +45,17 @@ def response(frequency_hz, damping_ratio, shapes, fs_hz, duration_s, seed, *, to
         y += gains * a * rms * np.sqrt(2) * np.sin(2 * np.pi * f * t + rng.uniform(0, 2 * np.pi))
     y += noise * rms * rng.normal(size=(l, n))
     return y
+
+
+def mesh_line_record(fs_hz: float = 500.0):
+    """4 channels, 240 s: a 1 % mode exactly on srikanth2016's stage-2 mesh line at 18 rpm
+    (83.836364 Hz), a 1.5 % mode off every line (120 Hz), and a tone at stage 1's 2x
+    (50.4 Hz); the record's metadata gives the speed."""
+    from cmtools.records import Record
+
+    f = np.array([83.836364, 120.0])
+    z = np.array([0.01, 0.015])
+    phi = structure(f, z, 4, 21)
+    y = response(f, z, phi, fs_hz, 240.0, 21, tones_hz=(50.4,), tone_rms=(1.0,))
+    return Record.from_arrays({f"b{k}/acceleration/y": y[k] for k in range(4)}, fs_hz,
+                              metadata={"speed_rpm": 18.0})

@@ -8,23 +8,17 @@ no model mode is near), a resonance off every line (120 Hz, 1.5 %) and a pure to
 2x stage-1 mesh (50.4 Hz). Control: without a drivetrain the 83.84 Hz resonance is a mode.
 """
 
-import numpy as np
 import pytest
 
-from _oma_synth import response, structure
+from _oma_synth import mesh_line_record
 from cmtools.oma import natural_frequencies
-from cmtools.records import Record
 
 FS = 500.0
 
 
 @pytest.fixture(scope="module")
 def record():
-    f = np.array([83.836364, 120.0]); z = np.array([0.01, 0.015])
-    phi = structure(f, z, 4, 21)
-    y = response(f, z, phi, FS, 240.0, 21, tones_hz=(50.4,), tone_rms=(1.0,))
-    return Record.from_arrays({f"b{k}/acceleration/y": y[k] for k in range(4)}, FS,
-                              metadata={"speed_rpm": 18.0})
+    return mesh_line_record(FS)
 
 
 def _row(res, f):

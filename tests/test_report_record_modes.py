@@ -16,7 +16,7 @@ two Campbell screenings).
 import numpy as np
 import pytest
 
-from _oma_synth import response, structure
+from _oma_synth import mesh_line_record
 from cmtools.drivetrain import load_drivetrain
 from cmtools.records import Record
 from cmtools.report._record_modes import card_lines, record_modes_section
@@ -27,11 +27,7 @@ FS = 500.0
 
 @pytest.fixture(scope="module")
 def record():
-    f = np.array([83.836364, 120.0]); z = np.array([0.01, 0.015])
-    phi = structure(f, z, 4, 21)
-    y = response(f, z, phi, FS, 240.0, 21, tones_hz=(50.4,), tone_rms=(1.0,))
-    return Record.from_arrays({f"b{k}/acceleration/y": y[k] for k in range(4)}, FS,
-                              metadata={"speed_rpm": 18.0})
+    return mesh_line_record(FS)
 
 
 @pytest.fixture(scope="module")

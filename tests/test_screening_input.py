@@ -103,3 +103,25 @@ def test_include_exclude_by_name_or_alias():
     with pytest.raises(InputError) as e:
         campbell("zhang2017-2mw", pd.DataFrame({"frequency_hz": [1.0], "order": ["a"]}))
     _one_line(e, "natural_frequencies.order")
+
+
+def test_one_reader_for_every_format(tmp_path):
+    """The one natural-frequency reader (campbell, report, batch): text lines, nested
+    reference-style JSON, plain lists, and `cmtools oma` rows without their harmonics."""
+    txt = tmp_path / "nat.txt"
+    txt.write_text("# Hz\n1.64\n2.08, mode 2\n\n20.1\n")
+    assert read_natural_frequencies(txt).frequency_hz.tolist() == [1.64, 2.08, 20.1]
+    ref = tmp_path / "ref.json"
+    ref.write_text(json.dumps({"table_7": {"frequencies_hz": [1.64, 3.1], "source": "seed 002"}}))
+    assert read_natural_frequencies(ref).frequency_hz.tolist() == [1.64, 3.1]
+    oma = tmp_path / "modes.json"
+    oma.write_text(json.dumps([
+        {"frequency_hz": 55.3, "label": "mode", "model_mode": 3},
+        {"frequency_hz": 83.84, "label": "harmonic", "model_mode": None},
+        {"frequency_hz": 187.1, "label": "mode", "model_mode": None}]))
+    df = read_natural_frequencies(oma)
+    assert df.frequency_hz.tolist() == [55.3, 187.1] and df.order.tolist() == [1, 2]
+    bad = tmp_path / "bad.txt"
+    bad.write_text("1.5\nnot a number\n")
+    with pytest.raises(InputError, match=r"bad.txt:2: must be a positive number in Hz"):
+        read_natural_frequencies(bad)

@@ -72,7 +72,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from cmtools.drivetrain import load_drivetrain
-    from cmtools.screening import campbell, read_natural_frequencies
+    from cmtools.screening import campbell
 
     from cmtools.guard import LIMITS, check_number
     from cmtools.outputs import check_output_dir
@@ -83,7 +83,9 @@ def run(args) -> int:
     check_number(args.kinetic_threshold, "--kinetic-threshold", low=0, high=1)
     dt = load_drivetrain(args.drivetrain)
     if args.natural_frequencies:
-        modes = read_natural_frequencies(args.natural_frequencies)
+        from cmtools.cli._common import natural_frequency_file
+
+        modes = natural_frequency_file(args.natural_frequencies)
     else:
         from cmtools.screening import model_modes
         modes = model_modes(dt, model=args.model)

@@ -112,14 +112,25 @@ def progress_printer(command: str, after_s: float = PROGRESS_AFTER_S):
     return progress
 
 
+def natural_frequency_file(path):
+    """:func:`cmtools.screening.read_natural_frequencies` of ``--natural-frequencies``: its
+    errors name the option (and the file and row)."""
+    from cmtools.errors import InputError
+    from cmtools.screening import read_natural_frequencies
+
+    try:
+        return read_natural_frequencies(path)
+    except InputError as exc:
+        msg = str(exc).removeprefix("natural_frequencies: ")
+        raise InputError(f"--natural-frequencies: {msg}") from None
+
+
 def campbell_options(args):
     """``(campbell, natural_frequencies_hz)`` for build_report/run_batch from the CLI options
     ``--natural-frequencies`` and ``--campbell-drivetrain``: with a Campbell drivetrain the
     frequencies are that drivetrain's (and not the record's drivetrain's); without them that
     drivetrain is screened with its own dynamic model or published natural frequencies."""
-    from cmtools.report import read_natural_frequencies
-
-    nat = (read_natural_frequencies(args.natural_frequencies)
+    nat = (natural_frequency_file(args.natural_frequencies)["frequency_hz"].tolist()
            if args.natural_frequencies else None)
     if not args.campbell_drivetrain:
         return "auto", nat

@@ -12,7 +12,6 @@ documented in ``SCHEMA.md`` beside this file) and ``figures/*.png``.
 """
 
 from cmtools.report._build import ANALYSED_QUANTITIES, DEFAULTS, build_report
-from cmtools.report._inputs import read_natural_frequencies
 from cmtools.report._identify import confidence_from_snr
 from cmtools.report._model import (SCHEMA_VERSION, CampbellSection, ChannelSpectrum, Report,
                                    WaveletSection)
@@ -20,5 +19,4 @@ from cmtools.report._write import REPORT_FILES, load_schema, validate_report_jso
 
 __all__ = ["build_report", "write_report", "Report", "ChannelSpectrum", "WaveletSection",
            "CampbellSection", "load_schema", "validate_report_json", "confidence_from_snr",
-           "SCHEMA_VERSION", "REPORT_FILES", "DEFAULTS", "ANALYSED_QUANTITIES",
-           "read_natural_frequencies"]
+           "SCHEMA_VERSION", "REPORT_FILES", "DEFAULTS", "ANALYSED_QUANTITIES"]

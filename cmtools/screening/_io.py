@@ -1,4 +1,5 @@
-"""Reading a user's natural-frequency file (CSV with a ``frequency_hz`` column, or JSON)."""
+"""Reading a user's natural-frequency file (JSON, CSV with a ``frequency_hz`` column, or one
+number a line): the one reader of every command."""
 
 from __future__ import annotations
 
@@ -27,18 +28,42 @@ def _check(value, where: str) -> float:
     return x
 
 
+#: keys of a JSON object that hold the list (searched one level down too, as in the seed
+#: reference files ``{"table_7_...": {"frequencies_hz": [...]}}``)
+_KEYS = ("natural_frequencies_hz", "frequencies_hz", "frequencies", "frequency_hz")
+
+
+def _json_list(data, p):
+    if isinstance(data, dict):
+        for k in _KEYS:
+            if k in data:
+                return _json_list(data[k], p)
+        for v in data.values():
+            if isinstance(v, dict) and any(k in v for k in _KEYS):
+                return _json_list(v, p)
+        raise field_error(str(p), f"must hold a list of frequencies in Hz (or one of the keys "
+                          f"{', '.join(_KEYS)})", sorted(data)[:6])
+    if not isinstance(data, list):
+        raise field_error(str(p), "must hold a JSON list of frequencies in Hz",
+                          type(data).__name__)
+    return data
+
+
 def read_natural_frequencies(path) -> pd.DataFrame:
-    """Read natural frequencies from a CSV or JSON file.
+    """Read natural frequencies from a JSON, CSV or text file (the one reader of
+    ``cmtools campbell``, ``cmtools report`` and ``cmtools batch``).
 
     Parameters
     ----------
     path : path-like
-        ``.csv``: a header row with a ``frequency_hz`` column (optional ``order`` and
-        ``label`` columns). ``.json``: a list of numbers, a list of objects with
-        ``frequency_hz``, or an object with a ``frequencies_hz`` list. Units: Hz.
-        The JSON of ``cmtools oma`` and ``cmtools runup`` (rows with ``model_mode``) is
-        read as measured modes: rows labelled ``harmonic`` or ``not observed`` are left
-        out, the rest numbered in file order.
+        ``.json``: a list of numbers, a list of objects with ``frequency_hz`` (or ``value``),
+        or an object with a ``natural_frequencies_hz``, ``frequencies_hz``, ``frequencies``
+        or ``frequency_hz`` list (searched one level down too, as in the seed reference
+        files). The JSON of ``cmtools oma`` and ``cmtools runup`` (rows with ``model_mode``)
+        is read as measured modes: rows labelled ``harmonic`` or ``not observed`` are left
+        out, the rest numbered in file order. ``.csv``: a header row with a
+        ``frequency_hz`` column (optional ``order`` and ``label`` columns). Any other file:
+        one number per line (``#`` comments; the first comma-separated field). Units: Hz.
 
     Returns
     -------
@@ -62,31 +87,28 @@ def read_natural_frequencies(path) -> pd.DataFrame:
         except json.JSONDecodeError as exc:
             raise field_error(str(p), "must be valid JSON", f"{exc.msg} at line {exc.lineno}") \
                 from None
-        if isinstance(data, dict):
-            data = data.get("frequencies_hz", data.get("frequencies"))
-        if not isinstance(data, list):
-            raise field_error(str(p), "must hold a JSON list of frequencies in Hz",
-                              type(data).__name__)
+        data = _json_list(data, p)
         measured = any(isinstance(it, dict) and "model_mode" in it for it in data)
         for i, item in enumerate(data):
             if isinstance(item, dict):
-                if "frequency_hz" not in item:
+                if "frequency_hz" not in item and "value" not in item:
                     raise field_error(f"{p}[{i}]", "must have a 'frequency_hz' key", item)
+                value = item.get("frequency_hz", item.get("value"))
                 if measured:      # `cmtools oma` / `cmtools runup` rows: harmonics left out
                     if item.get("label") in MEASURED_SKIPPED:
                         continue
-                    f = _check(item["frequency_hz"], f"{p}[{i}]")
+                    f = _check(value, f"{p}[{i}]")
                     mm = item.get("model_mode")
                     rows.append({"order": len(rows) + 1, "frequency_hz": f,
                                  "label": f"measured {f:.4g} Hz" +
                                           (f" (model mode {mm})" if mm is not None else "")})
                     continue
                 rows.append({"order": item.get("order", i + 1), "label": item.get("label", ""),
-                             "frequency_hz": _check(item["frequency_hz"], f"{p}[{i}]")})
+                             "frequency_hz": _check(value, f"{p}[{i}]")})
             else:
                 rows.append({"order": i + 1, "label": "",
                              "frequency_hz": _check(item, f"{p}[{i}]")})
-    else:
+    elif p.suffix.lower() == ".csv":
         reader = csv.DictReader(text.splitlines())
         fields = [f.strip() for f in (reader.fieldnames or [])]
         if "frequency_hz" not in fields:
@@ -103,6 +125,12 @@ def read_natural_frequencies(path) -> pd.DataFrame:
                 raise field_error(f"{p}:{i}.order", "must be an integer", order) from None
             rows.append({"order": order, "label": row.get("label") or "",
                          "frequency_hz": _check(row.get("frequency_hz"), f"{p}:{i}.frequency_hz")})
+    else:
+        for i, line in enumerate(text.splitlines(), start=1):
+            line = line.split("#")[0].strip()
+            if line:
+                rows.append({"order": len(rows) + 1, "label": "",
+                             "frequency_hz": _check(line.split(",")[0].strip(), f"{p}:{i}")})
     if not rows:
         raise InputError(f"{p}: must list at least one natural frequency, got none")
     return pd.DataFrame(rows, columns=["order", "label", "frequency_hz"])

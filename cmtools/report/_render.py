@@ -428,7 +428,19 @@ def _baseline_html(report) -> list[str]:
             f'<p class="note">{len(b["rows"])} indicators of this record against the '
             f"turbine's baseline{src} in the operating bin of its speed; {n_above} above their "
             "alert threshold (the fleet rule: cmtools.indicators.fleet).</p>")
-    return [head, _html_table(_baseline_frame(report), "baseline", max_rows=200)]
+    frame = _baseline_frame(report)
+    # the alerts and the indicators nearest their thresholds first; the rest one click away
+    shown = max(BASELINE_ROWS_SHOWN, n_above)
+    out = [head, _html_table(frame.head(shown), "baseline", max_rows=shown)]
+    if len(frame) > shown:
+        out.append(f"<details><summary>all {len(frame)} indicators against the baseline"
+                   f"</summary>{_html_table(frame, 'baseline_all', max_rows=len(frame))}"
+                   "</details>")
+    return out
+
+
+#: rows of the baseline comparison shown unfolded (every alert is, however many)
+BASELINE_ROWS_SHOWN = 10
 
 
 def _kin_page(report) -> pd.DataFrame:

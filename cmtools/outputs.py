@@ -164,6 +164,9 @@ def _inside(folder: Path, rel: str) -> Path:
 
 # --------------------------------------------------------------------------- stale files
 def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs. A zombie (dead, not yet reaped: a killed batch's pool
+    worker whose new parent has not collected it) answers signal 0 but writes nothing more,
+    so it counts as dead where ``/proc`` says so."""
     if pid <= 0:
         return False
     try:
@@ -174,7 +177,11 @@ def _pid_alive(pid: int) -> bool:
         return True
     except OSError:  # pragma: no cover
         return True
-    return True
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text(encoding="ascii", errors="replace")
+    except OSError:                     # no /proc (not Linux), or it went meanwhile
+        return True
+    return stat.rpartition(")")[2].split()[:1] != ["Z"]
 
 
 def _host_tag() -> str:

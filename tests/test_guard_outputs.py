@@ -277,3 +277,27 @@ def test_folder_lock_serialises_and_recognises_a_stale_owner(tmp_path):
     p.wait()
     with folder_lock(tmp_path) as lock:
         assert lock.stale_owner["pid"] == p.pid
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_a_zombie_owner_counts_as_dead():
+    """A killed batch's pool worker can stay a zombie (dead, not reaped by its new parent):
+    it answers signal 0, so its staging folder looked owned by a live process and the next
+    batch left it (1 CI failure in 3 runs); /proc says 'Z', and it writes nothing more."""
+    import time
+
+    from cmtools.outputs import _pid_alive
+
+    pid = os.fork()
+    if pid == 0:
+        os._exit(0)
+    try:
+        for _ in range(100):                       # until the child has exited
+            if Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0] == "Z":
+                break
+            time.sleep(0.01)
+        assert not _pid_alive(pid)
+        assert _pid_alive(os.getpid())
+    finally:
+        os.waitpid(pid, 0)
+    assert not _pid_alive(pid)

@@ -110,15 +110,15 @@ def family_chance(table: pd.DataFrame, lines: pd.DataFrame, peak_snr, band_hz, r
     lo, hi = float(band_hz[0]), float(band_hz[1])
     width = max(hi - lo, 1e-12)
     bl = lines[lines["kind"] == "bearing"]
-    fams = pd.unique(pd.Series([_HARM.sub("", str(n)) for n in bl["name"]], dtype=object))
-    n_families = max(len(fams), 1)
+    keys = np.array([_HARM.sub("", str(n)) for n in bl["name"]], dtype=object)
+    n_families = max(len(pd.unique(keys)), 1)
     out = {}
     for fam, g in ex.groupby("family"):
         k = int(g["harmonic"].nunique())
         n = int(np.count_nonzero(snr >= float(g["snr"].min())))
         ratio = float(np.median(g["frequency_hz"].to_numpy(float)
                                 / g["line_frequency_hz"].to_numpy(float)))
-        mine = bl[[_HARM.sub("", str(nm)) == str(fam) for nm in bl["name"]]]
+        mine = bl[keys == str(fam)]
         f = ratio * mine["frequency_hz"].to_numpy(float)
         f = f[(f >= lo) & (f <= hi)]
         win = 2.0 * np.hypot(bins * resolution_hz, FAMILY_SLIP_TOLERANCE * f)

@@ -8,8 +8,6 @@ name; ``power_w`` / ``torque_n_m`` from the metadata or the mean of a power / to
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 __all__ = ["indicator_fields"]
@@ -32,12 +30,12 @@ def indicator_fields(path, task: dict) -> dict:
     """``turbine``, ``power_w`` / ``torque_n_m``, ``indicators``, ``indicator_notes`` of a
     record file (with the batch task's drivetrain, speed, channels and read options)."""
     from cmtools.indicators import record_indicators
-    from cmtools.indicators.fleet import indicator_columns
+    from cmtools.indicators.fleet import indicator_columns, turbine_of
     from cmtools.records import read_record
 
     rec = read_record(path, **(task.get("read_options") or {}))
     meta = rec.metadata or {}
-    turbine = meta.get("turbine", meta.get("turbine_id")) or Path(path).resolve().parent.name
+    turbine = turbine_of(meta, path)
     channels = task.get("channels")
     if channels:
         channels = [c for c in channels if c in rec.names and rec.channel(c).quantity == "acceleration"]

@@ -81,7 +81,20 @@ import scipy.stats
 
 from cmtools.errors import field_error
 
-__all__ = ["MONITORED", "indicator_columns", "log_shift", "bound_factor", "baseline_comparison", "FleetAlarms", "fleet_alarms"]
+__all__ = ["MONITORED", "indicator_columns", "log_shift", "bound_factor", "baseline_comparison",
+           "FleetAlarms", "fleet_alarms", "turbine_of"]
+
+
+def turbine_of(metadata, path=None):
+    """A record's turbine: ``metadata["turbine"]`` or ``["turbine_id"]``, else the name of
+    the folder of its file ``path`` (as ``cmtools batch`` files records), else None."""
+    from pathlib import Path
+
+    meta = metadata or {}
+    turbine = meta.get("turbine") or meta.get("turbine_id")
+    if not turbine and path is not None:
+        turbine = Path(path).resolve().parent.name
+    return str(turbine) if turbine else None
 
 #: indicators a fleet watches by default (the gear-damage, bearing and overall values)
 MONITORED = re.compile(r"^ind:(fm4|m6a|energy_ratio|residual\.rms|sideband_level_factor|"
@@ -144,15 +157,18 @@ def _zone_verdicts(g: pd.DataFrame, c: str, boundaries) -> list:
 
     m = _ZONE_KEY.match(c)
     ind = "ind:" + c[5:]
-    if m is None or ind not in g:
+
+    def per_record():          # each record's own verdict (no pooling possible)
         return [(i, z, float(g.at[i, ind]) if ind in g else np.nan, np.nan)
                 for i, z in g[c].items() if isinstance(z, str) and z in _ZONES]
+
+    if m is None or ind not in g:
+        return per_record()
     qty, lo, hi, comp = m.group(1), float(m.group(2)), float(m.group(3)), m.group(4)
     rows = [r for r in zone_table(comp, (boundaries or {}).get(comp)) if r["quantity"] == qty
             and abs(r["band_hz"][0] - lo) < 1e-9 and abs(r["band_hz"][1] - hi) < 1e-9]
     if not rows or "duration_s" not in g:
-        return [(i, z, float(g.at[i, ind]), np.nan)
-                for i, z in g[c].items() if isinstance(z, str) and z in _ZONES]
+        return per_record()
     bc, cd = rows[0]["bc"], rows[0]["cd"]
     period = evaluation_period_s((lo, hi))
     x = g[ind].to_numpy(float)

@@ -512,12 +512,10 @@ def _load_baseline(baseline):
 def _baseline_section(rec, dt, path, speed, chans, loaded, turbine, notes):
     """The record's indicators against its turbine's baseline (``report.baseline``)."""
     from cmtools.indicators import record_indicators
-    from cmtools.indicators.fleet import baseline_comparison
+    from cmtools.indicators.fleet import baseline_comparison, turbine_of
 
     th, file = loaded
-    meta = rec.metadata or {}
-    turb = turbine or meta.get("turbine") or meta.get("turbine_id") or (
-        Path(path).resolve().parent.name if path is not None else None)
+    turb = turbine or turbine_of(rec.metadata, path)
     if not turb:
         notes.append("baseline given but the record's turbine is unknown (give turbine=)")
         return None

@@ -154,18 +154,20 @@ def measured_mode_set(drivetrain, section):
     f = np.array(ms.frequencies_hz, dtype=float)
     labels = list(ms.labels)
     orders = list(ms.orders)
-    used = 0
+    replaced: set[int] = set()
     for r in section["modes"]:
         if r["label"] != "mode" or r["model_mode"] is None or r["model_mode"] not in orders:
             continue
         j = orders.index(r["model_mode"])
-        # the OMA pairs with the same torsional-lateral model: its frequency must be this one
-        if abs(f[j] - r["model_frequency_hz"]) > 1e-6 * f[j] or labels[j].endswith("record"):
+        # the OMA pairs with the same torsional-lateral model: its frequency must be this
+        # one; a model mode takes the first identified mode paired with it
+        if abs(f[j] - r["model_frequency_hz"]) > 1e-6 * f[j] or j in replaced:
             continue
         labels[j] = (f"{labels[j]}; {r['frequency_hz']:.4g} Hz identified from the record "
                      f"(model {f[j]:.4g} Hz)")
         f[j] = float(r["frequency_hz"])
-        used += 1
+        replaced.add(j)
+    used = len(replaced)
     if not used:
         return None, 0
     return dataclasses.replace(ms, frequencies_hz=f, labels=tuple(labels),

@@ -119,7 +119,7 @@ def _resonance_lines(report) -> tuple[str, str, list[str]]:
                                                   if len(flags) > 4 else [])
     from cmtools.report._record_modes import card_lines
 
-    lines += card_lines(getattr(report, "record_modes", None))
+    lines += card_lines(report.record_modes)
     return cls, f"Resonance: {c.verdict}", lines
 
 

@@ -214,11 +214,31 @@ class BearingEnvelope:
         ax.plot(f_plot, v_plot, lw=0.6, color="0.35",
                 label=f"{'squared ' if self.squared else ''}envelope spectrum, band "
                       f"{lo:.0f}-{hi:.0f} Hz ({how})")
-        colour = {fam: f"C{i % 10}" for i, fam in enumerate(pd.unique(first["family"]))}
-        for r in first.itertuples(index=False):
-            if r.nominal_frequency_hz <= fmax_hz:
-                ax.axvline(r.nominal_frequency_hz, ls="--", lw=0.7, color=colour[r.family],
-                           alpha=0.8, label=f"{r.family} {r.nominal_frequency_hz:.4g} Hz (nominal)")
+        shown = first[first["nominal_frequency_hz"] <= fmax_hz]
+        # one legend entry per defect line, or, with more lines than a legend column holds
+        # (a gearbox with six bearings has 24), one per bearing: colour by bearing, line
+        # style by defect
+        grouped = len(shown) > LEGEND_ROWS
+        if grouped:
+            bearings = list(pd.unique(shown["bearing"]))
+            colour = {fam: f"C{bearings.index(b) % 10}"
+                      for fam, b in zip(first["family"], first["bearing"]) if b in bearings}
+            by_bearing = {b: ", ".join(f"{g.defect} {g.nominal_frequency_hz:.4g}"
+                                       for g in shown[shown["bearing"] == b].itertuples())
+                          for b in bearings}
+        else:
+            colour = {fam: f"C{i % 10}" for i, fam in enumerate(pd.unique(first["family"]))}
+        labelled = set()
+        for r in shown.itertuples(index=False):
+            if grouped:
+                style = _DEFECT_STYLE.get(r.defect, "--")
+                label = "_nolegend_" if r.bearing in labelled else \
+                    f"{r.bearing}: {by_bearing[r.bearing]} Hz"
+                labelled.add(r.bearing)
+            else:
+                style, label = "--", f"{r.family} {r.nominal_frequency_hz:.4g} Hz"
+            ax.axvline(r.nominal_frequency_hz, ls=style, lw=0.7, color=colour[r.family],
+                       alpha=0.8, label=label)
         found = self.found
         found = found[found["frequency_hz"] <= fmax_hz]
         for fam, g in found.groupby("family", sort=False):
@@ -239,12 +259,20 @@ class BearingEnvelope:
             ax.set_ylim(min(0.0, float(shown.min())), 1.4 * float(shown.max()))
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(unit_label("envelope amplitude (peak)", s.unit))
+        key = ("nominal 1x lines: bpfo --, bpfi -., ftf :, bsf fine dots" if grouped
+               else "dashed: nominal 1x defect lines")
         ax.set_title(f"{self.channel}: {int(self.lines['found'].sum())} bearing lines found "
-                     f"(confidence >= {self.reporting_threshold:g}), {self.speed_rpm:.6g} rpm",
-                     fontsize=8, loc="left")
+                     f"(confidence >= {self.reporting_threshold:g}), {self.speed_rpm:.6g} rpm; "
+                     f"{key}", fontsize=8, loc="left")
         ax.grid(True, lw=0.3, alpha=0.6)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)
         return ax
+
+
+#: nominal defect lines :meth:`BearingEnvelope.plot` lists one by one in its legend (more:
+#: one entry per bearing, the defect told by the line style)
+LEGEND_ROWS = 12
+_DEFECT_STYLE = {"bpfo": "--", "bpfi": "-.", "ftf": ":", "bsf": (0, (1, 1))}
 
 
 def _row(name, kind, harmonic, fam, nominal_hz, line_hz, p, slip):
